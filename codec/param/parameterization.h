@@ -1,0 +1,98 @@
+// A MAPS-style parameterization of an input mesh R over a coarse base mesh.
+//
+// Every point of R has a parameter point: a base face and barycentric coordinates in it.
+// The base mesh's vertices are input vertices (they lie on R). The map is a bijection
+// (no input triangle folds in any chart). The remesher only talks to this interface:
+// evaluate (param -> R), invert (R -> param), and planar charts for midpoints/distances.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/mesh.h"
+
+namespace nmsh {
+
+struct Vec2 {
+  double x = 0, y = 0;
+};
+
+// A point of the base domain: base face + barycentric coordinates (sum 1, all >= 0).
+struct ParamPoint {
+  uint32_t face = 0;
+  std::array<double, 3> b{1, 0, 0};
+};
+
+// A point of the input surface R: input face + barycentric coordinates.
+struct SurfacePoint {
+  uint32_t face = 0;
+  std::array<double, 3> b{1, 0, 0};
+};
+
+// A planar embedding of a few base faces (the hinge map of a face and its three edge
+// neighbours, or the conformally flattened star of a base vertex). Value type.
+struct Chart {
+  std::vector<uint32_t> faces;            // base faces in the chart
+  std::vector<std::array<Vec2, 3>> uv;    // planar corners of each face, same order
+};
+
+struct ParamOptions {
+  int target_base_vertices = 0;   // 0: automatic (stop where the guards stop)
+  bool smooth = true;             // relax the parameterization after simplification
+  bool verbose = false;
+};
+
+struct ParamStats {
+  size_t base_vertices = 0, base_faces = 0;
+  size_t folds = 0;               // input triangles with inverted orientation in their chart
+  size_t unmapped_vertices = 0;
+  double distortion_median = 0, distortion_max = 0;          // after smoothing
+  double distortion_median_before = 0, distortion_max_before = 0;
+  double seconds = 0;
+};
+
+class Parameterization {
+ public:
+  virtual ~Parameterization() = default;
+
+  virtual const Mesh& input() const = 0;
+  virtual const Mesh& base() const = 0;
+  // Input vertex index of each base vertex.
+  virtual const std::vector<uint32_t>& base_vertex_origin() const = 0;
+  // Parameter point of each input vertex.
+  virtual const std::vector<ParamPoint>& vertex_params() const = 0;
+
+  // Parameter point -> point on R (input face + barycentrics) and its position.
+  // False only if p is invalid (face out of range). Thread-safe.
+  virtual bool evaluate(const ParamPoint& p, SurfacePoint* on_input, Vec3* position) const = 0;
+
+  // Point on R -> parameter point. Thread-safe.
+  virtual bool invert(const SurfacePoint& s, ParamPoint* p) const = 0;
+
+  // A chart that contains all `n` points: the hinge chart of one of their faces when it
+  // covers them all, else the star of a base vertex shared by all their faces.
+  // Points on a face's edge or corner count as inside every face that shares it.
+  // False when no such chart exists.
+  virtual bool chart_for(const ParamPoint* pts, int n, Chart* chart) const = 0;
+
+  // Plane position of p in `chart`; false if p's face (or a face sharing its edge/corner
+  // when p lies on one) is not in the chart.
+  virtual bool to_plane(const Chart& chart, const ParamPoint& p, Vec2* q) const = 0;
+  // Parameter point at plane position q; false if q is outside every face of the chart.
+  virtual bool from_plane(const Chart& chart, Vec2 q, ParamPoint* p) const = 0;
+
+  // Convenience on top of the above: midpoint and distance in a common chart.
+  bool midpoint(const ParamPoint& a, const ParamPoint& b, ParamPoint* mid, double* dist) const;
+
+  virtual const ParamStats& stats() const = 0;
+};
+
+// Build the MAPS parameterization of `input` (validated: manifold, oriented, possibly with
+// boundaries and several components). Returns nullptr with a one-line `error` when the
+// algorithm cannot proceed (says why).
+std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input, const ParamOptions& opt,
+                                                              std::string& error);
+
+}  // namespace nmsh

@@ -1,0 +1,32 @@
+// Mesh file reading and writing: PLY (ASCII, binary little/big endian), OBJ, OFF, STL
+// (ASCII and binary). Polygons are fan-triangulated on read. Writers: binary PLY, OBJ, OFF.
+//
+// Safe on untrusted input: never throws, never crashes; on failure returns false and sets
+// `error` to a one-line message that names the file and the problem
+// ("bunny.ply: truncated binary vertex data at vertex 1203 of 35947").
+// Reading does not validate topology (see codec/validate.h); it rejects only what
+// cannot be read: bad syntax, truncation, out-of-range indices, NaN/Inf coordinates.
+#pragma once
+#include <string>
+
+#include "common/mesh.h"
+
+namespace nmsh {
+
+enum class MeshFormat { Unknown, Ply, Obj, Off, Stl };
+
+// Format from the file name's extension (case-insensitive).
+MeshFormat mesh_format_from_path(const std::string& path);
+
+// Read a mesh; the format is chosen from the extension, or sniffed from content if unknown.
+bool read_mesh(const std::string& path, Mesh& out, std::string& error);
+
+// Parse from memory (`name` is used in error messages only).
+bool read_mesh_from_memory(const std::string& name, MeshFormat fmt, const void* data, size_t size,
+                           Mesh& out, std::string& error);
+
+// Write a mesh: binary little-endian PLY (float32 x y z, or double with `double_precision`),
+// OBJ or OFF (17 significant digits, lossless for doubles), chosen from the extension.
+bool write_mesh(const std::string& path, const Mesh& m, std::string& error, bool double_precision = false);
+
+}  // namespace nmsh

@@ -1,0 +1,34 @@
+find_package(doctest REQUIRED)
+
+add_library(nmsh_test_main OBJECT doctest_main.cpp)
+target_link_libraries(nmsh_test_main PUBLIC doctest::doctest)
+
+# tests/<module>/test_<what>.cpp becomes one executable linked to nmsh_<module>
+# (format/ tests link the decoder plus the encoder they round-trip with).
+set(NMSH_TEST_LIBS_common nmsh_common)
+set(NMSH_TEST_LIBS_format nmsh_codec)
+set(NMSH_TEST_LIBS_mesh nmsh_mesh)
+set(NMSH_TEST_LIBS_geometry nmsh_geometry nmsh_mesh)
+set(NMSH_TEST_LIBS_param nmsh_param)
+set(NMSH_TEST_LIBS_remesh nmsh_remesh)
+set(NMSH_TEST_LIBS_encode nmsh_codec)
+
+foreach(module common format mesh geometry param remesh encode)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
+  foreach(test_src ${srcs})
+    get_filename_component(test ${test_src} NAME_WE)
+    add_executable(${test} ${test_src} $<TARGET_OBJECTS:nmsh_test_main>)
+    target_link_libraries(${test} PRIVATE ${NMSH_TEST_LIBS_${module}} doctest::doctest)
+    target_compile_definitions(${test} PRIVATE
+      NMSH_CORPUS_DIR="${PROJECT_SOURCE_DIR}/corpus"
+      NMSH_SHARED_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus")
+    add_test(NAME ${module}.${test} COMMAND ${test} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endforeach()
+endforeach()
+
+# Shell-level tests of the CLIs (exit codes, one-line errors): tests/cli/*.sh <build> <src>
+file(GLOB NMSH_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(cli_test ${NMSH_CLI_TESTS})
+  get_filename_component(name ${cli_test} NAME_WE)
+  add_test(NAME cli.${name} COMMAND bash ${cli_test} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+endforeach()
