@@ -4,9 +4,9 @@ add_library(nmsh_test_main OBJECT doctest_main.cpp)
 target_link_libraries(nmsh_test_main PUBLIC doctest::doctest)
 
 # tests/<module>/test_<what>.cpp becomes one executable linked to nmsh_<module>
-# (format/ tests link the decoder plus the encoder they round-trip with).
+# (format/ tests link only the decoder: they prove it stands alone; round trips live in encode/).
 set(NMSH_TEST_LIBS_common nmsh_common)
-set(NMSH_TEST_LIBS_format nmsh_codec)
+set(NMSH_TEST_LIBS_format nmsh_decoder)
 set(NMSH_TEST_LIBS_mesh nmsh_mesh)
 set(NMSH_TEST_LIBS_geometry nmsh_geometry nmsh_mesh)
 set(NMSH_TEST_LIBS_param nmsh_param)

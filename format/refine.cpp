@@ -1,0 +1,158 @@
+#include "format/refine.h"
+
+#include <algorithm>
+
+namespace nmsh {
+
+bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_count, LevelTopology* out,
+                         std::string* error) {
+  const size_t F = triangles.size();
+  for (size_t t = 0; t < F; ++t) {
+    const Tri& f = triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      if (f[k] >= vertex_count) {
+        *error = "base triangle " + std::to_string(t) + " has vertex index " + std::to_string(f[k]) +
+                 " out of range (" + std::to_string(vertex_count) + " vertices)";
+        return false;
+      }
+    }
+    if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) {
+      *error = "base triangle " + std::to_string(t) + " repeats a vertex";
+      return false;
+    }
+  }
+  // Sort the 3F directed face-edges by undirected key; equal keys are one edge.
+  struct Use {
+    uint64_t key;
+    uint32_t face_edge;
+  };
+  std::vector<Use> uses(3 * F);
+  for (size_t t = 0; t < F; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = triangles[t][k], b = triangles[t][(k + 1) % 3];
+      const uint64_t lo = std::min(a, b), hi = std::max(a, b);
+      uses[3 * t + k] = {(lo << 32) | hi, static_cast<uint32_t>(3 * t + k)};
+    }
+  std::sort(uses.begin(), uses.end(), [](const Use& x, const Use& y) {
+    return x.key != y.key ? x.key < y.key : x.face_edge < y.face_edge;
+  });
+  // group_of[face_edge] = index of its group's first use in `uses`.
+  std::vector<uint32_t> group_of(3 * F);
+  for (size_t i = 0; i < uses.size();) {
+    size_t j = i;
+    while (j < uses.size() && uses[j].key == uses[i].key) ++j;
+    if (j - i > 2) {
+      *error = "base edge (" + std::to_string(uses[i].key >> 32) + ", " + std::to_string(uses[i].key & 0xFFFFFFFFu) +
+               ") is shared by more than two triangles";
+      return false;
+    }
+    if (j - i == 2) {
+      const uint32_t fe0 = uses[i].face_edge, fe1 = uses[i + 1].face_edge;
+      if (triangles[fe0 / 3][fe0 % 3] == triangles[fe1 / 3][fe1 % 3]) {
+        *error = "base edge (" + std::to_string(uses[i].key >> 32) + ", " +
+                 std::to_string(uses[i].key & 0xFFFFFFFFu) + ") is used twice in the same direction";
+        return false;
+      }
+    }
+    for (size_t k = i; k < j; ++k) group_of[uses[k].face_edge] = static_cast<uint32_t>(i);
+    i = j;
+  }
+  LevelTopology& L = *out;
+  L.vertex_count = vertex_count;
+  L.triangles = triangles;
+  L.edge_vertices.clear();
+  L.edge_faces.clear();
+  L.face_edges.assign(F, {0, 0, 0});
+  std::vector<uint32_t> edge_of_group(uses.size(), kNoFace);
+  for (uint32_t fe = 0; fe < 3 * F; ++fe) {
+    const uint32_t t = fe / 3, k = fe % 3;
+    uint32_t& e = edge_of_group[group_of[fe]];
+    if (e == kNoFace) {
+      e = static_cast<uint32_t>(L.edge_vertices.size());
+      L.edge_vertices.push_back({triangles[t][k], triangles[t][(k + 1) % 3]});
+      L.edge_faces.push_back({t, kNoFace});
+    } else {
+      L.edge_faces[e][1] = t;
+    }
+    L.face_edges[t][k] = e;
+  }
+  return true;
+}
+
+void refine_topology(const LevelTopology& c, LevelTopology* out) {
+  const uint32_t V = c.vertex_count, E = c.edge_count();
+  const uint32_t F = static_cast<uint32_t>(c.triangles.size());
+  LevelTopology& f = *out;
+  f.vertex_count = V + E;
+  f.triangles.resize(size_t(4) * F);
+  f.face_edges.resize(size_t(4) * F);
+  f.edge_vertices.resize(size_t(2) * E + size_t(3) * F);
+  f.edge_faces.assign(size_t(2) * E + size_t(3) * F, {kNoFace, kNoFace});
+
+  for (uint32_t e = 0; e < E; ++e) {
+    const uint32_t m = V + e;
+    f.edge_vertices[2 * e] = {c.edge_vertices[e][0], m};
+    f.edge_vertices[2 * e + 1] = {m, c.edge_vertices[e][1]};
+  }
+  // Half of coarse edge e that touches vertex x.
+  auto half = [&](uint32_t e, uint32_t x) { return c.edge_vertices[e][0] == x ? 2 * e : 2 * e + 1; };
+  auto add_face = [&](uint32_t edge, uint32_t face) {
+    auto& ef = f.edge_faces[edge];
+    (ef[0] == kNoFace ? ef[0] : ef[1]) = face;
+  };
+
+  for (uint32_t t = 0; t < F; ++t) {
+    const Tri& tri = c.triangles[t];
+    const uint32_t a = tri[0], b = tri[1], cc = tri[2];
+    const uint32_t e0 = c.face_edges[t][0], e1 = c.face_edges[t][1], e2 = c.face_edges[t][2];
+    const uint32_t m0 = V + e0, m1 = V + e1, m2 = V + e2;
+    const uint32_t i0 = 2 * E + 3 * t, i1 = i0 + 1, i2 = i0 + 2;
+    f.edge_vertices[i0] = {m0, m2};
+    f.edge_vertices[i1] = {m1, m0};
+    f.edge_vertices[i2] = {m2, m1};
+
+    const uint32_t t0 = 4 * t, t1 = t0 + 1, t2 = t0 + 2, t3 = t0 + 3;
+    f.triangles[t0] = {a, m0, m2};
+    f.triangles[t1] = {m0, b, m1};
+    f.triangles[t2] = {m2, m1, cc};
+    f.triangles[t3] = {m0, m1, m2};
+    f.face_edges[t0] = {half(e0, a), i0, half(e2, a)};
+    f.face_edges[t1] = {half(e0, b), half(e1, b), i1};
+    f.face_edges[t2] = {i2, half(e1, cc), half(e2, cc)};
+    f.face_edges[t3] = {i1, i2, i0};
+  }
+  // Faces of every fine edge, in the order fixed by the spec: halves take the corner
+  // children of the coarse edge's faces in the coarse edge's face order; interior edges
+  // take the corner child first, then the centre child.
+  for (uint32_t e = 0; e < E; ++e) {
+    for (int s = 0; s < 2; ++s) {
+      const uint32_t t = c.edge_faces[e][s];
+      if (t == kNoFace) continue;
+      const Tri& tri = c.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        if (tri[k] == c.edge_vertices[e][0]) add_face(2 * e, 4 * t + k);
+        if (tri[k] == c.edge_vertices[e][1]) add_face(2 * e + 1, 4 * t + k);
+      }
+    }
+  }
+  for (uint32_t t = 0; t < F; ++t) {
+    const uint32_t i0 = 2 * E + 3 * t;
+    f.edge_faces[i0] = {4 * t + 0, 4 * t + 3};
+    f.edge_faces[i0 + 1] = {4 * t + 1, 4 * t + 3};
+    f.edge_faces[i0 + 2] = {4 * t + 2, 4 * t + 3};
+  }
+}
+
+LevelCounts level_counts(uint64_t v, uint64_t e, uint64_t t, int levels) {
+  const uint64_t kMax = UINT64_MAX / 8;
+  for (int l = 0; l < levels; ++l) {
+    if (v > kMax || e > kMax || t > kMax) return {UINT64_MAX, UINT64_MAX, UINT64_MAX};
+    const uint64_t nv = v + e, ne = 2 * e + 3 * t, nt = 4 * t;
+    v = nv;
+    e = ne;
+    t = nt;
+  }
+  return {v, e, t};
+}
+
+}  // namespace nmsh

@@ -1,0 +1,53 @@
+// Connectivity of the semi-regular pyramid and its canonical vertex order (normative,
+// spec/nmsh-format.md "Canonical order"). Everything here follows from the base
+// triangles alone, so encoder and decoder number every vertex the same way.
+//
+// Level l has vertices 0..V-1, triangles, and edges numbered 0..E-1. Refining:
+//  - even vertices keep their numbers; the odd vertex of coarse edge e is V + e;
+//  - coarse triangle t = (a,b,c) with odd vertices m0 (edge a-b), m1 (b-c), m2 (c-a)
+//    becomes 4t+0 = (a,m0,m2), 4t+1 = (m0,b,m1), 4t+2 = (m2,m1,c), 4t+3 = (m0,m1,m2);
+//  - fine edges: 2e and 2e+1 are the halves of coarse edge e at its first and second
+//    endpoint, 2E + 3t + j the interior edges of t (j=0: m0-m2, j=1: m1-m0, j=2: m2-m1).
+// Base edges are numbered by first use, scanning triangles in order and each
+// triangle's edges corner 0->1, 1->2, 2->0; an edge's first endpoint is where it was
+// first used from.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/mesh.h"
+
+namespace nmsh {
+
+inline constexpr uint32_t kNoFace = 0xFFFFFFFFu;
+
+struct LevelTopology {
+  uint32_t vertex_count = 0;
+  std::vector<Tri> triangles;
+  std::vector<std::array<uint32_t, 2>> edge_vertices;  // (first, second) endpoint
+  std::vector<std::array<uint32_t, 2>> edge_faces;     // first user, other (kNoFace on a boundary)
+  std::vector<std::array<uint32_t, 3>> face_edges;     // edge of corner k -> k+1
+
+  uint32_t edge_count() const { return static_cast<uint32_t>(edge_vertices.size()); }
+};
+
+// Topology of the base mesh. False with a message when a triangle has an index out of
+// range or a repeated index, an edge has more than two triangles, or two triangles use
+// an edge in the same direction (the base must be an oriented manifold, possibly with
+// boundary). O(F log F).
+bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_count, LevelTopology* out,
+                         std::string* error);
+
+// One 1-to-4 refinement. Linear time, no searching.
+void refine_topology(const LevelTopology& coarse, LevelTopology* fine);
+
+// Vertex and triangle counts after `levels` refinements of a base, computed without
+// building anything (used to validate headers before allocating). Saturates at UINT64_MAX.
+struct LevelCounts {
+  uint64_t vertices, edges, triangles;
+};
+LevelCounts level_counts(uint64_t vertices, uint64_t edges, uint64_t triangles, int levels);
+
+}  // namespace nmsh
