@@ -65,7 +65,7 @@ if(NOT NMSH_DECODER_ONLY)
   # codec/: the encoder side, one library per stage.
   nmsh_module(nmsh_mesh codec/mesh nmsh_common)                    # validation, repair, topology, generators
   nmsh_module(nmsh_geometry codec/geometry nmsh_common Threads::Threads)  # BVH, sampling, Metro distance
-  nmsh_module(nmsh_param codec/param nmsh_mesh nmsh_geometry Eigen3::Eigen OpenMeshCore)  # MAPS
+  nmsh_module(nmsh_param codec/param nmsh_mesh nmsh_geometry nmsh_decoder Eigen3::Eigen OpenMeshCore)  # MAPS
   nmsh_module(nmsh_remesh codec/remesh nmsh_param nmsh_decoder Eigen3::Eigen)  # INM / VNM / VVM
   nmsh_module(nmsh_encode codec/encode nmsh_remesh nmsh_decoder zstd::libzstd_shared)  # quantize, entropy code
   add_library(nmsh_codec INTERFACE)
