@@ -10,6 +10,23 @@
 
 namespace nmsh {
 
+// Exact closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection
+// 5.1.5). A zero-area triangle is treated as its longest segment or a point: the result
+// is always finite for finite input. b[] are barycentric weights of a, b, c.
+struct PointTriangle {
+  Vec3 point;
+  double b[3];
+  double dist2;
+};
+PointTriangle closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+// Line o + t*d against triangle (a, b, c) (Moller-Trumbore in double). Accepts
+// barycentrics down to -1e-9 so that a line through a shared edge or vertex is never
+// lost between two faces. Lines (nearly) parallel to the plane, and zero-area
+// triangles, do not hit. On a hit sets t and the barycentric weights of a, b, c.
+bool line_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c,
+                   double& t, double bary[3]);
+
 class TriangleBVH {
  public:
   // Keeps a reference to `mesh`: the mesh must outlive the BVH and not change.
@@ -34,11 +51,14 @@ class TriangleBVH {
   };
   // Every intersection of the line origin + t*dir, t in [tmin, tmax], with the mesh,
   // appended to `hits` (cleared first) sorted by |t| ascending. Robust at shared
-  // edges/vertices: a line through an edge reports it at least once.
+  // edges/vertices: a line through an edge reports it at least once; hits at the same t
+  // (within 1e-9 of the mesh size) on faces that share a vertex are merged into one, so
+  // a line through a vertex of a closed surface counts one crossing there.
   void intersect_line(const Vec3& origin, const Vec3& dir, double tmin, double tmax,
                       std::vector<LineHit>& hits) const;
 
   const Mesh& mesh() const { return mesh_; }
+  size_t num_nodes() const { return nodes_.size(); }
 
  private:
   struct Node {
@@ -49,6 +69,8 @@ class TriangleBVH {
   const Mesh& mesh_;
   std::vector<Node> nodes_;
   std::vector<uint32_t> order_;  // triangle indices, grouped by leaf
+  std::vector<Vec3> corners_;    // 3 corners per entry of order_, same order (cache-friendly)
+  double scale_ = 0;             // bounding-box diagonal: scale for the line-query tolerances
   friend struct BVHBuilder;
 };
 

@@ -1,0 +1,408 @@
+// TriangleBVH: binned-SAH build over a flat node array, closest-point and line queries.
+// All queries are const and allocation-free except `hits`, so any number of threads may
+// query one BVH at once.
+#include "codec/geometry/bvh.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nmsh {
+
+namespace {
+
+constexpr int kBins = 16;
+constexpr uint32_t kLeafSize = 4;       // a range this small is always a leaf
+constexpr uint32_t kMaxLeafSize = 16;   // above this SAH may not choose a leaf
+constexpr int kMaxSahDepth = 64;        // deeper: median split, so depth stays < kStackSize
+constexpr int kStackSize = 128;
+
+struct Box {
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  void add(const Vec3& p) { lo = vmin(lo, p); hi = vmax(hi, p); }
+  void add(const Box& b) { lo = vmin(lo, b.lo); hi = vmax(hi, b.hi); }
+  bool empty() const { return hi.x < lo.x; }
+  double half_area() const {
+    if (empty()) return 0;
+    const Vec3 d = hi - lo;
+    return d.x * d.y + d.y * d.z + d.z * d.x;
+  }
+};
+
+// Squared distance from p to an axis-aligned box (0 inside).
+inline double box_dist2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double v = p[k];
+    const double e = v < lo[k] ? lo[k] - v : (v > hi[k] ? v - hi[k] : 0.0);
+    d2 += e * e;
+  }
+  return d2;
+}
+
+}  // namespace
+
+namespace {
+
+// Closest point on segment [a, b] to p, as parameter s in [0, 1].
+inline double segment_param(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = norm2(ab);
+  if (!(len2 > 0)) return 0;
+  return std::clamp(dot(p - a, ab) / len2, 0.0, 1.0);
+}
+
+// Zero-area triangle: the closest of its three edges (which contain every point of it).
+PointTriangle closest_on_degenerate(const Vec3& p, const Vec3* v) {
+  PointTriangle best{v[0], {1, 0, 0}, norm2(p - v[0])};
+  for (int e = 0; e < 3; ++e) {
+    const int i = e, j = (e + 1) % 3;
+    const double s = segment_param(p, v[i], v[j]);
+    const Vec3 q = v[i] + (v[j] - v[i]) * s;
+    const double d2 = norm2(p - q);
+    if (d2 < best.dist2) {
+      best.point = q;
+      best.dist2 = d2;
+      best.b[0] = best.b[1] = best.b[2] = 0;
+      best.b[i] = 1 - s;
+      best.b[j] += s;
+    }
+  }
+  return best;
+}
+
+inline PointTriangle make_result(const Vec3& p, const Vec3& a, const Vec3& ab, const Vec3& ac, double v, double w) {
+  PointTriangle r;
+  r.point = a + ab * v + ac * w;
+  r.b[0] = 1 - v - w;
+  r.b[1] = v;
+  r.b[2] = w;
+  r.dist2 = norm2(p - r.point);
+  return r;
+}
+
+// num / den where den > 0 in exact arithmetic; 0 when rounding made it vanish.
+inline double safe_ratio(double num, double den) { return den > 0 ? std::clamp(num / den, 0.0, 1.0) : 0.0; }
+
+}  // namespace
+
+PointTriangle closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a;
+  if (!(norm2(cross(ab, ac)) > 0)) {
+    const Vec3 v[3] = {a, b, c};
+    return closest_on_degenerate(p, v);
+  }
+  // Voronoi regions of the vertices, then edges, then the face (Ericson 5.1.5).
+  const Vec3 ap = p - a;
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return make_result(p, a, ab, ac, 0, 0);
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return make_result(p, a, ab, ac, 1, 0);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return make_result(p, a, ab, ac, safe_ratio(d1, d1 - d3), 0);
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return make_result(p, a, ab, ac, 0, 1);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return make_result(p, a, ab, ac, 0, safe_ratio(d2, d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    // Edge bc: point = b + s (c - b) = a + (1-s) ab + s ac.
+    const double s = safe_ratio(d4 - d3, (d4 - d3) + (d5 - d6));
+    return make_result(p, a, ab, ac, 1 - s, s);
+  }
+  const double denom = va + vb + vc;
+  if (!(denom > 0)) {  // only through rounding on an almost flat triangle
+    const Vec3 v[3] = {a, b, c};
+    return closest_on_degenerate(p, v);
+  }
+  const double v = vb / denom, w = vc / denom;
+  return make_result(p, a, ab, ac, v, w);
+}
+
+bool line_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c,
+                   double& t, double bary[3]) {
+  constexpr double kBaryEps = 1e-9;
+  const Vec3 e1 = b - a, e2 = c - a;
+  const Vec3 pvec = cross(d, e2);
+  const double det = dot(e1, pvec);
+  // Relative test: |det| = |d| |e1 x e2| |cos angle(d, normal)|.
+  const double scale = std::sqrt(norm2(d) * norm2(cross(e1, e2)));
+  if (!(std::fabs(det) > 1e-12 * scale) || !(scale > 0)) return false;
+  const double inv = 1.0 / det;
+  const Vec3 tvec = o - a;
+  const double u = dot(tvec, pvec) * inv;
+  if (u < -kBaryEps || u > 1 + kBaryEps) return false;
+  const Vec3 qvec = cross(tvec, e1);
+  const double v = dot(d, qvec) * inv;
+  if (v < -kBaryEps || u + v > 1 + kBaryEps) return false;
+  t = dot(e2, qvec) * inv;
+  bary[0] = 1 - u - v;
+  bary[1] = u;
+  bary[2] = v;
+  return std::isfinite(t);
+}
+
+// Builds nodes_ and order_ from per-triangle boxes and centroids, iteratively.
+struct BVHBuilder {
+  TriangleBVH& bvh;
+  std::vector<Box> tri_box;
+  std::vector<Vec3> centroid;
+
+  explicit BVHBuilder(TriangleBVH& b) : bvh(b) {}
+
+  void build() {
+    const Mesh& m = bvh.mesh_;
+    const uint32_t n = static_cast<uint32_t>(m.triangles.size());
+    tri_box.resize(n);
+    centroid.resize(n);
+    bvh.order_.resize(n);
+    for (uint32_t t = 0; t < n; ++t) {
+      Box b;
+      for (int k = 0; k < 3; ++k) b.add(m.positions[m.triangles[t][k]]);
+      tri_box[t] = b;
+      centroid[t] = (b.lo + b.hi) * 0.5;
+      bvh.order_[t] = t;
+    }
+    bvh.nodes_.clear();
+    if (n == 0) return;
+    bvh.nodes_.reserve(2 * static_cast<size_t>(n) / kLeafSize + 2);
+    bvh.nodes_.push_back({});
+    struct Work { uint32_t node, first, count; int depth; };
+    std::vector<Work> work{{0, 0, n, 0}};
+    while (!work.empty()) {
+      const Work w = work.back();
+      work.pop_back();
+      Box bounds;
+      for (uint32_t i = w.first; i < w.first + w.count; ++i) bounds.add(tri_box[bvh.order_[i]]);
+      bvh.nodes_[w.node].lo = bounds.lo;
+      bvh.nodes_[w.node].hi = bounds.hi;
+      const uint32_t left_count = w.count <= kLeafSize ? 0 : split(w.first, w.count, bounds, w.depth);
+      if (left_count == 0) {
+        bvh.nodes_[w.node].first = w.first;
+        bvh.nodes_[w.node].count = w.count;
+        continue;
+      }
+      const uint32_t left = static_cast<uint32_t>(bvh.nodes_.size());
+      bvh.nodes_.push_back({});
+      bvh.nodes_.push_back({});
+      bvh.nodes_[w.node].first = left;
+      bvh.nodes_[w.node].count = 0;
+      work.push_back({left + 1, w.first + left_count, w.count - left_count, w.depth + 1});
+      work.push_back({left, w.first, left_count, w.depth + 1});
+    }
+    copy_triangles();
+  }
+
+  // Partitions order_[first, first+count) and returns the size of the left part, or 0
+  // to make a leaf. Binned SAH on centroids; median split when SAH cannot separate.
+  uint32_t split(uint32_t first, uint32_t count, const Box& bounds, int depth) {
+    uint32_t* ids = bvh.order_.data() + first;
+    Box cbox;
+    for (uint32_t i = 0; i < count; ++i) cbox.add(centroid[ids[i]]);
+    int axis = 0;
+    const Vec3 ext = cbox.hi - cbox.lo;
+    if (ext.y > ext[axis]) axis = 1;
+    if (ext.z > ext[axis]) axis = 2;
+    if (!(ext[axis] > 0)) return median_split(ids, count, axis);  // all centroids coincide
+    if (depth >= kMaxSahDepth) return median_split(ids, count, axis);
+
+    double best_cost = static_cast<double>(count);  // leaf cost (intersection cost 1, traversal ~1)
+    int best_axis = -1, best_bin = -1;
+    for (int a = 0; a < 3; ++a) {
+      if (!(ext[a] > 0)) continue;
+      Box bin_box[kBins];
+      uint32_t bin_count[kBins] = {};
+      const double scale = kBins / ext[a];
+      for (uint32_t i = 0; i < count; ++i) {
+        const int b = bin_of(centroid[ids[i]][a], cbox.lo[a], scale);
+        bin_box[b].add(tri_box[ids[i]]);
+        ++bin_count[b];
+      }
+      // Sweep: right-side areas/counts first, then left side while evaluating cuts.
+      double right_area[kBins];
+      uint32_t right_count[kBins];
+      Box acc;
+      uint32_t cnt = 0;
+      for (int b = kBins - 1; b > 0; --b) {
+        acc.add(bin_box[b]);
+        cnt += bin_count[b];
+        right_area[b] = acc.half_area();
+        right_count[b] = cnt;
+      }
+      acc = Box();
+      cnt = 0;
+      const double inv_area = 1.0 / std::max(bounds.half_area(), 1e-300);
+      for (int b = 0; b < kBins - 1; ++b) {
+        acc.add(bin_box[b]);
+        cnt += bin_count[b];
+        if (cnt == 0 || right_count[b + 1] == 0) continue;
+        const double cost = 1.0 + (acc.half_area() * cnt + right_area[b + 1] * right_count[b + 1]) * inv_area;
+        if (cost < best_cost) { best_cost = cost; best_axis = a; best_bin = b; }
+      }
+    }
+    if (best_axis < 0) {
+      if (count <= kMaxLeafSize) return 0;
+      return median_split(ids, count, axis);
+    }
+    const double scale = kBins / ext[best_axis];
+    uint32_t* mid = std::partition(ids, ids + count, [&](uint32_t t) {
+      return bin_of(centroid[t][best_axis], cbox.lo[best_axis], scale) <= best_bin;
+    });
+    const uint32_t left = static_cast<uint32_t>(mid - ids);
+    if (left == 0 || left == count) return median_split(ids, count, axis);
+    return left;
+  }
+
+  static int bin_of(double c, double lo, double scale) {
+    const int b = static_cast<int>((c - lo) * scale);
+    return std::clamp(b, 0, kBins - 1);
+  }
+
+  uint32_t median_split(uint32_t* ids, uint32_t count, int axis) {
+    const uint32_t half = count / 2;
+    std::nth_element(ids, ids + half, ids + count, [&](uint32_t a, uint32_t b) {
+      const double ca = centroid[a][axis], cb = centroid[b][axis];
+      return ca < cb || (ca == cb && a < b);  // total order: deterministic layout
+    });
+    return half;
+  }
+
+  // Leaf-ordered copy of the corner positions: queries read contiguous memory.
+  void copy_triangles() {
+    const Mesh& m = bvh.mesh_;
+    bvh.corners_.resize(3 * bvh.order_.size());
+    for (size_t i = 0; i < bvh.order_.size(); ++i)
+      for (int k = 0; k < 3; ++k) bvh.corners_[3 * i + k] = m.positions[m.triangles[bvh.order_[i]][k]];
+    BBox all;
+    for (const Vec3& p : bvh.corners_) all.add(p);
+    bvh.scale_ = all.diagonal();
+  }
+};
+
+TriangleBVH::TriangleBVH(const Mesh& mesh) : mesh_(mesh) {
+  BVHBuilder builder(*this);
+  builder.build();
+}
+
+TriangleBVH::Closest TriangleBVH::closest_point(const Vec3& p, double max_dist2) const {
+  Closest best;
+  if (nodes_.empty()) return best;
+  double best_d2 = max_dist2;
+  uint32_t stack[kStackSize];
+  int sp = 0;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const Node& node = nodes_[stack[--sp]];
+    if (box_dist2(p, node.lo, node.hi) > best_d2) continue;
+    if (node.count > 0) {
+      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+        const PointTriangle r = closest_point_on_triangle(p, corners_[3 * i], corners_[3 * i + 1], corners_[3 * i + 2]);
+        // <= so that a query whose bound equals the answer still finds it; the
+        // first face reaching the minimum wins, in a fixed traversal order.
+        if (r.dist2 < best.dist2 && r.dist2 <= best_d2) {
+          best_d2 = r.dist2;
+          best.dist2 = r.dist2;
+          best.face = order_[i];
+          best.point = r.point;
+          for (int k = 0; k < 3; ++k) best.b[k] = r.b[k];
+        }
+      }
+      continue;
+    }
+    // Visit the nearer child first; push it last.
+    const uint32_t l = node.first, r = node.first + 1;
+    const double dl = box_dist2(p, nodes_[l].lo, nodes_[l].hi);
+    const double dr = box_dist2(p, nodes_[r].lo, nodes_[r].hi);
+    const bool left_first = dl <= dr;
+    const uint32_t near = left_first ? l : r, far = left_first ? r : l;
+    const double dnear = left_first ? dl : dr, dfar = left_first ? dr : dl;
+    if (dfar <= best_d2) stack[sp++] = far;
+    if (dnear <= best_d2) stack[sp++] = near;
+  }
+  return best;
+}
+
+namespace {
+
+// Does the line o + t*d (t in [t0, t1]) meet the box padded by `pad`? Handles d[k] == 0.
+inline bool line_hits_box(const Vec3& o, const Vec3& inv, const Vec3& d, double t0, double t1,
+                          const Vec3& lo, const Vec3& hi, double pad) {
+  for (int k = 0; k < 3; ++k) {
+    const double l = lo[k] - pad, h = hi[k] + pad;
+    if (d[k] == 0) {
+      if (o[k] < l || o[k] > h) return false;
+      continue;
+    }
+    double ta = (l - o[k]) * inv[k], tb = (h - o[k]) * inv[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+bool share_vertex(const Tri& a, const Tri& b) {
+  for (uint32_t x : a)
+    for (uint32_t y : b)
+      if (x == y) return true;
+  return false;
+}
+
+double min_bary(const TriangleBVH::LineHit& h) { return std::min({h.b[0], h.b[1], h.b[2]}); }
+
+}  // namespace
+
+void TriangleBVH::intersect_line(const Vec3& origin, const Vec3& dir, double tmin, double tmax,
+                                 std::vector<LineHit>& hits) const {
+  hits.clear();
+  if (nodes_.empty() || !(norm2(dir) > 0) || !is_finite(origin) || !is_finite(dir) || tmin > tmax) return;
+  const Vec3 inv{1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z};
+  // Boxes are padded a little so that hits accepted by the barycentric epsilon
+  // (just outside a triangle) are never culled by the traversal.
+  const double pad = 1e-9 * scale_ + 1e-300;
+  uint32_t stack[kStackSize];
+  int sp = 0;
+  stack[sp++] = 0;
+  while (sp > 0) {
+    const Node& node = nodes_[stack[--sp]];
+    if (!line_hits_box(origin, inv, dir, tmin, tmax, node.lo, node.hi, pad)) continue;
+    if (node.count == 0) {
+      stack[sp++] = node.first + 1;
+      stack[sp++] = node.first;
+      continue;
+    }
+    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+      LineHit h;
+      if (line_triangle(origin, dir, corners_[3 * i], corners_[3 * i + 1], corners_[3 * i + 2], h.t, h.b) &&
+          h.t >= tmin && h.t <= tmax) {
+        h.face = order_[i];
+        hits.push_back(h);
+      }
+    }
+  }
+  // A line through a shared edge or vertex hits every face around it at the same t:
+  // keep one hit per such cluster (the one deepest inside its face).
+  std::sort(hits.begin(), hits.end(), [](const LineHit& a, const LineHit& b) {
+    return a.t < b.t || (a.t == b.t && a.face < b.face);
+  });
+  const double ttol = 1e-9 * scale_ / norm(dir);
+  size_t kept = 0, cluster = 0;
+  for (size_t i = 0; i < hits.size(); ++i) {
+    if (kept > 0 && hits[i].t - hits[kept - 1].t > ttol) cluster = kept;
+    bool merged = false;
+    for (size_t j = cluster; j < kept; ++j) {
+      if (!share_vertex(mesh_.triangles[hits[j].face], mesh_.triangles[hits[i].face])) continue;
+      if (min_bary(hits[i]) > min_bary(hits[j])) hits[j] = hits[i];
+      merged = true;
+      break;
+    }
+    if (!merged) hits[kept++] = hits[i];
+  }
+  hits.resize(kept);
+  std::stable_sort(hits.begin(), hits.end(),
+                   [](const LineHit& a, const LineHit& b) { return std::fabs(a.t) < std::fabs(b.t); });
+}
+
+}  // namespace nmsh

@@ -1,0 +1,155 @@
+// Metro distance: sampling, BVH closest points in Morton order, chunked 2-thread reduction.
+#include "codec/geometry/distance.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "codec/geometry/bvh.h"
+#include "codec/geometry/sampling.h"
+
+namespace nmsh {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr size_t kChunk = 4096;  // fixed work unit: results do not depend on thread count
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Sums {
+  double max = 0, sum = 0, sum2 = 0;
+  size_t n = 0;
+};
+
+// Distances of `points` (Morton-sorted) to `target`, folded into one Sums per chunk.
+// Within a chunk each query is bounded by the distance to the previous sample's closest
+// point: that point lies on the surface, so the true answer is never farther.
+void measure_chunk(const std::vector<Vec3>& points, size_t begin, size_t end, const TriangleBVH& target,
+                   double floor, double tiny2, Sums& out) {
+  Sums s;
+  Vec3 prev;
+  bool have_prev = false;
+  for (size_t i = begin; i < end; ++i) {
+    const Vec3& p = points[i];
+    TriangleBVH::Closest c;
+    if (have_prev) c = target.closest_point(p, norm2(p - prev) * (1 + 1e-9) + tiny2);
+    if (c.face == UINT32_MAX) c = target.closest_point(p);
+    double d = kInf;
+    if (c.face != UINT32_MAX) {
+      prev = c.point;
+      have_prev = true;
+      d = std::sqrt(c.dist2);
+      if (d <= floor) d = 0;
+    }
+    s.max = std::max(s.max, d);
+    s.sum += d;
+    s.sum2 += d * d;
+    ++s.n;
+  }
+  out = s;
+}
+
+Sums measure(const std::vector<Vec3>& points, const TriangleBVH& target, double floor, double tiny2, int threads) {
+  const size_t chunks = (points.size() + kChunk - 1) / kChunk;
+  std::vector<Sums> partial(chunks);
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t c; (c = next.fetch_add(1)) < chunks;)
+      measure_chunk(points, c * kChunk, std::min(points.size(), (c + 1) * kChunk), target, floor, tiny2, partial[c]);
+  };
+  const size_t nthreads = std::clamp<size_t>(threads, 1, std::max<size_t>(chunks, 1));
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < nthreads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  Sums total;
+  for (const Sums& s : partial) {  // chunk order: bit-identical for any thread count
+    total.max = std::max(total.max, s.max);
+    total.sum += s.sum;
+    total.sum2 += s.sum2;
+    total.n += s.n;
+  }
+  return total;
+}
+
+// One surface prepared for measuring: its BVH (as target) and its samples (as source).
+struct Side {
+  const Mesh& mesh;
+  std::unique_ptr<TriangleBVH> bvh;
+  std::vector<Vec3> samples, vertices;
+  Side(const Mesh& m, size_t n, uint64_t seed) : mesh(m) {
+    bvh = std::make_unique<TriangleBVH>(m);
+    sample_surface(m, n, seed, samples);
+    sort_morton(samples);
+    vertices = referenced_vertices(m);
+    sort_morton(vertices);
+  }
+};
+
+double max_abs_coordinate(const Mesh& m) {
+  double r = 0;
+  for (const Vec3& p : m.positions) r = std::max({r, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+  return r;
+}
+
+DirectedDistance directed(const Side& from, const Side& to, double diag, double floor, double tiny2, int threads) {
+  const auto t0 = Clock::now();
+  const Sums area = measure(from.samples, *to.bvh, floor, tiny2, threads);
+  const Sums verts = measure(from.vertices, *to.bvh, floor, tiny2, threads);
+  const Sums& avg = area.n > 0 ? area : verts;  // zero-area surface: its vertices are all there is
+  DirectedDistance d;
+  d.samples = area.n;
+  d.vertices = verts.n;
+  d.max_abs = std::max(area.max, verts.max);
+  d.mean_abs = avg.n > 0 ? avg.sum / static_cast<double>(avg.n) : 0.0;
+  d.rms_abs = avg.n > 0 ? std::sqrt(avg.sum2 / static_cast<double>(avg.n)) : 0.0;
+  const auto frac = [diag](double x) { return diag > 0 ? x / diag : (x == 0 ? 0.0 : kInf); };
+  d.max = frac(d.max_abs);
+  d.mean = frac(d.mean_abs);
+  d.rms = frac(d.rms_abs);
+  d.seconds = seconds_since(t0);
+  return d;
+}
+
+}  // namespace
+
+DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options) {
+  const auto t0 = Clock::now();
+  const int threads = std::max(1, options.threads);
+  // Prepare the two sides concurrently (BVH build and sampling are serial each).
+  std::unique_ptr<Side> side_b;
+  std::thread prep;
+  const uint64_t seed_b = options.seed ^ 0x5bd1e9955bd1e995ULL;  // B's samples independent of A's
+  if (threads > 1) prep = std::thread([&] { side_b = std::make_unique<Side>(b, options.samples, seed_b); });
+  Side side_a(a, options.samples, options.seed);
+  if (threads > 1) prep.join();
+  else side_b = std::make_unique<Side>(b, options.samples, seed_b);
+
+  DistanceReport r;
+  r.diag = bounding_box(referenced_vertices(a)).diagonal();
+  const double floor = 16 * DBL_EPSILON * std::max(max_abs_coordinate(a), max_abs_coordinate(b));
+  const double tiny2 = floor * floor;
+  r.a_to_b = directed(side_a, *side_b, r.diag, floor, tiny2, threads);
+  r.b_to_a = directed(*side_b, side_a, r.diag, floor, tiny2, threads);
+  r.hausdorff_abs = std::max(r.a_to_b.max_abs, r.b_to_a.max_abs);
+  r.mean_abs = std::max(r.a_to_b.mean_abs, r.b_to_a.mean_abs);
+  r.rms_abs = std::max(r.a_to_b.rms_abs, r.b_to_a.rms_abs);
+  r.hausdorff = std::max(r.a_to_b.max, r.b_to_a.max);
+  r.mean = std::max(r.a_to_b.mean, r.b_to_a.mean);
+  r.rms = std::max(r.a_to_b.rms, r.b_to_a.rms);
+  r.psnr = r.rms > 0 ? -20.0 * std::log10(r.rms) : kInf;
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+}  // namespace nmsh

@@ -1,0 +1,52 @@
+// Metro-style distance between two meshes: the project's measuring stick.
+//
+// Both surfaces are sampled by area (codec/geometry/sampling.h); each sample's distance to
+// the other surface is exact (closest point through a TriangleBVH). Every used vertex is
+// also tested, for the maximum only. Per direction: max (one-sided Hausdorff), mean and RMS
+// over the area samples. Symmetric values take the larger direction. Fractions are of A's
+// bounding-box diagonal; PSNR = 20 log10(diag / symmetric RMS), +infinity when RMS is 0.
+//
+// Repeatable: the same meshes and options give bit-identical numbers, for any thread count
+// (samples are processed in fixed chunks, reduced in chunk order).
+// Distances below rounding noise (16 ulps of the largest coordinate magnitude of the two
+// meshes) count as 0, so a mesh measured against itself gives exactly 0 and PSNR infinity.
+// Never throws on valid meshes; an empty target gives infinite distances, a zero-area
+// source is measured by its vertices only. Indices must be in range (validate first).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "common/mesh.h"
+
+namespace nmsh {
+
+struct DistanceOptions {
+  size_t samples = 1000000;  // area samples per surface (expected count)
+  uint64_t seed = 1;
+  int threads = 2;
+};
+
+struct DirectedDistance {
+  // Fractions of A's bounding-box diagonal.
+  double max = 0, mean = 0, rms = 0;
+  // The same in mesh units.
+  double max_abs = 0, mean_abs = 0, rms_abs = 0;
+  size_t samples = 0;   // area samples (mean, RMS and max)
+  size_t vertices = 0;  // vertices tested (max only)
+  double seconds = 0;   // time of the queries in this direction
+};
+
+struct DistanceReport {
+  DirectedDistance a_to_b;  // samples of A, distances to B
+  DirectedDistance b_to_a;
+  // Symmetric: the larger of the two directions; fractions of diag.
+  double hausdorff = 0, mean = 0, rms = 0;
+  double hausdorff_abs = 0, mean_abs = 0, rms_abs = 0;
+  double psnr = 0;     // dB; +infinity when rms is 0
+  double diag = 0;     // A's bounding-box diagonal
+  double seconds = 0;  // wall time of the whole measurement (BVH, sampling, queries)
+};
+
+DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options = {});
+
+}  // namespace nmsh

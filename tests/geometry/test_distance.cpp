@@ -1,0 +1,321 @@
+// Metro distance: known answers (self, translated cube, concentric spheres), sampling
+// exactness, determinism, degenerate and empty inputs.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <string>
+#include <utility>
+
+#include "codec/geometry/distance.h"
+#include "codec/geometry/sampling.h"
+#include "common/mesh_io.h"
+
+using namespace nmsh;
+
+namespace {
+
+Mesh icosphere(int levels, double radius) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  Mesh m;
+  m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  m.triangles = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+  for (Vec3& p : m.positions) p = p / norm(p);
+  for (int l = 0; l < levels; ++l) {
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+    auto midpoint = [&](uint32_t a, uint32_t b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      const Vec3 p = m.positions[a] + m.positions[b];
+      m.positions.push_back(p / norm(p));
+      return mid[key] = static_cast<uint32_t>(m.positions.size() - 1);
+    };
+    std::vector<Tri> next;
+    for (const Tri& f : m.triangles) {
+      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]), ca = midpoint(f[2], f[0]);
+      next.push_back({f[0], ab, ca});
+      next.push_back({f[1], bc, ab});
+      next.push_back({f[2], ca, bc});
+      next.push_back({ab, bc, ca});
+    }
+    m.triangles.swap(next);
+  }
+  for (Vec3& p : m.positions) p = p * radius;
+  return m;
+}
+
+// Surface of the unit cube [0,1]^3, each face a k x k grid of quads (faces not welded:
+// the distance does not care).
+Mesh grid_cube(int k) {
+  Mesh m;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const uint32_t base = static_cast<uint32_t>(m.positions.size());
+      for (int j = 0; j <= k; ++j)
+        for (int i = 0; i <= k; ++i) {
+          Vec3 p;
+          p[axis] = side;
+          p[(axis + 1) % 3] = double(i) / k;
+          p[(axis + 2) % 3] = double(j) / k;
+          m.positions.push_back(p);
+        }
+      for (int j = 0; j < k; ++j)
+        for (int i = 0; i < k; ++i) {
+          const uint32_t v = base + j * (k + 1) + i;
+          m.triangles.push_back({v, v + 1, v + k + 2});
+          m.triangles.push_back({v, v + k + 2, v + k + 1});
+        }
+    }
+  return m;
+}
+
+Mesh transformed(Mesh m, double scale, const Vec3& shift) {
+  for (Vec3& p : m.positions) p = p * scale + shift;
+  return m;
+}
+
+Vec3 rotate(const Vec3& p) {
+  const Vec3 k = Vec3{0.3, -0.5, 0.8} / norm(Vec3{0.3, -0.5, 0.8});
+  const double c = std::cos(0.7), s = std::sin(0.7);
+  return p * c + cross(k, p) * s + k * (dot(k, p) * (1 - c));
+}
+
+void check_no_nan(const DistanceReport& r) {
+  for (double x : {r.hausdorff, r.mean, r.rms, r.psnr, r.diag, r.a_to_b.max, r.a_to_b.mean, r.a_to_b.rms,
+                   r.b_to_a.max, r.b_to_a.mean, r.b_to_a.rms})
+    CHECK(!std::isnan(x));
+}
+
+bool same(const DirectedDistance& x, const DirectedDistance& y) {
+  return x.max == y.max && x.mean == y.mean && x.rms == y.rms && x.samples == y.samples && x.vertices == y.vertices;
+}
+
+}  // namespace
+
+TEST_CASE("sampling gives each triangle floor or ceil of its share, inside the triangle") {
+  // Two triangles with areas 1 : 3 and a zero-area one.
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 2, 0}, {5, 0, 0}, {8, 0, 0}, {5, 2, 0}, {9, 9, 9}, {9, 9, 9}};
+  m.triangles = {{0, 1, 2}, {3, 4, 5}, {6, 7, 6}};
+  for (size_t n : {1u, 7u, 1000u, 12345u}) {
+    std::vector<Vec3> pts;
+    std::vector<uint32_t> faces;
+    sample_surface(m, n, 42, pts, &faces);
+    REQUIRE(pts.size() == faces.size());
+    size_t count[3] = {0, 0, 0};
+    for (size_t i = 0; i < pts.size(); ++i) {
+      ++count[faces[i]];
+      const Vec3& p = pts[i];
+      CHECK(p.z == 0);
+      if (faces[i] == 0) CHECK((p.x >= 0 && p.y >= 0 && 2 * p.x + p.y <= 2 + 1e-12));
+      if (faces[i] == 1) CHECK((p.x >= 5 && p.y >= 0 && 2 * (p.x - 5) + 3 * p.y <= 6 + 1e-12));
+    }
+    const double share0 = n * 0.25, share1 = n * 0.75;
+    CHECK(count[0] >= std::floor(share0));
+    CHECK(count[0] <= std::floor(share0) + 1);
+    CHECK(count[1] >= std::floor(share1));
+    CHECK(count[1] <= std::floor(share1) + 1);
+    CHECK(count[2] == 0);
+  }
+  // Uniform inside: the mean of many samples is the centroid.
+  std::vector<Vec3> pts;
+  Mesh one;
+  one.positions = {{0, 0, 0}, {3, 0, 0}, {0, 3, 0}};
+  one.triangles = {{0, 1, 2}};
+  sample_surface(one, 200000, 9, pts);
+  Vec3 mean;
+  for (const Vec3& p : pts) mean += p;
+  mean = mean / static_cast<double>(pts.size());
+  CHECK(mean.x == doctest::Approx(1.0).epsilon(0.005));
+  CHECK(mean.y == doctest::Approx(1.0).epsilon(0.005));
+}
+
+TEST_CASE("sampling is deterministic and seed-dependent; Morton order is a coherent permutation") {
+  const Mesh m = icosphere(3, 1.0);
+  std::vector<Vec3> a, b, c;
+  sample_surface(m, 5000, 1, a);
+  sample_surface(m, 5000, 1, b);
+  sample_surface(m, 5000, 2, c);
+  CHECK(a == b);
+  CHECK(a != c);
+  // Scatter the samples (face order is already fairly coherent), then sort.
+  Rng rng(3);
+  for (size_t i = a.size() - 1; i > 0; --i) std::swap(a[i], a[rng.next() % (i + 1)]);
+  std::vector<Vec3> sorted = a;
+  sort_morton(sorted);
+  auto key = [](const Vec3& p, const Vec3& q) { return std::tie(p.x, p.y, p.z) < std::tie(q.x, q.y, q.z); };
+  std::vector<Vec3> x = a, y = sorted;
+  std::sort(x.begin(), x.end(), key);
+  std::sort(y.begin(), y.end(), key);
+  CHECK(x == y);
+  auto path = [](const std::vector<Vec3>& p) {
+    double s = 0;
+    for (size_t i = 1; i < p.size(); ++i) s += norm(p[i] - p[i - 1]);
+    return s;
+  };
+  CHECK(path(sorted) < 0.1 * path(a));  // consecutive samples are neighbours
+}
+
+TEST_CASE("a mesh against itself: all zero, PSNR infinite") {
+  const Mesh m = transformed(icosphere(4, 1.0), 3.7, {100, -20, 5});  // away from the origin
+  DistanceOptions opt;
+  opt.samples = 100000;
+  const DistanceReport r = mesh_distance(m, m, opt);
+  CHECK(r.hausdorff == 0);
+  CHECK(r.mean == 0);
+  CHECK(r.rms == 0);
+  CHECK(r.a_to_b.max == 0);
+  CHECK(r.b_to_a.max == 0);
+  CHECK(std::isinf(r.psnr));
+  CHECK(r.psnr > 0);
+  CHECK(r.a_to_b.samples > 99000);
+  CHECK(r.a_to_b.samples < 101000);
+  CHECK(r.a_to_b.vertices == m.positions.size());
+  CHECK(r.diag == doctest::Approx(3.7 * 2 * std::sqrt(3.0)).epsilon(0.05));
+}
+
+TEST_CASE("a real mesh against itself is zero") {
+  Mesh m;
+  std::string error;
+  const std::string path = std::string(NMSH_CORPUS_DIR) + "/fandisk.obj";
+  if (!std::ifstream(path)) {
+    MESSAGE("skipped: " << path << " absent");
+    return;
+  }
+  REQUIRE_MESSAGE(read_mesh(path, m, error), error);
+  DistanceOptions opt;
+  opt.samples = 200000;
+  const DistanceReport r = mesh_distance(m, m, opt);
+  CHECK(r.hausdorff == 0);
+  CHECK(std::isinf(r.psnr));
+}
+
+TEST_CASE("a cube translated along a face normal: Hausdorff is the translation, mean/RMS analytic") {
+  // A = [0,1]^3, B = A + (d,0,0). Max distance d, reached on the whole face x = 0 (and
+  // by symmetry on B's face x = 1+d). Per face of A (area 1 each, 6 in total):
+  //   x = 0: d;  x = 1 (inside B): min(d, distance to the face's border), c = d < 1/2;
+  //   four sides: d - x for x < d, else 0.
+  // mean = (d + (1 - (1-2d)^3)/6 + 4 d^2/2) / 6
+  // mean square = (d^2 + (d^2 - 8d^3/3 + 2d^4) + 4 d^3/3) / 6
+  const double d = 0.3;
+  const Mesh a = grid_cube(8);
+  const Mesh b = transformed(a, 1.0, {d, 0, 0});
+  DistanceOptions opt;
+  opt.samples = 400000;
+  const DistanceReport r = mesh_distance(a, b, opt);
+  const double mean = (d + (1 - std::pow(1 - 2 * d, 3)) / 6 + 2 * d * d) / 6;
+  const double rms = std::sqrt((d * d + (d * d - 8 * d * d * d / 3 + 2 * std::pow(d, 4)) + 4 * d * d * d / 3) / 6);
+  for (const DirectedDistance* dd : {&r.a_to_b, &r.b_to_a}) {
+    CHECK(dd->max_abs == doctest::Approx(d).epsilon(1e-12));
+    CHECK(dd->mean_abs == doctest::Approx(mean).epsilon(0.01));
+    CHECK(dd->rms_abs == doctest::Approx(rms).epsilon(0.01));
+  }
+  MESSAGE("cube: max " << r.hausdorff_abs << " mean " << r.a_to_b.mean_abs << " / " << r.b_to_a.mean_abs
+                       << " (analytic " << mean << ") rms " << r.a_to_b.rms_abs << " / " << r.b_to_a.rms_abs
+                       << " (analytic " << rms << ")");
+  CHECK(r.diag == doctest::Approx(std::sqrt(3.0)).epsilon(1e-15));
+  CHECK(r.hausdorff == doctest::Approx(d / std::sqrt(3.0)).epsilon(1e-12));
+  CHECK(r.rms == doctest::Approx(std::max(r.a_to_b.rms, r.b_to_a.rms)).epsilon(1e-15));
+  CHECK(r.psnr == doctest::Approx(20 * std::log10(std::sqrt(3.0) / r.rms_abs)).epsilon(1e-12));
+}
+
+TEST_CASE("concentric spheres of radius 1 and 1.01: every distance is 0.01") {
+  // Level 6: chordal error (sagitta) about 4.5e-5, under 0.5 % of the 0.01 gap.
+  const Mesh a = icosphere(6, 1.0);
+  SUBCASE("same tessellation, scaled: distances in [0.01 (1 - sagitta), 0.01]") {
+    const Mesh b = transformed(a, 1.01, {0, 0, 0});
+    DistanceOptions opt;
+    opt.samples = 200000;
+    const DistanceReport r = mesh_distance(a, b, opt);
+    for (const DirectedDistance* dd : {&r.a_to_b, &r.b_to_a}) {
+      CHECK(dd->max_abs <= 0.01 * (1 + 1e-12));
+      CHECK(dd->max_abs >= 0.01 * (1 - 1e-4));
+      CHECK(dd->mean_abs >= 0.01 * (1 - 1e-4));
+      CHECK(dd->mean_abs <= dd->rms_abs);
+      CHECK(dd->rms_abs <= dd->max_abs);
+    }
+  }
+  SUBCASE("rotated tessellation: within 1 % of 0.01") {
+    Mesh b = transformed(a, 1.01, {0, 0, 0});
+    for (Vec3& p : b.positions) p = rotate(p);
+    DistanceOptions opt;
+    opt.samples = 200000;
+    const DistanceReport r = mesh_distance(a, b, opt);
+    MESSAGE("spheres: a->b max " << r.a_to_b.max_abs << " mean " << r.a_to_b.mean_abs << " rms " << r.a_to_b.rms_abs
+                                 << "; b->a max " << r.b_to_a.max_abs << " mean " << r.b_to_a.mean_abs << " rms "
+                                 << r.b_to_a.rms_abs << "; psnr " << r.psnr);
+    for (const DirectedDistance* dd : {&r.a_to_b, &r.b_to_a}) {
+      CHECK(dd->max_abs == doctest::Approx(0.01).epsilon(0.01));
+      CHECK(dd->mean_abs == doctest::Approx(0.01).epsilon(0.01));
+      CHECK(dd->rms_abs == doctest::Approx(0.01).epsilon(0.01));
+    }
+    CHECK(r.psnr == doctest::Approx(20 * std::log10(r.diag / 0.01)).epsilon(0.002));
+  }
+}
+
+TEST_CASE("repeatable: same inputs give identical numbers for any thread count") {
+  const Mesh a = icosphere(4, 1.0);
+  Mesh b = a;
+  for (size_t i = 0; i < b.positions.size(); ++i) b.positions[i] = b.positions[i] * (1 + 0.01 * std::sin(double(i)));
+  DistanceOptions opt;
+  opt.samples = 100000;
+  const DistanceReport r1 = mesh_distance(a, b, opt), r2 = mesh_distance(a, b, opt);
+  opt.threads = 1;
+  const DistanceReport r3 = mesh_distance(a, b, opt);
+  opt.threads = 3;
+  const DistanceReport r4 = mesh_distance(a, b, opt);
+  for (const DistanceReport* r : {&r2, &r3, &r4}) {
+    CHECK(same(r1.a_to_b, r->a_to_b));
+    CHECK(same(r1.b_to_a, r->b_to_a));
+    CHECK(r1.psnr == r->psnr);
+  }
+  opt.seed = 2;
+  const DistanceReport r5 = mesh_distance(a, b, opt);
+  CHECK(r5.a_to_b.mean != r1.a_to_b.mean);  // a different sample set...
+  CHECK(r5.a_to_b.mean == doctest::Approx(r1.a_to_b.mean).epsilon(0.02));  // ...measuring the same thing
+  CHECK(r1.hausdorff > 0);
+  CHECK(r1.a_to_b.max >= r1.a_to_b.rms);
+  CHECK(r1.a_to_b.rms >= r1.a_to_b.mean);
+}
+
+TEST_CASE("degenerate triangles, zero-area and empty meshes give no NaN") {
+  const Mesh a = grid_cube(4);
+  Mesh b = a;
+  // B adds a segment-like and a point-like triangle sticking out of the top face.
+  const uint32_t base = static_cast<uint32_t>(b.positions.size());
+  b.positions.push_back({0.5, 0.5, 1});
+  b.positions.push_back({0.5, 0.5, 1});
+  b.positions.push_back({0.5, 0.5, 2});
+  b.triangles.push_back({base, base + 1, base + 2});
+  b.triangles.push_back({base, base, base});
+  DistanceOptions opt;
+  opt.samples = 20000;
+  DistanceReport r = mesh_distance(a, b, opt);
+  check_no_nan(r);
+  CHECK(r.b_to_a.max_abs == doctest::Approx(1.0).epsilon(1e-9));  // B's vertex (0.5,0.5,2) is 1 from the cube
+  CHECK(r.a_to_b.max_abs == 0);
+
+  // A zero-area source is measured by its vertices only.
+  Mesh flat;
+  flat.positions = {{0.5, 0.5, 3}, {0.5, 0.5, 4}, {0.5, 0.5, 5}};
+  flat.triangles = {{0, 1, 2}};
+  r = mesh_distance(flat, a, opt);
+  check_no_nan(r);
+  CHECK(r.a_to_b.samples == 0);
+  CHECK(r.a_to_b.vertices == 3);
+  CHECK(r.a_to_b.max_abs == doctest::Approx(4.0).epsilon(1e-12));
+  CHECK(r.a_to_b.mean_abs == doctest::Approx(3.0).epsilon(1e-12));
+
+  // An empty target: distances are infinite, not NaN.
+  Mesh empty;
+  r = mesh_distance(a, empty, opt);
+  check_no_nan(r);
+  CHECK(std::isinf(r.a_to_b.max));
+  CHECK(r.b_to_a.samples == 0);
+}
