@@ -11,8 +11,11 @@ bool read_off(const std::string& name, const char* data, size_t size, Mesh& out,
   c.hash_comments = true;
   c.skip_space();
   if (c.p >= c.end) return fail(error, name, "empty OFF file");
-  if (!(*c.p >= '0' && *c.p <= '9')) {  // a header keyword, not a count
-    std::string_view kw = c.token();
+  const char* start = c.p;
+  std::string_view kw = c.token();
+  if (kw.find("OFF") == std::string_view::npos && kw.find_first_not_of("+-0123456789") == std::string_view::npos) {
+    c.p = start;  // no header keyword: the file starts with the counts
+  } else {
     if (kw.size() < 3 || kw.substr(kw.size() - 3) != "OFF")
       return fail(error, name, "not an OFF file (header '" + std::string(kw.substr(0, 40)) + "')");
     for (char ch : kw.substr(0, kw.size() - 3))
