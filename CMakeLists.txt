@@ -73,7 +73,7 @@ if(NOT NMSH_DECODER_ONLY)
 
   nmsh_tool(nmdist nmsh_geometry nmsh_mesh)
   nmsh_tool(nmparam nmsh_param)
-  nmsh_tool(nmremesh nmsh_remesh)
+  nmsh_tool(nmremesh nmsh_codec)
   nmsh_tool(nmenc nmsh_codec)
   nmsh_tool(nmdemo nmsh_codec)
   nmsh_tool(nmbench nmsh_codec draco::draco)

@@ -29,4 +29,9 @@ bool read_mesh_from_memory(const std::string& name, MeshFormat fmt, const void* 
 // OBJ or OFF (17 significant digits, lossless for doubles), chosen from the extension.
 bool write_mesh(const std::string& path, const Mesh& m, std::string& error, bool double_precision = false);
 
+// Binary PLY with per-vertex RGB colours (for looking at patch layouts and non-normal
+// vertices); `rgb` has one entry per vertex.
+bool write_colored_ply(const std::string& path, const Mesh& m, const std::vector<std::array<uint8_t, 3>>& rgb,
+                       std::string& error);
+
 }  // namespace nmsh

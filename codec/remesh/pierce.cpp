@@ -1,0 +1,87 @@
+#include "codec/remesh/pierce.h"
+
+#include <cmath>
+
+namespace nmsh {
+
+namespace {
+double dist2d(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+}  // namespace
+
+void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
+                  const std::vector<ParamPoint>& U, const OddPrediction& pred, double aperture, int threads,
+                  PierceResult* out) {
+  const uint32_t E = topo.edge_count();
+  out->normal.assign(E, 0);
+  out->param.assign(E, ParamPoint{});
+  out->point.assign(E, Vec3{});
+  out->t.assign(E, 0.0);
+  const double reach = bounding_box(param.input().positions).diagonal();
+  std::vector<size_t> no_chart_per_thread(std::max(threads, 1), 0);
+
+  // Fallback: a non-normal vertex at the point of R closest to the prediction.
+  auto place_at_closest = [&](size_t e) {
+    const TriangleBVH::Closest c = bvh.closest_point(pred.point[e]);
+    param.invert(SurfacePoint{c.face, {c.b[0], c.b[1], c.b[2]}}, &out->param[e]);
+    out->point[e] = c.point;
+  };
+  auto work = [&](size_t begin, size_t end, size_t* no_chart) {
+    std::vector<TriangleBVH::LineHit> hits;
+    Chart chart, around;
+    for (size_t e = begin; e < end; ++e) {
+      const ParamPoint ends[2] = {U[topo.edge_vertices[e][0]], U[topo.edge_vertices[e][1]]};
+      if (!param.chart_for(ends, 2, &chart)) {
+        // No common chart: the edge spans more than the flattened neighbourhood.
+        place_at_closest(e);
+        ++*no_chart;
+        continue;
+      }
+      Vec2 qa, qb;
+      param.to_plane(chart, ends[0], &qa);
+      param.to_plane(chart, ends[1], &qb);
+      const Vec2 qm{(qa.x + qb.x) * 0.5, (qa.y + qb.y) * 0.5};
+      const double radius = aperture * dist2d(qa, qb);
+      ParamPoint m;
+      if (!param.from_plane(chart, qm, &m)) {
+        // Midpoint outside the chart (a non-convex union).
+        place_at_closest(e);
+        ++*no_chart;
+        continue;
+      }
+      // Judge hits in the chart centred on the midpoint's face: the aperture disk lies
+      // around the midpoint, whichever faces the endpoints sit in.
+      Vec2 qc;
+      if (!param.chart_for(&m, 1, &around) || !param.to_plane(around, m, &qc)) {
+        around = chart;
+        qc = qm;
+      }
+      bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
+      bool accepted = false;
+      for (const auto& h : hits) {  // sorted by |t|: the first acceptable hit is the nearest
+        SurfacePoint s{h.face, {h.b[0], h.b[1], h.b[2]}};
+        ParamPoint u;
+        Vec2 q;
+        if (!param.invert(s, &u) || !param.to_plane(around, u, &q)) continue;
+        if (dist2d(q, qc) > radius) continue;
+        out->normal[e] = 1;
+        out->param[e] = u;
+        out->t[e] = h.t;
+        out->point[e] = pred.point[e] + pred.normal[e] * h.t;
+        accepted = true;
+        break;
+      }
+      if (accepted) continue;
+      out->param[e] = m;
+      param.evaluate(m, nullptr, &out->point[e]);
+    }
+  };
+  const int T = std::max(threads, 1);
+  const size_t chunk = (E + T - 1) / T;
+  parallel_for(T, T, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) work(i * chunk, std::min<size_t>(E, (i + 1) * chunk), &no_chart_per_thread[i]);
+  }, 0);
+  out->no_chart = 0;
+  for (size_t c : no_chart_per_thread) out->no_chart += c;
+}
+
+}  // namespace nmsh

@@ -1,0 +1,198 @@
+#include "codec/remesh/remesher.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "codec/remesh/pierce.h"
+#include "codec/remesh/variational_solve.h"
+#include "format/reconstruct.h"
+
+namespace nmsh {
+
+const char* method_name(RemeshMethod m) {
+  switch (m) {
+    case RemeshMethod::INM: return "inm";
+    case RemeshMethod::VNM: return "vnm";
+    case RemeshMethod::VVM: return "vvm";
+  }
+  return "?";
+}
+
+bool parse_method(const std::string& s, RemeshMethod* m) {
+  if (s == "inm") *m = RemeshMethod::INM;
+  else if (s == "vnm") *m = RemeshMethod::VNM;
+  else if (s == "vvm") *m = RemeshMethod::VVM;
+  else return false;
+  return true;
+}
+
+int auto_levels(size_t base_triangles, size_t input_triangles) {
+  int L = 0;
+  for (size_t f = std::max<size_t>(base_triangles, 1); f < input_triangles && L < 12; f *= 4) ++L;
+  return std::max(L, 1);
+}
+
+namespace {
+
+int32_t quantize(double x, double step) {
+  const double q = std::nearbyint(x / step);
+  const double lim = 1073741823.0;  // 2^30 - 1: far beyond any sane coefficient
+  return static_cast<int32_t>(std::fmax(-lim, std::fmin(lim, q)));
+}
+
+IVec3 quantize_in_frame(const Vec3& v, const Vec3& n, const Vec3& t, double step, double tstep) {
+  const Vec3 u = cross(n, t);
+  return {quantize(dot(v, n), step), quantize(dot(v, t), tstep), quantize(dot(v, u), tstep)};
+}
+
+double now_seconds() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshOptions& opt, RemeshResult* out,
+            std::string* error) {
+  const double t_start = now_seconds();
+  const Mesh& input = param.input();
+  const Mesh& base = param.base();
+  const double diag = bounding_box(input.positions).diagonal();
+  if (!(diag > 0)) {
+    *error = "input has an empty bounding box";
+    return false;
+  }
+  const int L = opt.levels > 0 ? opt.levels : auto_levels(base.triangles.size(), input.triangles.size());
+  auto step_of = [&](int level) {  // level >= 1
+    if (!opt.level_steps.empty()) return opt.level_steps[std::min<size_t>(level - 1, opt.level_steps.size() - 1)];
+    return opt.step > 0 ? opt.step : 1e-7 * diag;
+  };
+
+  // Level 0: the base mesh, quantized on a grid.
+  QuantizedPyramid& P = out->pyramid;
+  P = QuantizedPyramid{};
+  P.base.step = opt.base_step > 0 ? opt.base_step : step_of(1);
+  P.base.origin = bounding_box(base.positions).lo;
+  P.base.triangles = base.triangles;
+  for (const Vec3& p : base.positions) {
+    const Vec3 d = (p - P.base.origin) / P.base.step;
+    P.base.grid.push_back({quantize(d.x, 1), quantize(d.y, 1), quantize(d.z, 1)});
+  }
+  LevelTopology topo;
+  if (!build_base_topology(P.base.triangles, static_cast<uint32_t>(P.base.grid.size()), &topo, error)) return false;
+  LevelGeometry geom;
+  reconstruct_base(P.base, topo, &geom);
+  std::vector<ParamPoint> U(base.positions.size());
+  for (size_t i = 0; i < U.size(); ++i) U[i] = param.vertex_params()[param.base_vertex_origin()[i]];
+
+  out->levels.assign(1, Mesh{geom.positions, topo.triangles});
+  out->vertex_kind.assign(1, std::vector<uint8_t>(geom.positions.size(), 0));
+  out->stats.clear();
+
+  for (int level = 1; level <= L; ++level) {
+    const double t0 = now_seconds();
+    RemeshLevelStats st;
+    st.level = level;
+    OddPrediction pred;
+    predict_odd(topo, geom.positions, &pred);
+    PierceResult pr;
+    pierce_level(param, bvh, topo, U, pred, opt.aperture, opt.threads, &pr);
+    st.no_chart = pr.no_chart;
+
+    LevelTopology fine;
+    refine_topology(topo, &fine);
+    const uint32_t V = topo.vertex_count, E = topo.edge_count(), FV = fine.vertex_count;
+    std::vector<ParamPoint> FU(U);
+    FU.insert(FU.end(), pr.param.begin(), pr.param.end());
+
+    QuantizedLevel q;
+    q.params.step = step_of(level);
+    q.params.tangent_step = q.params.step * opt.tangent_step_factor;
+    const double s = q.params.step, ts = q.params.tangent_step;
+    q.non_normal.assign(E, 0);
+    q.odd_scalar.assign(E, 0);
+    q.odd_vector.assign(E, IVec3{0, 0, 0});
+
+    const double ratio = double(input.triangles.size()) / double(fine.triangles.size());
+    const int side = std::clamp(static_cast<int>(std::ceil(2 * std::sqrt(ratio))), opt.min_quadrature_side,
+                                opt.max_quadrature_side);
+    SolveStats ss;
+    if (opt.method == RemeshMethod::VVM) {
+      q.params.even = EvenUpdate::Vector;
+      q.params.odd = OddCoding::AllVector;
+      std::vector<Vec3> origin(FV), c(FV, Vec3{});
+      for (uint32_t i = 0; i < V; ++i) origin[i] = geom.positions[i];
+      for (uint32_t e = 0; e < E; ++e) {
+        origin[V + e] = pred.point[e];
+        c[V + e] = pr.point[e] - pred.point[e];
+      }
+      solve_free(param, fine, FU, origin, side, opt.threads, &c, &ss);
+      q.even_vector.resize(V);
+      for (uint32_t i = 0; i < V; ++i) {
+        const Vec3& n = geom.normals[i];
+        q.even_vector[i] = quantize_in_frame(c[i], n, even_tangent(n), s, ts);
+      }
+      for (uint32_t e = 0; e < E; ++e) {
+        q.non_normal[e] = 1;
+        q.odd_vector[e] = quantize_in_frame(c[V + e], pred.normal[e], pred.tangent[e], s, ts);
+      }
+    } else {
+      // Normal lines: even vertices keep theirs; a normal odd vertex's line is the
+      // predicted one; a non-normal vertex's is translated to R(parametric midpoint).
+      std::vector<Vec3> origin(FV), dir(FV);
+      std::vector<double> c(FV, 0.0);
+      for (uint32_t i = 0; i < V; ++i) {
+        origin[i] = geom.positions[i];
+        dir[i] = geom.normals[i];
+      }
+      for (uint32_t e = 0; e < E; ++e) {
+        dir[V + e] = pred.normal[e];
+        origin[V + e] = pr.normal[e] ? pred.point[e] : pr.point[e];
+        c[V + e] = pr.normal[e] ? pr.t[e] : 0.0;
+      }
+      if (opt.method == RemeshMethod::VNM) {
+        q.params.even = EvenUpdate::Scalar;
+        solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss);
+        q.even_scalar.resize(V);
+        for (uint32_t i = 0; i < V; ++i) q.even_scalar[i] = quantize(c[i], s);
+      }
+      for (uint32_t e = 0; e < E; ++e) {
+        if (pr.normal[e]) {
+          q.odd_scalar[e] = quantize(c[V + e], s);
+        } else {
+          q.non_normal[e] = 1;
+          const Vec3 target = origin[V + e] + dir[V + e] * c[V + e];
+          q.odd_vector[e] = quantize_in_frame(target - pred.point[e], pred.normal[e], pred.tangent[e], s, ts);
+          ++st.non_normal;
+        }
+      }
+    }
+    st.quadrature_skipped = ss.skipped_triangles;
+    st.cg_iterations = ss.iterations;
+
+    LevelGeometry fine_geom;
+    apply_level(topo, geom, pred, q, &fine_geom);
+    P.levels.push_back(std::move(q));
+    topo = std::move(fine);
+    geom = std::move(fine_geom);
+    U = std::move(FU);
+
+    std::vector<uint8_t> kind(FV, 0);
+    for (uint32_t e = 0; e < E; ++e) kind[V + e] = pr.normal[e] && opt.method != RemeshMethod::VVM ? 1 : 2;
+    out->vertex_kind.push_back(std::move(kind));
+    out->levels.push_back(Mesh{geom.positions, topo.triangles});
+    st.vertices = FV;
+    st.triangles = topo.triangles.size();
+    if (opt.method == RemeshMethod::VVM) st.non_normal = E;
+    st.seconds = now_seconds() - t0;
+    if (opt.verbose)
+      std::fprintf(stderr, "level %d: %zu vertices, %zu non-normal, %zu no-chart, %zu skipped, cg %d, %.2fs\n", level,
+                   st.vertices, st.non_normal, st.no_chart, st.quadrature_skipped, st.cg_iterations, st.seconds);
+    out->stats.push_back(st);
+  }
+  out->seconds = now_seconds() - t_start;
+  return true;
+}
+
+}  // namespace nmsh

@@ -1,0 +1,64 @@
+// Normal remesher (paper §3-4): turns a parameterized input into a quantized
+// normal-mesh pyramid, level by level, in closed loop with the decoder's own
+// reconstruction (format/reconstruct.h), so quantization error never accumulates.
+//
+//   INM  interpolating normal mesh: odd vertices are the pierce points (§2.1)
+//   VNM  variational normal mesh: least squares along fixed normal lines (Eq. 2)
+//   VVM  unconstrained variational mesh: 3-vector offsets everywhere (the error floor)
+#pragma once
+#include <string>
+#include <vector>
+
+#include "codec/geometry/bvh.h"
+#include "codec/param/parameterization.h"
+#include "format/pyramid.h"
+
+namespace nmsh {
+
+enum class RemeshMethod { INM, VNM, VVM };
+const char* method_name(RemeshMethod m);
+bool parse_method(const std::string& s, RemeshMethod* m);
+
+struct RemeshOptions {
+  RemeshMethod method = RemeshMethod::VNM;
+  int levels = 0;           // 0: automatic (finest level about as many triangles as the input)
+  double aperture = 0.2;    // accepted pierce points lie within aperture x edge length
+                            // (parametric) of the parametric midpoint
+  // Quantization steps in model units. step <= 0: 1e-7 of the bounding-box diagonal
+  // (near lossless: for remeshing studies). level_steps overrides per level.
+  double step = 0;
+  std::vector<double> level_steps;
+  double tangent_step_factor = 1.0;  // tangential step = factor x normal step
+  double base_step = 0;              // base grid step; <= 0: same as the level-1 step
+  int max_quadrature_side = 12;      // quadrature: m x m sub-triangles per triangle,
+  int min_quadrature_side = 2;       // m from the input/remesh triangle-count ratio
+  int threads = 2;
+  bool verbose = false;
+};
+
+struct RemeshLevelStats {
+  int level = 0;
+  size_t vertices = 0, triangles = 0;
+  size_t non_normal = 0;        // odd vertices with a 3-vector coefficient
+  size_t no_chart = 0;          // odd vertices whose edge had no common chart (placed by closest point)
+  size_t quadrature_skipped = 0;  // remesh triangles the quadrature could not map
+  int cg_iterations = 0;
+  double seconds = 0;
+};
+
+struct RemeshResult {
+  QuantizedPyramid pyramid;
+  std::vector<Mesh> levels;                       // decoded meshes, level 0 (base) .. L
+  std::vector<std::vector<uint8_t>> vertex_kind;  // per level: 0 even/base, 1 normal odd, 2 non-normal odd
+  std::vector<RemeshLevelStats> stats;            // stats[l-1] for level l
+  double seconds = 0;
+};
+
+// Automatic level count: the smallest L with base_triangles * 4^L >= input_triangles.
+int auto_levels(size_t base_triangles, size_t input_triangles);
+
+// `bvh` must be built over param.input(). False with a one-line message on failure.
+bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshOptions& opt, RemeshResult* out,
+            std::string* error);
+
+}  // namespace nmsh

@@ -1,0 +1,209 @@
+#include "codec/remesh/variational_solve.h"
+
+#include <cmath>
+
+#include "common/parallel.h"
+
+namespace nmsh {
+
+namespace {
+
+// Per-triangle moments of the quadrature: M_jk = sum_s A_s w_j w_k and m_j = sum_s A_s w_j r_s.
+struct TriMoments {
+  double M[3][3];
+  Vec3 m[3];
+  bool valid;
+};
+
+struct Sample {
+  double w[3];
+};
+
+std::vector<Sample> quadrature_pattern(int side) {
+  std::vector<Sample> s;
+  const double inv = 1.0 / side;
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; i + j < side; ++j) {
+      const double b = (i + 1.0 / 3) * inv, c = (j + 1.0 / 3) * inv;
+      s.push_back({{1 - b - c, b, c}});
+      if (i + j < side - 1) {
+        const double b2 = (i + 2.0 / 3) * inv, c2 = (j + 2.0 / 3) * inv;
+        s.push_back({{1 - b2 - c2, b2, c2}});
+      }
+    }
+  return s;
+}
+
+void integrate(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
+               const std::vector<Vec3>& X, int side, int threads, std::vector<TriMoments>* out, size_t* skipped) {
+  const std::vector<Sample> pattern = quadrature_pattern(side);
+  const size_t F = topo.triangles.size();
+  out->resize(F);
+  std::vector<size_t> skip_count(F, 0);
+  parallel_for(F, threads, [&](size_t begin, size_t end) {
+    Chart chart;
+    for (size_t t = begin; t < end; ++t) {
+      TriMoments& tm = (*out)[t];
+      tm = TriMoments{};
+      tm.valid = false;
+      const Tri& f = topo.triangles[t];
+      const ParamPoint corners[3] = {U[f[0]], U[f[1]], U[f[2]]};
+      Vec2 q[3];
+      if (!param.chart_for(corners, 3, &chart) || !param.to_plane(chart, corners[0], &q[0]) ||
+          !param.to_plane(chart, corners[1], &q[1]) || !param.to_plane(chart, corners[2], &q[2])) {
+        skip_count[t] = 1;
+        continue;
+      }
+      const double area = 0.5 * norm(cross(X[f[1]] - X[f[0]], X[f[2]] - X[f[0]]));
+      const double A = area / pattern.size();
+      int used = 0;
+      for (const Sample& s : pattern) {
+        const Vec2 p{s.w[0] * q[0].x + s.w[1] * q[1].x + s.w[2] * q[2].x,
+                     s.w[0] * q[0].y + s.w[1] * q[1].y + s.w[2] * q[2].y};
+        ParamPoint u;
+        Vec3 r;
+        if (!param.from_plane(chart, p, &u) || !param.evaluate(u, nullptr, &r)) continue;
+        ++used;
+        for (int j = 0; j < 3; ++j) {
+          tm.m[j] += r * (A * s.w[j]);
+          for (int k = 0; k < 3; ++k) tm.M[j][k] += A * s.w[j] * s.w[k];
+        }
+      }
+      tm.valid = used > 0;
+      if (!tm.valid) skip_count[t] = 1;
+    }
+  });
+  *skipped = 0;
+  for (size_t s : skip_count) *skipped += s;
+}
+
+// Sparse symmetric matrix on a mesh: one diagonal entry per vertex, one per edge.
+struct MeshMatrix {
+  std::vector<double> diag, edge;
+  const LevelTopology* topo;
+  void multiply(const std::vector<double>& x, std::vector<double>& y) const {
+    const size_t V = diag.size();
+    for (size_t i = 0; i < V; ++i) y[i] = diag[i] * x[i];
+    for (size_t e = 0; e < edge.size(); ++e) {
+      const uint32_t a = topo->edge_vertices[e][0], b = topo->edge_vertices[e][1];
+      y[a] += edge[e] * x[b];
+      y[b] += edge[e] * x[a];
+    }
+  }
+};
+
+// Jacobi-preconditioned CG on (K + lambda I) x = b + lambda x0, x0 = initial x.
+int conjugate_gradient(MeshMatrix& K, const std::vector<double>& b, std::vector<double>& x) {
+  const size_t n = x.size();
+  double mean_diag = 0;
+  for (double d : K.diag) mean_diag += d;
+  mean_diag = n ? mean_diag / n : 1;
+  if (!(mean_diag > 0)) return 0;
+  const double lambda = 1e-9 * mean_diag;
+  std::vector<double> rhs(b);
+  for (size_t i = 0; i < n; ++i) {
+    K.diag[i] += lambda;
+    rhs[i] += lambda * x[i];
+  }
+  std::vector<double> r(n), z(n), p(n), Ap(n);
+  K.multiply(x, Ap);
+  double rhs_norm = 0;
+  for (size_t i = 0; i < n; ++i) {
+    r[i] = rhs[i] - Ap[i];
+    rhs_norm += rhs[i] * rhs[i];
+  }
+  rhs_norm = std::sqrt(rhs_norm);
+  for (size_t i = 0; i < n; ++i) z[i] = r[i] / K.diag[i];
+  p = z;
+  double rz = 0;
+  for (size_t i = 0; i < n; ++i) rz += r[i] * z[i];
+  int it = 0;
+  for (; it < 500; ++it) {
+    double rn = 0;
+    for (size_t i = 0; i < n; ++i) rn += r[i] * r[i];
+    if (std::sqrt(rn) <= 1e-12 * rhs_norm) break;
+    K.multiply(p, Ap);
+    double pAp = 0;
+    for (size_t i = 0; i < n; ++i) pAp += p[i] * Ap[i];
+    if (!(pAp > 0)) break;
+    const double alpha = rz / pAp;
+    for (size_t i = 0; i < n; ++i) {
+      x[i] += alpha * p[i];
+      r[i] -= alpha * Ap[i];
+      z[i] = r[i] / K.diag[i];
+    }
+    double rz_new = 0;
+    for (size_t i = 0; i < n; ++i) rz_new += r[i] * z[i];
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for (size_t i = 0; i < n; ++i) p[i] = z[i] + beta * p[i];
+  }
+  return it;
+}
+
+}  // namespace
+
+void solve_normal_lines(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
+                        const std::vector<Vec3>& origin, const std::vector<Vec3>& dir, int quad_side, int threads,
+                        std::vector<double>* c, SolveStats* stats) {
+  const size_t V = topo.vertex_count;
+  std::vector<Vec3> X(V);
+  for (size_t i = 0; i < V; ++i) X[i] = origin[i] + dir[i] * (*c)[i];
+  std::vector<TriMoments> tm;
+  integrate(param, topo, U, X, quad_side, threads, &tm, &stats->skipped_triangles);
+
+  MeshMatrix K{std::vector<double>(V, 0.0), std::vector<double>(topo.edge_count(), 0.0), &topo};
+  std::vector<double> b(V, 0.0);
+  for (size_t t = 0; t < topo.triangles.size(); ++t) {
+    if (!tm[t].valid) continue;
+    const Tri& f = topo.triangles[t];
+    for (int j = 0; j < 3; ++j) {
+      // b_j = n_j . (m_j - sum_k M_jk o_k)
+      Vec3 rhs = tm[t].m[j];
+      for (int k = 0; k < 3; ++k) rhs -= origin[f[k]] * tm[t].M[j][k];
+      b[f[j]] += dot(dir[f[j]], rhs);
+      K.diag[f[j]] += tm[t].M[j][j];
+      const int k = (j + 1) % 3;
+      K.edge[topo.face_edges[t][j]] += tm[t].M[j][k] * dot(dir[f[j]], dir[f[k]]);
+    }
+  }
+  stats->iterations = conjugate_gradient(K, b, *c);
+}
+
+void solve_free(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
+                const std::vector<Vec3>& origin, int quad_side, int threads, std::vector<Vec3>* c,
+                SolveStats* stats) {
+  const size_t V = topo.vertex_count;
+  std::vector<Vec3> X(V);
+  for (size_t i = 0; i < V; ++i) X[i] = origin[i] + (*c)[i];
+  std::vector<TriMoments> tm;
+  integrate(param, topo, U, X, quad_side, threads, &tm, &stats->skipped_triangles);
+
+  MeshMatrix K{std::vector<double>(V, 0.0), std::vector<double>(topo.edge_count(), 0.0), &topo};
+  std::vector<Vec3> b(V, Vec3{});
+  for (size_t t = 0; t < topo.triangles.size(); ++t) {
+    if (!tm[t].valid) continue;
+    const Tri& f = topo.triangles[t];
+    for (int j = 0; j < 3; ++j) {
+      Vec3 rhs = tm[t].m[j];
+      for (int k = 0; k < 3; ++k) rhs -= origin[f[k]] * tm[t].M[j][k];
+      b[f[j]] += rhs;
+      K.diag[f[j]] += tm[t].M[j][j];
+      K.edge[topo.face_edges[t][j]] += tm[t].M[j][(j + 1) % 3];
+    }
+  }
+  // The three coordinates share the matrix.
+  stats->iterations = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    MeshMatrix Ka = K;
+    std::vector<double> x(V), bb(V);
+    for (size_t i = 0; i < V; ++i) {
+      x[i] = (*c)[i][axis];
+      bb[i] = b[i][axis];
+    }
+    stats->iterations = std::max(stats->iterations, conjugate_gradient(Ka, bb, x));
+    for (size_t i = 0; i < V; ++i) (*c)[i][axis] = x[i];
+  }
+}
+
+}  // namespace nmsh

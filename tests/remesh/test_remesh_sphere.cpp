@@ -1,0 +1,82 @@
+// The remesher on shapes with known answers: a sphere over an icosahedron (every
+// offset normal, error falling about 4x per level) and the paper's zone sphere.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "codec/param/regular_parameterization.h"
+#include "codec/remesh/remesher.h"
+#include "format/reconstruct.h"
+
+using namespace nmsh;
+
+namespace {
+// RMS distance from the remesh to R, sampled at vertices and triangle centroids.
+double rms_to_input(const Mesh& S, const TriangleBVH& bvh) {
+  double sum = 0;
+  size_t n = 0;
+  for (const Vec3& p : S.positions) { sum += bvh.closest_point(p).dist2; ++n; }
+  for (const Tri& t : S.triangles) {
+    const Vec3 c = (S.positions[t[0]] + S.positions[t[1]] + S.positions[t[2]]) / 3.0;
+    sum += bvh.closest_point(c).dist2;
+    ++n;
+  }
+  return std::sqrt(sum / n);
+}
+size_t flipped_triangles(const Mesh& S) {  // normals pointing inward on a sphere-like shape
+  size_t flips = 0;
+  for (const Tri& t : S.triangles) {
+    const Vec3 n = cross(S.positions[t[1]] - S.positions[t[0]], S.positions[t[2]] - S.positions[t[0]]);
+    const Vec3 c = S.positions[t[0]] + S.positions[t[1]] + S.positions[t[2]];
+    if (dot(n, c) <= 0) ++flips;
+  }
+  return flips;
+}
+}  // namespace
+
+TEST_CASE("sphere: every offset is normal and the error falls about 4x per level") {
+  auto param = make_sphere(6);
+  TriangleBVH bvh(param->input());
+  for (RemeshMethod m : {RemeshMethod::INM, RemeshMethod::VNM}) {
+    const std::string method = method_name(m);
+    CAPTURE(method);
+    RemeshOptions opt;
+    opt.method = m;
+    opt.levels = 4;
+    RemeshResult res;
+    std::string err;
+    REQUIRE(remesh(*param, bvh, opt, &res, &err));
+    REQUIRE(res.levels.size() == 5);
+    double prev = rms_to_input(res.levels[0], bvh);
+    for (int l = 1; l <= 4; ++l) {
+      CAPTURE(l);
+      CHECK(res.stats[l - 1].non_normal == 0);
+      CHECK(flipped_triangles(res.levels[l]) == 0);
+      const double e = rms_to_input(res.levels[l], bvh);
+      CHECK(e < prev / 2.5);
+      CHECK(e > prev / 6);
+      prev = e;
+    }
+  }
+}
+
+TEST_CASE("decoder reconstruction of the remesher's pyramid is bit-identical") {
+  auto param = make_zone_sphere(5);
+  TriangleBVH bvh(param->input());
+  for (RemeshMethod m : {RemeshMethod::INM, RemeshMethod::VNM, RemeshMethod::VVM}) {
+    RemeshOptions opt;
+    opt.method = m;
+    opt.levels = 3;
+    opt.step = 1e-4;
+    RemeshResult res;
+    std::string err;
+    REQUIRE(remesh(*param, bvh, opt, &res, &err));
+    std::vector<Mesh> decoded;
+    REQUIRE(reconstruct_pyramid(res.pyramid, &decoded, &err));
+    REQUIRE(decoded.size() == res.levels.size());
+    for (size_t l = 0; l < decoded.size(); ++l) {
+      CHECK(decoded[l].triangles == res.levels[l].triangles);
+      CHECK(decoded[l].positions == res.levels[l].positions);
+    }
+  }
+}
