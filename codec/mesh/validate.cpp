@@ -176,8 +176,8 @@ void merge_duplicates(Work& w, std::vector<std::string>& repairs) {
     for (uint32_t& v : t) v = effective(v);
   const size_t collapsed = filter_faces(w, [](const Tri& t) { return !repeats_vertex(t); });
   if (merged_vertices)
-    repairs.push_back("merged " + std::to_string(merged_vertices) + " duplicate vertices into " +
-                      std::to_string(merged_positions) + " (exactly equal positions)" +
+    repairs.push_back("merged " + std::to_string(merged_vertices) + " duplicate vertices (exactly equal positions, at " +
+                      std::to_string(merged_positions) + " places)" +
                       (collapsed ? ", collapsing " + std::to_string(collapsed) + " zero-area faces" : ""));
   if (kept_apart)
     repairs.push_back("kept " + std::to_string(kept_apart) +
