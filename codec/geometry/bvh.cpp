@@ -16,10 +16,18 @@ constexpr uint32_t kMaxLeafSize = 16;   // above this SAH may not choose a leaf
 constexpr int kMaxSahDepth = 64;        // deeper: median split, so depth stays < kStackSize
 constexpr int kStackSize = 128;
 
+// Plain comparisons, not std::fmin (a libm call here): inputs are finite.
+inline Vec3 min3(const Vec3& a, const Vec3& b) {
+  return {a.x < b.x ? a.x : b.x, a.y < b.y ? a.y : b.y, a.z < b.z ? a.z : b.z};
+}
+inline Vec3 max3(const Vec3& a, const Vec3& b) {
+  return {a.x > b.x ? a.x : b.x, a.y > b.y ? a.y : b.y, a.z > b.z ? a.z : b.z};
+}
+
 struct Box {
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  void add(const Vec3& p) { lo = vmin(lo, p); hi = vmax(hi, p); }
-  void add(const Box& b) { lo = vmin(lo, b.lo); hi = vmax(hi, b.hi); }
+  void add(const Vec3& p) { lo = min3(lo, p); hi = max3(hi, p); }
+  void add(const Box& b) { lo = min3(lo, b.lo); hi = max3(hi, b.hi); }
   bool empty() const { return hi.x < lo.x; }
   double half_area() const {
     if (empty()) return 0;
@@ -83,9 +91,8 @@ inline PointTriangle make_result(const Vec3& p, const Vec3& a, const Vec3& ab, c
 // num / den where den > 0 in exact arithmetic; 0 when rounding made it vanish.
 inline double safe_ratio(double num, double den) { return den > 0 ? std::clamp(num / den, 0.0, 1.0) : 0.0; }
 
-}  // namespace
-
-PointTriangle closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+// Inline body of closest_point_on_triangle, so the BVH query loop can inline it.
+inline PointTriangle point_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 ab = b - a, ac = c - a;
   if (!(norm2(cross(ab, ac)) > 0)) {
     const Vec3 v[3] = {a, b, c};
@@ -118,6 +125,12 @@ PointTriangle closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3
   }
   const double v = vb / denom, w = vc / denom;
   return make_result(p, a, ab, ac, v, w);
+}
+
+}  // namespace
+
+PointTriangle closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return point_triangle(p, a, b, c);
 }
 
 bool line_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c,
@@ -274,9 +287,7 @@ struct BVHBuilder {
     bvh.corners_.resize(3 * bvh.order_.size());
     for (size_t i = 0; i < bvh.order_.size(); ++i)
       for (int k = 0; k < 3; ++k) bvh.corners_[3 * i + k] = m.positions[m.triangles[bvh.order_[i]][k]];
-    BBox all;
-    for (const Vec3& p : bvh.corners_) all.add(p);
-    bvh.scale_ = all.diagonal();
+    bvh.scale_ = bvh.nodes_.empty() ? 0.0 : norm(bvh.nodes_[0].hi - bvh.nodes_[0].lo);
   }
 };
 
@@ -297,7 +308,7 @@ TriangleBVH::Closest TriangleBVH::closest_point(const Vec3& p, double max_dist2)
     if (box_dist2(p, node.lo, node.hi) > best_d2) continue;
     if (node.count > 0) {
       for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-        const PointTriangle r = closest_point_on_triangle(p, corners_[3 * i], corners_[3 * i + 1], corners_[3 * i + 2]);
+        const PointTriangle r = point_triangle(p, corners_[3 * i], corners_[3 * i + 1], corners_[3 * i + 2]);
         // <= so that a query whose bound equals the answer still finds it; the
         // first face reaching the minimum wins, in a fixed traversal order.
         if (r.dist2 < best.dist2 && r.dist2 <= best_d2) {

@@ -97,14 +97,22 @@ void sort_morton(std::vector<Vec3>& points) {
   const double m = std::max({ext.x, ext.y, ext.z});
   const double scale = m > 0 ? 2097151.0 / m : 0.0;  // 21 bits per axis
   struct Key { uint64_t code; size_t index; };
-  std::vector<Key> keys(points.size());
+  std::vector<Key> keys(points.size()), tmp(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     const Vec3 q = (points[i] - box.lo) * scale;
     const auto cell = [](double x) { return static_cast<uint64_t>(std::clamp(x, 0.0, 2097151.0)); };
     keys[i] = {spread3(cell(q.x)) | spread3(cell(q.y)) << 1 | spread3(cell(q.z)) << 2, i};
   }
-  std::sort(keys.begin(), keys.end(),
-            [](const Key& a, const Key& b) { return a.code < b.code || (a.code == b.code && a.index < b.index); });
+  // Stable LSD radix sort by the 63-bit code, 6 passes of 11 bits: linear time, and
+  // equal codes keep their input order.
+  constexpr int kBits = 11, kDigits = 1 << kBits;
+  for (int shift = 0; shift < 63; shift += kBits) {
+    std::vector<size_t> count(kDigits + 1, 0);
+    for (const Key& k : keys) ++count[((k.code >> shift) & (kDigits - 1)) + 1];
+    for (int d = 0; d < kDigits; ++d) count[d + 1] += count[d];
+    for (const Key& k : keys) tmp[count[(k.code >> shift) & (kDigits - 1)]++] = k;
+    keys.swap(tmp);
+  }
   std::vector<Vec3> sorted(points.size());
   for (size_t i = 0; i < keys.size(); ++i) sorted[i] = points[keys[i].index];
   points.swap(sorted);

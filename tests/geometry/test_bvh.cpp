@@ -4,70 +4,21 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <thread>
-#include <utility>
 
 #include "codec/geometry/bvh.h"
 #include "codec/geometry/sampling.h"
+#include "codec/mesh/generators.h"
 
 using namespace nmsh;
 
 namespace {
 
-Mesh icosphere(int levels, double radius) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  Mesh m;
-  m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.triangles = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
-  for (Vec3& p : m.positions) p = p / norm(p);
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto midpoint = [&](uint32_t a, uint32_t b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      const Vec3 p = m.positions[a] + m.positions[b];
-      m.positions.push_back(p / norm(p));
-      return mid[key] = static_cast<uint32_t>(m.positions.size() - 1);
-    };
-    std::vector<Tri> next;
-    for (const Tri& f : m.triangles) {
-      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]), ca = midpoint(f[2], f[0]);
-      next.push_back({f[0], ab, ca});
-      next.push_back({f[1], bc, ab});
-      next.push_back({f[2], ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    m.triangles.swap(next);
-  }
-  for (Vec3& p : m.positions) p = p * radius;
-  return m;
-}
-
-// n x n grid of quads over [0,1]^2, z = height(x, y), split along alternating diagonals.
+// The generators' planar n x n grid over [0,1]^2, lifted to z = height(x, y).
 template <class F>
-Mesh grid(int n, F height) {
-  Mesh m;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      const double x = double(i) / n, y = double(j) / n;
-      m.positions.push_back({x, y, height(x, y)});
-    }
-  auto v = [n](int i, int j) { return static_cast<uint32_t>(j * (n + 1) + i); };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      if ((i + j) % 2) {
-        m.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
-        m.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
-      } else {
-        m.triangles.push_back({v(i, j), v(i + 1, j), v(i, j + 1)});
-        m.triangles.push_back({v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)});
-      }
-    }
+Mesh height_grid(int n, F height) {
+  Mesh m = grid(n, n);
+  for (Vec3& p : m.positions) p.z = height(p.x, p.y);
   return m;
 }
 
@@ -196,7 +147,7 @@ TEST_CASE("degenerate triangles give finite, exact closest points") {
 
 TEST_CASE("BVH closest point equals brute force on random points") {
   // A rotated bumpy grid (open, non-convex) and a perturbed sphere.
-  Mesh a = grid(40, [](double x, double y) { return 0.1 * std::sin(9 * x) * std::cos(7 * y); });
+  Mesh a = height_grid(40, [](double x, double y) { return 0.1 * std::sin(9 * x) * std::cos(7 * y); });
   for (Vec3& p : a.positions) p = rotate(p);
   Mesh b = icosphere(3, 1.0);
   Rng jitter(11);
@@ -260,7 +211,7 @@ TEST_CASE("BVH line hits equal brute force for random lines") {
 
 TEST_CASE("lines through grid vertices and edges are never missed and counted once") {
   for (bool rotated : {false, true}) {
-    Mesh m = grid(16, [](double, double) { return 0.0; });
+    Mesh m = height_grid(16, [](double, double) { return 0.0; });
     if (rotated)
       for (Vec3& p : m.positions) p = rotate(p);
     const Vec3 normal = rotated ? rotate({0, 0, 1}) : Vec3{0, 0, 1};

@@ -5,73 +5,22 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <map>
 #include <string>
-#include <utility>
+#include <tuple>
 
 #include "codec/geometry/distance.h"
 #include "codec/geometry/sampling.h"
+#include "codec/mesh/generators.h"
 #include "common/mesh_io.h"
 
 using namespace nmsh;
 
 namespace {
 
-Mesh icosphere(int levels, double radius) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  Mesh m;
-  m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.triangles = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-                 {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
-  for (Vec3& p : m.positions) p = p / norm(p);
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto midpoint = [&](uint32_t a, uint32_t b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      const Vec3 p = m.positions[a] + m.positions[b];
-      m.positions.push_back(p / norm(p));
-      return mid[key] = static_cast<uint32_t>(m.positions.size() - 1);
-    };
-    std::vector<Tri> next;
-    for (const Tri& f : m.triangles) {
-      const uint32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]), ca = midpoint(f[2], f[0]);
-      next.push_back({f[0], ab, ca});
-      next.push_back({f[1], bc, ab});
-      next.push_back({f[2], ca, bc});
-      next.push_back({ab, bc, ca});
-    }
-    m.triangles.swap(next);
-  }
-  for (Vec3& p : m.positions) p = p * radius;
-  return m;
-}
-
-// Surface of the unit cube [0,1]^3, each face a k x k grid of quads (faces not welded:
-// the distance does not care).
+// Surface of the unit cube [0,1]^3, each face a k x k grid.
 Mesh grid_cube(int k) {
-  Mesh m;
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side = 0; side < 2; ++side) {
-      const uint32_t base = static_cast<uint32_t>(m.positions.size());
-      for (int j = 0; j <= k; ++j)
-        for (int i = 0; i <= k; ++i) {
-          Vec3 p;
-          p[axis] = side;
-          p[(axis + 1) % 3] = double(i) / k;
-          p[(axis + 2) % 3] = double(j) / k;
-          m.positions.push_back(p);
-        }
-      for (int j = 0; j < k; ++j)
-        for (int i = 0; i < k; ++i) {
-          const uint32_t v = base + j * (k + 1) + i;
-          m.triangles.push_back({v, v + 1, v + k + 2});
-          m.triangles.push_back({v, v + k + 2, v + k + 1});
-        }
-    }
+  Mesh m = cube(1.0, k);
+  for (Vec3& p : m.positions) p += Vec3{0.5, 0.5, 0.5};
   return m;
 }
 
