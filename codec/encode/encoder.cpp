@@ -1,0 +1,121 @@
+#include "codec/encode/encoder.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "codec/geometry/distance.h"
+
+namespace nmsh {
+
+double step_for_quality(double quality, double diag) {
+  const double q = std::fmin(100.0, std::fmax(0.0, quality));
+  const double psnr = 40.0 + 0.6 * q;
+  return std::sqrt(12.0) * diag * std::pow(10.0, -psnr / 20.0);
+}
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One encode at a fixed step.
+bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, EncodeResult* out,
+               std::string* error) {
+  RemeshOptions ro = opt.remesh;
+  if (!opt.explicit_steps) {
+    ro.step = step;
+    ro.level_steps.clear();
+  }
+  ro.verbose = opt.verbose;
+  if (!remesh(*in.param, *in.bvh, ro, &out->remesh, error)) return false;
+  const Mesh& R = in.input();
+  const BBox bb = bounding_box(R.positions);
+  StreamMetadata meta;
+  meta.source_vertices = static_cast<uint32_t>(in.mesh.positions.size());
+  meta.source_triangles = static_cast<uint32_t>(in.mesh.triangles.size());
+  meta.source_bbox_min = bb.lo;
+  meta.source_bbox_max = bb.hi;
+  if (!write_nmsh(out->remesh.pyramid, meta, &out->bytes, &out->stream, error)) return false;
+  out->step = out->remesh.pyramid.levels.empty() ? 0 : out->remesh.pyramid.levels.back().params.step;
+  return true;
+}
+
+double finest_psnr(const PreparedInput& in, const EncodeResult& r, size_t samples) {
+  DistanceOptions d;
+  d.samples = samples;
+  return mesh_distance(in.input(), r.remesh.levels.back(), d).psnr;
+}
+
+}  // namespace
+
+bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult* out, std::string* error) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double diag = bounding_box(in.input().positions).diagonal();
+  if (opt.target_psnr > 0 || opt.target_size > 0) {
+    // Bisection on quality: PSNR and size both grow monotonically with it (up to noise).
+    double lo = 0, hi = 100;
+    EncodeResult best;
+    bool have = false;
+    for (int it = 0; it < 9; ++it) {
+      const double q = 0.5 * (lo + hi);
+      EncodeResult trial;
+      if (!encode_at(in, opt, step_for_quality(q, diag), &trial, error)) return false;
+      ++out->searches;
+      bool ok;
+      if (opt.target_psnr > 0) {
+        trial.psnr = finest_psnr(in, trial, opt.distance_samples);
+        ok = trial.psnr >= opt.target_psnr;
+        if (ok && (!have || trial.bytes.size() < best.bytes.size())) { best = std::move(trial); have = true; }
+        (ok ? hi : lo) = q;
+      } else {
+        ok = trial.bytes.size() <= opt.target_size;
+        if (ok && (!have || trial.bytes.size() > best.bytes.size())) { best = std::move(trial); have = true; }
+        (ok ? lo : hi) = q;
+      }
+      if (opt.verbose) std::fprintf(stderr, "search: q %.2f -> %zu bytes%s\n", q, best.bytes.size(), ok ? " (ok)" : "");
+    }
+    if (!have) {
+      // Target out of reach: the closest end of the quality range.
+      if (!encode_at(in, opt, step_for_quality(opt.target_psnr > 0 ? 100 : 0, diag), &best, error)) return false;
+      ++out->searches;
+    }
+    const int searches = out->searches;
+    *out = std::move(best);
+    out->searches = searches;
+  } else if (!encode_at(in, opt, step_for_quality(opt.quality, diag), out, error)) {
+    return false;
+  }
+
+  // Per-level figures.
+  out->levels.clear();
+  uint64_t cumulative = out->stream.header_bytes;
+  for (size_t l = 0; l < out->remesh.levels.size(); ++l) {
+    EncodeLevelStats s;
+    s.level = static_cast<int>(l);
+    s.vertices = out->remesh.levels[l].positions.size();
+    s.triangles = out->remesh.levels[l].triangles.size();
+    if (l) {
+      s.non_normal = out->remesh.stats[l - 1].non_normal;
+      s.seconds = out->remesh.stats[l - 1].seconds;
+    }
+    if (l < out->stream.levels.size()) s.bytes = out->stream.levels[l].bytes;
+    cumulative += s.bytes;
+    s.cumulative_bytes = cumulative;
+    if (opt.level_errors) {
+      DistanceOptions d;
+      d.samples = opt.distance_samples;
+      const DistanceReport r = mesh_distance(in.input(), out->remesh.levels[l], d);
+      s.rms = r.rms;
+      s.hausdorff = r.hausdorff;
+      s.psnr = r.psnr;
+    }
+    out->levels.push_back(s);
+  }
+  if (opt.level_errors && !out->levels.empty()) out->psnr = out->levels.back().psnr;
+  out->seconds = seconds_since(t0);
+  return true;
+}
+
+}  // namespace nmsh

@@ -1,0 +1,58 @@
+// Closed loop end to end: what the decoder library rebuilds from the bytes is exactly
+// what the encoder reconstructed, level by level, for every method.
+#include <doctest/doctest.h>
+
+#include "codec/encode/encoder.h"
+#include "format/nmsh_decoder.h"
+
+using namespace nmsh;
+
+TEST_CASE("decoded levels are bit-identical to the encoder's reconstruction") {
+  PreparedInput in;
+  std::string err;
+  REQUIRE(prepare_input("zone-sphere:5", PrepareOptions{}, &in, &err));
+  for (RemeshMethod m : {RemeshMethod::INM, RemeshMethod::VNM, RemeshMethod::VVM}) {
+    EncodeOptions opt;
+    opt.remesh.method = m;
+    opt.remesh.levels = 4;
+    opt.quality = 50;
+    EncodeResult res;
+    REQUIRE(encode_mesh(in, opt, &res, &err));
+    REQUIRE(res.remesh.levels.size() == 5);
+    for (int l = 0; l <= 4; ++l) {
+      Mesh decoded;
+      std::string detail;
+      REQUIRE(decode_nmsh(res.bytes.data(), res.bytes.size(), l, &decoded, nullptr, &detail) == NmshError::None);
+      CHECK(decoded.triangles == res.remesh.levels[l].triangles);
+      CHECK(decoded.positions == res.remesh.levels[l].positions);
+    }
+  }
+}
+
+TEST_CASE("higher quality gives a larger file and a smaller error") {
+  PreparedInput in;
+  std::string err;
+  REQUIRE(prepare_input("zone-sphere:5", PrepareOptions{}, &in, &err));
+  EncodeOptions lo, hi;
+  lo.quality = 30;
+  hi.quality = 80;
+  lo.level_errors = hi.level_errors = true;
+  EncodeResult a, b;
+  REQUIRE(encode_mesh(in, lo, &a, &err));
+  REQUIRE(encode_mesh(in, hi, &b, &err));
+  CHECK(a.bytes.size() < b.bytes.size());
+  CHECK(a.psnr < b.psnr);
+}
+
+TEST_CASE("target PSNR search reaches the target") {
+  PreparedInput in;
+  std::string err;
+  REQUIRE(prepare_input("zone-sphere:5", PrepareOptions{}, &in, &err));
+  EncodeOptions opt;
+  opt.target_psnr = 60;
+  opt.level_errors = true;
+  EncodeResult r;
+  REQUIRE(encode_mesh(in, opt, &r, &err));
+  CHECK(r.psnr >= 60);
+  CHECK(r.psnr < 66);  // and not far beyond it: the search minimizes size
+}

@@ -1,0 +1,143 @@
+// nmenc: mesh -> .nmsh. Parameterize, remesh into a normal-mesh pyramid, quantize in
+// closed loop, entropy-code.
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "codec/encode/encoder.h"
+#include "common/json.h"
+
+using namespace nmsh;
+
+namespace {
+
+constexpr double kDefaultQuality = 60;
+
+void usage() {
+  std::printf(
+      "usage: nmenc INPUT -o OUT.nmsh [options]\n"
+      "Encode a triangle mesh (PLY/OBJ/OFF/STL) as a progressive normal-mesh stream.\n\n"
+      "  -o FILE             output file, '-' for stdout (required)\n"
+      "  -f, --force         overwrite an existing output\n"
+      "  -q Q                quality 0..100 (default %.0f; nominal PSNR 40 + 0.6*Q dB)\n"
+      "  --target-psnr DB    search the smallest file reaching this PSNR (overrides -q)\n"
+      "  --target-size BYTES search the best quality within this size (overrides -q)\n"
+      "  --method M          inm | vnm | vvm (default vnm)\n"
+      "  --levels N          refinement levels (default 0 = automatic)\n"
+      "  --aperture A        pierce aperture, fraction of the edge (default 0.2)\n"
+      "  --base-size N       target base-mesh vertices (default 0 = automatic)\n"
+      "  --step S            expert: quantization step in model units (overrides -q)\n"
+      "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
+      "                      Hausdorff vs the input, time (measuring errors takes time)\n"
+      "  -v, --verbose       progress and per-level figures on stderr\n"
+      "  --quiet             print nothing but errors\n"
+      "  -h, --help          this help\n",
+      kDefaultQuality);
+}
+
+[[noreturn]] void fail(const std::string& msg) {
+  std::fprintf(stderr, "nmenc: error: %s\n", msg.c_str());
+  std::exit(1);
+}
+
+double number(const std::string& opt, const std::string& v) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end) fail(opt + " needs a number, got '" + v + "'");
+  return x;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string input, output, stats_path;
+  EncodeOptions opt;
+  opt.quality = kDefaultQuality;
+  PrepareOptions popt;
+  bool force = false, quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) fail("option " + a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") { usage(); return 0; }
+    else if (a == "-o") output = value();
+    else if (a == "-f" || a == "--force") force = true;
+    else if (a == "-q") opt.quality = number(a, value());
+    else if (a == "--target-psnr") opt.target_psnr = number(a, value());
+    else if (a == "--target-size") opt.target_size = static_cast<uint64_t>(number(a, value()));
+    else if (a == "--method") { if (!parse_method(value(), &opt.remesh.method)) fail("--method must be inm, vnm or vvm"); }
+    else if (a == "--levels") opt.remesh.levels = static_cast<int>(number(a, value()));
+    else if (a == "--aperture") opt.remesh.aperture = number(a, value());
+    else if (a == "--base-size") popt.param.target_base_vertices = static_cast<int>(number(a, value()));
+    else if (a == "--step") { opt.remesh.step = number(a, value()); opt.explicit_steps = true; }
+    else if (a == "--stats") stats_path = value();
+    else if (a == "-v" || a == "--verbose") { opt.verbose = true; popt.verbose = true; }
+    else if (a == "--quiet") quiet = true;
+    else if (a.size() > 1 && a[0] == '-') fail("unknown option " + a + " (see --help)");
+    else if (input.empty()) input = a;
+    else fail("more than one input given");
+  }
+  if (input.empty()) fail("no input mesh (see --help)");
+  if (output.empty()) fail("no output: give -o OUT.nmsh (or -o - for stdout)");
+  if (opt.quality < 0 || opt.quality > 100) fail("-q must be in 0..100");
+  if (opt.remesh.levels < 0 || opt.remesh.levels > 10) fail("--levels must be 0..10");
+  if (!(opt.remesh.aperture > 0 && opt.remesh.aperture <= 1)) fail("--aperture must be in (0, 1]");
+  if (opt.explicit_steps && !(opt.remesh.step > 0)) fail("--step must be positive");
+  if (opt.target_psnr < 0 || (opt.target_psnr > 0 && opt.target_size > 0))
+    fail("give at most one of --target-psnr and --target-size");
+  struct stat st;
+  if (output != "-" && !force && stat(output.c_str(), &st) == 0) fail(output + " exists (use -f to overwrite)");
+  const bool progress = opt.verbose || (!quiet && isatty(STDERR_FILENO));
+  if (progress) std::fprintf(stderr, "nmenc: parameterizing %s ...\n", input.c_str());
+
+  PreparedInput in;
+  std::string err;
+  if (!prepare_input(input, popt, &in, &err)) fail(err);
+  for (const std::string& r : in.repairs)
+    if (!quiet) std::fprintf(stderr, "nmenc: repaired: %s\n", r.c_str());
+  if (progress) std::fprintf(stderr, "nmenc: remeshing and coding ...\n");
+  opt.level_errors = !stats_path.empty();
+  EncodeResult res;
+  if (!encode_mesh(in, opt, &res, &err)) fail(input + ": " + err);
+
+  if (output == "-") {
+    if (std::fwrite(res.bytes.data(), 1, res.bytes.size(), stdout) != res.bytes.size()) fail("write to stdout failed");
+  } else {
+    const std::string tmp = output + ".tmp";
+    FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) fail(output + ": cannot open for writing");
+    const bool ok = std::fwrite(res.bytes.data(), 1, res.bytes.size(), f) == res.bytes.size();
+    if (std::fclose(f) != 0 || !ok || std::rename(tmp.c_str(), output.c_str()) != 0) {
+      std::remove(tmp.c_str());
+      fail(output + ": write failed");
+    }
+  }
+  if (!stats_path.empty()) {
+    std::vector<std::string> rows;
+    for (const EncodeLevelStats& s : res.levels) {
+      JsonObject o;
+      o.integer("level", s.level).integer("vertices", s.vertices).integer("faces", s.triangles);
+      o.integer("non_normal", s.non_normal).integer("bytes", s.bytes).integer("cumulative_bytes", s.cumulative_bytes);
+      o.num("rms", s.rms).num("hausdorff", s.hausdorff).num("psnr", s.psnr).num("seconds", s.seconds);
+      rows.push_back(o.str());
+    }
+    JsonObject top;
+    top.str("input", input).str("method", method_name(opt.remesh.method)).integer("bytes", res.bytes.size());
+    top.integer("input_vertices", in.mesh.positions.size());
+    top.num("bits_per_vertex", 8.0 * res.bytes.size() / in.mesh.positions.size()).num("step", res.step);
+    top.num("param_seconds", in.param_seconds).num("encode_seconds", res.seconds).add("levels", json_array(rows));
+    FILE* f = std::fopen(stats_path.c_str(), "w");
+    if (!f) fail(stats_path + ": cannot open for writing");
+    std::fprintf(f, "%s\n", top.str().c_str());
+    std::fclose(f);
+  }
+  if (!quiet && output != "-")
+    std::fprintf(stderr, "nmenc: %s -> %s: %zu bytes, %.3f bits/vertex, %zu levels, %.2fs\n", input.c_str(),
+                 output.c_str(), res.bytes.size(), 8.0 * res.bytes.size() / in.mesh.positions.size(),
+                 res.levels.size() - 1, in.param_seconds + res.seconds);
+  return 0;
+}
