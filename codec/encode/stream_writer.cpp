@@ -1,0 +1,207 @@
+#include "codec/encode/stream_writer.h"
+
+#include <cmath>
+
+#include "codec/encode/range_encoder.h"
+#include "format/header.h"
+#include "format/nmsh_decoder.h"
+#include "format/refine.h"
+
+namespace nmsh {
+
+namespace {
+
+// The encoder side of the coder interface in format/coefficient_coding.h; charges
+// every bit's cost to the stream being coded.
+struct EncodingCoder {
+  RangeEncoder& enc;
+  ChunkStats* stats;
+  bool collect;
+  coding::Stream current = coding::Stream::BaseConnectivity;
+  double last_cost = 0;
+
+  int bit(BitModel& m, int b) {
+    enc.bit(m, b);
+    return b;
+  }
+  uint32_t direct(uint32_t v, int n) {
+    enc.direct_bits(v, n);
+    return v;
+  }
+  void stream(coding::Stream s) {
+    charge();
+    current = s;
+  }
+  void symbol(int64_t v) {
+    const int i = static_cast<int>(current);
+    ++stats->symbols[i];
+    if (collect) stats->values[i].push_back(v);
+  }
+  bool ok() const { return true; }
+  void charge() {
+    stats->coded_bits[static_cast<int>(current)] += enc.cost_bits() - last_cost;
+    last_cost = enc.cost_bits();
+  }
+};
+
+bool fail(std::string* error, const std::string& msg) {
+  if (error) *error = msg;
+  return false;
+}
+
+bool valid_step(double s) { return std::isfinite(s) && s >= 0; }
+
+bool check_level(const QuantizedLevel& q, uint64_t V, uint64_t E, int k, std::string* error) {
+  const std::string which = "level " + std::to_string(k) + ": ";
+  if (!valid_step(q.params.step) || !valid_step(q.params.tangent_step))
+    return fail(error, which + "quantization steps must be finite and non-negative");
+  if (uint8_t(q.params.even) > 2 || uint8_t(q.params.odd) > 1) return fail(error, which + "invalid mode");
+  if (q.non_normal.size() != E || q.odd_scalar.size() != E || q.odd_vector.size() != E)
+    return fail(error, which + "odd coefficient arrays must have " + std::to_string(E) + " entries");
+  if (q.params.even == EvenUpdate::Scalar && q.even_scalar.size() != V)
+    return fail(error, which + "even_scalar must have " + std::to_string(V) + " entries");
+  if (q.params.even == EvenUpdate::Vector && q.even_vector.size() != V)
+    return fail(error, which + "even_vector must have " + std::to_string(V) + " entries");
+  const bool all_vector = q.params.odd == OddCoding::AllVector;
+  for (size_t e = 0; e < E; ++e) {
+    if (q.non_normal[e] > 1) return fail(error, which + "non_normal flags must be 0 or 1");
+    if (all_vector && !q.non_normal[e]) return fail(error, which + "AllVector levels need every non_normal flag set");
+    if (q.odd_scalar[e] == INT32_MIN || q.odd_vector[e][0] == INT32_MIN || q.odd_vector[e][1] == INT32_MIN ||
+        q.odd_vector[e][2] == INT32_MIN)
+      return fail(error, which + "coefficient INT32_MIN cannot be coded");
+  }
+  for (int32_t v : q.even_scalar)
+    if (v == INT32_MIN) return fail(error, which + "coefficient INT32_MIN cannot be coded");
+  for (const IVec3& v : q.even_vector)
+    if (v[0] == INT32_MIN || v[1] == INT32_MIN || v[2] == INT32_MIN)
+      return fail(error, which + "coefficient INT32_MIN cannot be coded");
+  return true;
+}
+
+}  // namespace
+
+bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vector<uint8_t>* out,
+                StreamStats* stats, std::string* error, const StreamStatsOptions& options) {
+  const QuantizedBase& B = P.base;
+  const int L = static_cast<int>(P.levels.size());
+  if (L > wire::kFormatMaxLevels) return fail(error, "too many levels (" + std::to_string(L) + ", at most 30)");
+  const uint32_t V = static_cast<uint32_t>(B.grid.size());
+  if (B.grid.size() >= (uint64_t(1) << 31) || B.triangles.empty() || V < 3)
+    return fail(error, "base mesh needs at least 3 vertices and 1 triangle");
+  if (!is_finite(B.origin) || !valid_step(B.step)) return fail(error, "base origin and step must be finite, step >= 0");
+  for (const IVec3& g : B.grid)
+    for (int d = 0; d < 3; ++d)
+      if (g[d] < -coding::kMaxBaseGrid || g[d] > coding::kMaxBaseGrid)
+        return fail(error, "base grid value " + std::to_string(g[d]) + " beyond +-2^30");
+  LevelTopology topo;
+  std::string err;
+  if (!build_base_topology(B.triangles, V, &topo, &err)) return fail(error, "base mesh: " + err);
+  {
+    std::vector<uint8_t> used(V, 0);
+    for (const Tri& t : B.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
+    for (uint32_t v = 0; v < V; ++v)
+      if (!used[v]) return fail(error, "base vertex " + std::to_string(v) + " is in no triangle");
+  }
+
+  NmshInfo info;
+  info.version = wire::kVersion;
+  info.level_count = L;
+  info.levels.resize(size_t(L) + 1);
+  info.source_vertices = meta.source_vertices;
+  info.source_triangles = meta.source_triangles;
+  for (int d = 0; d < 3; ++d) {
+    info.source_bbox_min[d] = float(meta.source_bbox_min[d]);
+    info.source_bbox_max[d] = float(meta.source_bbox_max[d]);
+  }
+  const uint64_t F = B.triangles.size(), E = topo.edge_count();
+  const NmshLimits limits;
+  for (int l = 0; l <= L; ++l) {
+    const LevelCounts c = level_counts(V, E, F, l);
+    if (c.vertices > limits.max_vertices || c.edges >= (uint64_t(1) << 31) || c.triangles >= (uint64_t(1) << 31))
+      return fail(error, "level " + std::to_string(l) + " has " + std::to_string(c.vertices) +
+                             " vertices, beyond the decoder limit of 2^28");
+    info.levels[l].vertices = c.vertices;
+    info.levels[l].edges = c.edges;
+    info.levels[l].triangles = c.triangles;
+    if (l >= 1) {
+      if (!check_level(P.levels[l - 1], info.levels[l - 1].vertices, info.levels[l - 1].edges, l, error))
+        return false;
+      info.levels[l].params = P.levels[l - 1].params;
+    }
+  }
+
+  if (stats) {
+    *stats = StreamStats{};
+    stats->levels.resize(size_t(L) + 1);
+  }
+  ChunkStats scratch;
+  out->clear();
+  out->insert(out->end(), wire::kMagic, wire::kMagic + 4);
+  out->push_back(wire::kVersion);
+  std::vector<uint8_t> payload;
+  wire::write_header_payload(info, &payload);
+  wire::append_chunk(wire::kHeaderChunk, payload.data(), payload.size(), out);
+  if (stats) stats->header_bytes = out->size();
+
+  // Base chunk.
+  coding::ChunkModels models;
+  {
+    payload.clear();
+    wire::put_f64(B.origin.x, &payload);
+    wire::put_f64(B.origin.y, &payload);
+    wire::put_f64(B.origin.z, &payload);
+    wire::put_f64(B.step, &payload);
+    RangeEncoder enc(&payload);
+    ChunkStats* cs = stats ? &stats->levels[0] : &scratch;
+    EncodingCoder c{enc, cs, stats && options.collect_symbols};
+    std::vector<Tri> tris = B.triangles;
+    std::vector<IVec3> grid = B.grid;
+    coding::code_base(c, models, V, tris, grid);
+    enc.flush();
+    c.charge();
+    const size_t before = out->size();
+    wire::append_chunk(wire::kBaseChunk, payload.data(), payload.size(), out);
+    cs->bytes = out->size() - before;
+  }
+
+  // Level chunks, each with the parent view of the level before.
+  coding::ParentView parent;
+  std::vector<int32_t> coef;
+  std::vector<uint8_t> flag;
+  for (int l = 1; l <= L; ++l) {
+    QuantizedLevel q = P.levels[l - 1];  // code_level assigns values back
+    const uint32_t Vc = topo.vertex_count, Ec = topo.edge_count();
+    payload.clear();
+    models = coding::ChunkModels{};
+    RangeEncoder enc(&payload);
+    ChunkStats* cs = stats ? &stats->levels[l] : &scratch;
+    EncodingCoder c{enc, cs, stats && options.collect_symbols, coding::Stream::Flags};
+    coding::code_level(c, models, topo.triangles, Vc, Ec, parent, q);
+    enc.flush();
+    c.charge();
+    const size_t before = out->size();
+    wire::append_chunk(wire::kLevelChunk, payload.data(), payload.size(), out);
+    cs->bytes = out->size() - before;
+    coding::collect_parent(q, Vc, Ec, &coef, &flag);
+    parent.present = true;
+    parent.prev_vertices = Vc;
+    parent.prev_edges = Ec;
+    parent.prev_even = q.params.even != EvenUpdate::None;
+    parent.coef = coef.data();
+    parent.flag = flag.data();
+    if (l < L) {
+      LevelTopology fine;
+      refine_topology(topo, &fine);
+      topo = std::move(fine);
+    }
+  }
+  const size_t before_end = out->size();
+  wire::append_chunk(wire::kEndChunk, nullptr, 0, out);
+  if (stats) {
+    stats->end_bytes = out->size() - before_end;
+    stats->total_bytes = out->size();
+  }
+  return true;
+}
+
+}  // namespace nmsh

@@ -1,0 +1,48 @@
+// QuantizedPyramid -> .nmsh bytes (spec/nmsh-format.md), with statistics per level
+// and per symbol stream. The inverse of format/nmsh_decoder.h: decoding the bytes
+// gives back the pyramid's meshes bit for bit (format/reconstruct.h).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/vec3.h"
+#include "format/coefficient_coding.h"
+#include "format/pyramid.h"
+
+namespace nmsh {
+
+// Informative header fields: the mesh the encoder started from (for bits/vertex).
+struct StreamMetadata {
+  uint32_t source_vertices = 0, source_triangles = 0;
+  Vec3 source_bbox_min{0, 0, 0}, source_bbox_max{0, 0, 0};
+};
+
+struct StreamStatsOptions {
+  bool collect_symbols = false;  // keep every coded symbol per (level, stream)
+};
+
+// One chunk: level 0 is the base chunk, level k >= 1 the k-th level chunk.
+struct ChunkStats {
+  uint64_t bytes = 0;  // whole chunk, frame (type, length, CRC) included
+  double coded_bits[coding::kStreamCount] = {};  // model cost -log2 p of the stream's bits
+  uint64_t symbols[coding::kStreamCount] = {};
+  std::vector<int64_t> values[coding::kStreamCount];  // with collect_symbols
+};
+
+struct StreamStats {
+  uint64_t header_bytes = 0;  // magic, version, header chunk
+  uint64_t end_bytes = 0;     // end chunk
+  uint64_t total_bytes = 0;
+  std::vector<ChunkStats> levels;  // level_count + 1 entries
+};
+
+// Writes the whole stream into *out (replaced). False with a one-line *error if the
+// pyramid cannot be carried: sizes that do not match the base connectivity, a base
+// that is not an oriented manifold or has unused vertices, base grid values beyond
+// +-2^30, coefficients equal to INT32_MIN, flags other than 0/1 (all 1 under
+// AllVector), non-finite or negative steps, counts beyond the decoder's default limits.
+bool write_nmsh(const QuantizedPyramid& pyramid, const StreamMetadata& meta, std::vector<uint8_t>* out,
+                StreamStats* stats = nullptr, std::string* error = nullptr, const StreamStatsOptions& options = {});
+
+}  // namespace nmsh

@@ -1,0 +1,14 @@
+// CRC-32 (ISO-HDLC / zlib / PNG: reflected polynomial 0xEDB88320, initial value and
+// final xor 0xFFFFFFFF). Every .nmsh chunk carries one (spec/nmsh-format.md "Chunks").
+// Written here so the decoder needs no zlib/zstd.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+namespace nmsh {
+
+// CRC-32 of `size` bytes. Chain calls by passing the previous result as `crc`
+// (start with 0): crc32(b, n2, crc32(a, n1)) == crc32 of a followed by b.
+uint32_t crc32(const void* data, size_t size, uint32_t crc = 0);
+
+}  // namespace nmsh

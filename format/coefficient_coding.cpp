@@ -1,0 +1,33 @@
+#include "format/coefficient_coding.h"
+
+namespace nmsh::coding {
+
+const char* stream_name(Stream s) {
+  switch (s) {
+    case Stream::BaseConnectivity: return "base_connectivity";
+    case Stream::BasePositions: return "base_positions";
+    case Stream::Flags: return "flags";
+    case Stream::OddScalar: return "odd_scalar";
+    case Stream::OddVector: return "odd_vector";
+    case Stream::Even: return "even";
+    case Stream::Count: break;
+  }
+  return "?";
+}
+
+void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector<int32_t>* coef,
+                    std::vector<uint8_t>* flag) {
+  coef->assign(size_t(V) + E, 0);
+  flag->assign(size_t(V) + E, 0);
+  if (q.params.even == EvenUpdate::Scalar)
+    for (uint32_t i = 0; i < V; ++i) (*coef)[i] = q.even_scalar[i];
+  else if (q.params.even == EvenUpdate::Vector)
+    for (uint32_t i = 0; i < V; ++i) (*coef)[i] = q.even_vector[i][0];
+  for (uint32_t e = 0; e < E; ++e) {
+    const bool nn = q.non_normal[e] != 0;
+    (*coef)[V + e] = nn ? q.odd_vector[e][0] : q.odd_scalar[e];
+    (*flag)[V + e] = nn ? 1 : 0;
+  }
+}
+
+}  // namespace nmsh::coding

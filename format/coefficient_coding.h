@@ -1,0 +1,262 @@
+// Binarization and context modelling of everything range-coded in a .nmsh stream
+// (spec/nmsh-format.md "Entropy coding"). Written once as templates over the coder so
+// the encoder and the decoder cannot disagree: a Coder provides
+//   int      bit(BitModel& m, int b);        encoder: codes b and returns it;
+//                                            decoder: ignores b, returns the decoded bit
+//   uint32_t direct(uint32_t v, int n);      n (0..31) equiprobable bits, MSB first
+//   void     stream(coding::Stream s);       which statistic the next symbols count toward
+//   void     symbol(int64_t v);              encoder: one symbol of the current stream
+//                                            (statistics only); decoder: no-op
+//   bool     ok() const;                     decoder: false once it read past its data
+// The templates assign each coded value back (`x = code(..., x)`), so the decoder's
+// arrays must be sized and zeroed beforehand and the encoder passes its own copy.
+#pragma once
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <vector>
+
+#include "format/bit_model.h"
+#include "format/pyramid.h"
+
+namespace nmsh::coding {
+
+// Symbol streams, for the encoder's statistics only.
+enum class Stream : uint8_t { BaseConnectivity, BasePositions, Flags, OddScalar, OddVector, Even, Count };
+inline constexpr int kStreamCount = static_cast<int>(Stream::Count);
+const char* stream_name(Stream s);
+
+// Integer kinds, each with its own models.
+enum Kind : int {
+  kOddScalar,    // odd vertex, normal offset
+  kOddNormal,    // odd vertex vector, normal component
+  kOddTangent,   // odd vertex vector, tangential components
+  kEvenScalar,   // even update along the normal
+  kEvenNormal,   // even update vector, normal component
+  kEvenTangent,  // even update vector, tangential components
+  kBaseIndex,    // base triangle corner, relative to the next new vertex
+  kBaseGrid,     // base grid position residual
+  kKindCount
+};
+inline constexpr int kClasses = 3;       // neighbourhood class (see code_level)
+inline constexpr int kBuckets = 8;       // activity buckets
+inline constexpr int kSignContexts = 3;  // parent sign: none/zero, positive, negative
+inline constexpr int kPrefixBins = 33;   // Exp-Golomb prefix bins 0..32
+inline constexpr int kFlagContexts = 6;
+
+// Maximum Exp-Golomb order: coefficients are int32 other than INT32_MIN (|v| < 2^31);
+// base fields are int64 with |v| < 2^33.
+inline constexpr int kMaxOrderCoefficient = 30;
+inline constexpr int kMaxOrderBase = 32;
+// Base grid components lie in [-kMaxBaseGrid, kMaxBaseGrid].
+inline constexpr int64_t kMaxBaseGrid = int64_t(1) << 30;
+
+// Activity bucket: 0, 1, 2, 3-4, 5-8, 9-16, 17-32, 33+.
+inline int bucket(uint64_t a) {
+  if (a == 0) return 0;
+  const int b = 1 + std::bit_width(a - 1);
+  return b < kBuckets - 1 ? b : kBuckets - 1;
+}
+
+struct IntModels {
+  BitModel zero[kClasses][kBuckets];
+  BitModel sign[kSignContexts];
+  BitModel prefix[kBuckets][kPrefixBins];
+  BitModel suffix[kPrefixBins];
+};
+
+// All adaptive state of one chunk; every chunk starts from a fresh ChunkModels.
+struct ChunkModels {
+  IntModels kinds[kKindCount];
+  BitModel flag[kFlagContexts];
+};
+
+inline int sign_context(int64_t v) { return v == 0 ? 0 : (v > 0 ? 1 : 2); }
+inline uint64_t magnitude(int64_t v) { return v < 0 ? uint64_t(0) - uint64_t(v) : uint64_t(v); }
+
+// One signed integer: zero flag, sign, Exp-Golomb magnitude (unary order with
+// context bins, then the order's top bit modelled and the rest equiprobable).
+// Sets *bad (and returns 0) when the decoded order exceeds max_order.
+template <class C>
+inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v, int max_order,
+                        bool* bad) {
+  c.symbol(v);
+  const int b = bucket(activity);
+  if (!c.bit(m.zero[cls][b], v != 0)) return 0;
+  const int negative = c.bit(m.sign[sign_ctx], v < 0);
+  const uint64_t mag = magnitude(v);
+  const int order = mag ? std::bit_width(mag) - 1 : 0;  // encoder side only
+  int k = 0;
+  while (c.bit(m.prefix[b][k], k < order)) {
+    if (++k > max_order) {
+      *bad = true;
+      return 0;
+    }
+  }
+  uint64_t r = uint64_t(1) << k;
+  if (k >= 1) {
+    r |= uint64_t(c.bit(m.suffix[k], int((mag >> (k - 1)) & 1))) << (k - 1);
+    const uint32_t low_mask = k >= 2 ? uint32_t((uint64_t(1) << (k - 1)) - 1) : 0;
+    r |= c.direct(uint32_t(mag) & low_mask, k - 1);
+  }
+  return negative ? -int64_t(r) : int64_t(r);
+}
+
+// ---- Base chunk ---------------------------------------------------------------
+
+// Connectivity then grid positions (spec "Base chunk"). The decoder passes triangles
+// and grid sized and zeroed; false when a decoded field is invalid (index out of
+// range, grid value out of range, order too large) or the decoder ran out of data.
+template <class C>
+bool code_base(C& c, ChunkModels& M, uint32_t vertex_count, std::vector<Tri>& tris, std::vector<IVec3>& grid) {
+  bool bad = false;
+  IntModels& mi = M.kinds[kBaseIndex];
+  c.stream(Stream::BaseConnectivity);
+  int64_t next_new = 0;  // 1 + the largest index so far
+  for (Tri& t : tris) {
+    for (int k = 0; k < 3; ++k) {
+      const int64_t r = code_int(c, mi, k, 0, 0, int64_t(t[k]) - next_new, kMaxOrderBase, &bad);
+      const int64_t x = next_new + r;
+      if (bad || x < 0 || x >= int64_t(vertex_count)) return false;
+      t[k] = uint32_t(x);
+      if (x >= next_new) next_new = x + 1;
+    }
+    if (!c.ok()) return false;
+  }
+  // Predictor of vertex v: the other corners of the first triangle using v that have
+  // smaller indices (their midpoint, rounded down, or the one), else vertex v-1.
+  std::vector<uint32_t> first_use(vertex_count, 0xFFFFFFFFu);
+  for (uint32_t t = static_cast<uint32_t>(tris.size()); t-- > 0;)
+    for (int k = 3; k-- > 0;) first_use[tris[t][k]] = 3 * t + k;
+  IntModels& mg = M.kinds[kBaseGrid];
+  c.stream(Stream::BasePositions);
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    int64_t pred[3] = {0, 0, 0};
+    int candidates = 0;
+    uint32_t cand[2] = {0, 0};
+    if (first_use[v] != 0xFFFFFFFFu) {
+      const Tri& t = tris[first_use[v] / 3];
+      const int k = first_use[v] % 3;
+      for (int j = 1; j <= 2; ++j) {
+        const uint32_t w = t[(k + j) % 3];
+        if (w < v) cand[candidates++] = w;
+      }
+    }
+    for (int d = 0; d < 3; ++d) {
+      if (candidates == 2) pred[d] = (int64_t(grid[cand[0]][d]) + int64_t(grid[cand[1]][d])) >> 1;
+      else if (candidates == 1) pred[d] = grid[cand[0]][d];
+      else if (v > 0) pred[d] = grid[v - 1][d];
+    }
+    int64_t prev_residual = 0;
+    for (int d = 0; d < 3; ++d) {
+      const int64_t r = code_int(c, mg, candidates, d == 0 ? 0 : magnitude(prev_residual), 0,
+                                 int64_t(grid[v][d]) - pred[d], kMaxOrderBase, &bad);
+      const int64_t g = pred[d] + r;
+      if (bad || g < -kMaxBaseGrid || g > kMaxBaseGrid) return false;
+      grid[v][d] = int32_t(g);
+      prev_residual = r;
+    }
+    if (!c.ok()) return false;
+  }
+  return true;
+}
+
+// ---- Level chunks ---------------------------------------------------------------
+
+// What level k-1 leaves for the contexts of level k, per vertex of level k:
+// coef[i] is the normal component of vertex i's coefficient at level k-1 (its odd
+// coefficient if i >= prev_vertices, its even update otherwise, 0 without one) and
+// flag[i] its non-normal flag (0 for even vertices).
+struct ParentView {
+  bool present = false;        // false at level 0 (the base has no coefficients)
+  uint32_t prev_vertices = 0;  // V of level k-1
+  uint32_t prev_edges = 0;     // E of level k-1
+  bool prev_even = false;      // level k-1 had even updates
+  const int32_t* coef = nullptr;
+  const uint8_t* flag = nullptr;
+};
+
+// Builds the ParentView arrays that level k (coded in q, coarse counts V, E) leaves
+// for level k+1.
+void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector<int32_t>* coef,
+                    std::vector<uint8_t>* flag);
+
+// One level's coefficients (spec "Level chunk"): for each coarse edge e in order its
+// flag (Flagged mode) and scalar or vector, then for each coarse vertex its even update.
+// `triangles` are those of the coarse level (V vertices, E edges).
+template <class C>
+bool code_level(C& c, ChunkModels& M, const std::vector<Tri>& triangles, uint32_t V, uint32_t E,
+                const ParentView& P, QuantizedLevel& q) {
+  bool bad = false;
+  const bool flagged = q.params.odd == OddCoding::Flagged;
+  for (uint32_t e = 0; e < E; ++e) {
+    int cls = 0, sctx = 0, fctx = 0;
+    uint64_t act = 0;
+    if (P.present) {
+      if (e < 2 * P.prev_edges) {  // half of parent edge e/2
+        const uint32_t p = P.prev_vertices + (e >> 1);
+        cls = 1;
+        act = magnitude(P.coef[p]);
+        sctx = sign_context(P.coef[p]);
+        fctx = 1 + P.flag[p];
+      } else {  // interior edge of parent triangle t: its three edges' odd vertices
+        const uint32_t t = (e - 2 * P.prev_edges) / 3;
+        const Tri& centre = triangles[4 * size_t(t) + 3];
+        int64_t sum = 0;
+        int flags = 0;
+        for (int j = 0; j < 3; ++j) {
+          act += magnitude(P.coef[centre[j]]);
+          sum += P.coef[centre[j]];
+          flags += P.flag[centre[j]];
+        }
+        cls = 2;
+        sctx = sign_context(sum);
+        fctx = 3 + std::min(flags, 2);
+      }
+    }
+    int nn = 1;
+    if (flagged) {
+      c.stream(Stream::Flags);
+      c.symbol(q.non_normal[e] != 0);
+      nn = c.bit(M.flag[fctx], q.non_normal[e] != 0);
+      q.non_normal[e] = uint8_t(nn);
+    }
+    if (!nn) {
+      c.stream(Stream::OddScalar);
+      q.odd_scalar[e] =
+          int32_t(code_int(c, M.kinds[kOddScalar], cls, act, sctx, q.odd_scalar[e], kMaxOrderCoefficient, &bad));
+    } else {
+      c.stream(Stream::OddVector);
+      IVec3& x = q.odd_vector[e];
+      x[0] = int32_t(code_int(c, M.kinds[kOddNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
+      x[1] = int32_t(code_int(c, M.kinds[kOddTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
+      x[2] = int32_t(code_int(c, M.kinds[kOddTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
+    }
+    if (bad || !c.ok()) return false;
+  }
+  if (q.params.even == EvenUpdate::None) return true;
+  c.stream(Stream::Even);
+  const bool vector = q.params.even == EvenUpdate::Vector;
+  for (uint32_t i = 0; i < V; ++i) {
+    int cls = 0, sctx = 0;
+    uint64_t act = 0;
+    if (P.present && (i >= P.prev_vertices || P.prev_even)) {
+      cls = i >= P.prev_vertices ? 1 : 2;
+      act = magnitude(P.coef[i]);
+      sctx = sign_context(P.coef[i]);
+    }
+    if (!vector) {
+      q.even_scalar[i] =
+          int32_t(code_int(c, M.kinds[kEvenScalar], cls, act, sctx, q.even_scalar[i], kMaxOrderCoefficient, &bad));
+    } else {
+      IVec3& x = q.even_vector[i];
+      x[0] = int32_t(code_int(c, M.kinds[kEvenNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
+      x[1] = int32_t(code_int(c, M.kinds[kEvenTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
+      x[2] = int32_t(code_int(c, M.kinds[kEvenTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
+    }
+    if (bad || !c.ok()) return false;
+  }
+  return true;
+}
+
+}  // namespace nmsh::coding

@@ -1,0 +1,175 @@
+#include "format/header.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "format/checksum.h"
+#include "format/refine.h"
+
+namespace nmsh::wire {
+
+uint64_t load_u64(const uint8_t* p) { return uint64_t(load_u32(p)) | uint64_t(load_u32(p + 4)) << 32; }
+double load_f64(const uint8_t* p) {
+  const uint64_t u = load_u64(p);
+  double d;
+  std::memcpy(&d, &u, 8);
+  return d;
+}
+float load_f32(const uint8_t* p) {
+  const uint32_t u = load_u32(p);
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+void put_u32(uint32_t v, std::vector<uint8_t>* out) {
+  for (int i = 0; i < 4; ++i) out->push_back(uint8_t(v >> (8 * i)));
+}
+void put_f64(double v, std::vector<uint8_t>* out) {
+  uint64_t u;
+  std::memcpy(&u, &v, 8);
+  put_u32(uint32_t(u), out);
+  put_u32(uint32_t(u >> 32), out);
+}
+void put_f32(float v, std::vector<uint8_t>* out) {
+  uint32_t u;
+  std::memcpy(&u, &v, 4);
+  put_u32(u, out);
+}
+void put_varint(uint32_t v, std::vector<uint8_t>* out) {
+  while (v >= 0x80) {
+    out->push_back(uint8_t(v | 0x80));
+    v >>= 7;
+  }
+  out->push_back(uint8_t(v));
+}
+
+void append_chunk(uint8_t type, const uint8_t* payload, size_t size, std::vector<uint8_t>* out) {
+  const size_t start = out->size();
+  out->push_back(type);
+  put_u32(uint32_t(size), out);
+  out->insert(out->end(), payload, payload + size);
+  put_u32(crc32(out->data() + start, out->size() - start), out);
+}
+
+namespace {
+// Bounds-checked little reader over the header payload.
+struct Reader {
+  const uint8_t* p;
+  size_t n, pos = 0;
+  bool short_read = false;
+  bool bad_varint = false;
+  bool take(size_t k) {
+    if (n - pos < k) {
+      short_read = true;
+      return false;
+    }
+    return true;
+  }
+  uint8_t u8() { return take(1) ? p[pos++] : 0; }
+  double f64() {
+    if (!take(8)) return 0;
+    pos += 8;
+    return load_f64(p + pos - 8);
+  }
+  float f32() {
+    if (!take(4)) return 0;
+    pos += 4;
+    return load_f32(p + pos - 4);
+  }
+  // LEB128, at most 5 bytes, value < 2^32.
+  uint32_t varint() {
+    uint32_t v = 0;
+    for (int i = 0; i < 5; ++i) {
+      if (!take(1)) return 0;
+      const uint8_t b = p[pos++];
+      if (i == 4 && b > 0x0F) {
+        bad_varint = true;
+        return 0;
+      }
+      v |= uint32_t(b & 0x7F) << (7 * i);
+      if (!(b & 0x80)) return v;
+    }
+    return v;
+  }
+};
+}  // namespace
+
+NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& limits, NmshInfo* info,
+                               std::string* detail) {
+  auto malformed = [&](const std::string& what) {
+    *detail = "header chunk: " + what;
+    return NmshError::MalformedField;
+  };
+  Reader r{p, size};
+  info->flags = r.u8();
+  const int L = r.u8();
+  const uint32_t V = r.varint(), E = r.varint(), F = r.varint();
+  info->source_vertices = r.varint();
+  info->source_triangles = r.varint();
+  for (int k = 0; k < 3; ++k) info->source_bbox_min[k] = r.f32();
+  for (int k = 0; k < 3; ++k) info->source_bbox_max[k] = r.f32();
+  if (r.bad_varint) return malformed("a count does not fit in 32 bits");
+  if (r.short_read) return malformed("payload too short (" + std::to_string(size) + " bytes)");
+  if (info->flags != 0) return malformed("reserved flag bits set (Flags = " + std::to_string(info->flags) + ")");
+  if (L > kFormatMaxLevels || L > limits.max_levels) {
+    *detail = "header chunk: " + std::to_string(L) + " levels exceed the limit of " +
+              std::to_string(std::min(kFormatMaxLevels, limits.max_levels));
+    return NmshError::LimitExceeded;
+  }
+  if (F < 1 || V < 3 || E < 3) return malformed("base mesh needs at least 3 vertices, 3 edges and 1 triangle");
+  if (uint64_t(E) > 3 * uint64_t(F) || uint64_t(V) > 3 * uint64_t(F) || uint64_t(3) * F > 2 * uint64_t(E))
+    return malformed("base counts are inconsistent (V=" + std::to_string(V) + ", E=" + std::to_string(E) +
+                     ", F=" + std::to_string(F) + ")");
+  info->level_count = L;
+  info->levels.assign(size_t(L) + 1, NmshLevelInfo{});
+  for (int l = 0; l <= L; ++l) {
+    const LevelCounts c = level_counts(V, E, F, l);
+    const uint64_t kIndexLimit = uint64_t(1) << 31;  // 32-bit indices everywhere
+    if (c.vertices > limits.max_vertices || c.vertices > kIndexLimit || c.edges > kIndexLimit ||
+        c.triangles > kIndexLimit) {
+      *detail = "header chunk: level " + std::to_string(l) + " would have " + std::to_string(c.vertices) +
+                " vertices and " + std::to_string(c.triangles) + " triangles, beyond the limit of " +
+                std::to_string(std::min(limits.max_vertices, kIndexLimit)) + " vertices";
+      return NmshError::LimitExceeded;
+    }
+    info->levels[l].vertices = c.vertices;
+    info->levels[l].edges = c.edges;
+    info->levels[l].triangles = c.triangles;
+  }
+  for (int l = 1; l <= L; ++l) {
+    LevelParams& lp = info->levels[l].params;
+    lp.step = r.f64();
+    lp.tangent_step = r.f64();
+    const uint8_t modes = r.u8();
+    if (r.short_read) return malformed("payload too short for " + std::to_string(L) + " levels");
+    const std::string which = "level " + std::to_string(l) + ": ";
+    if (!std::isfinite(lp.step) || !std::isfinite(lp.tangent_step) || lp.step < 0 || lp.tangent_step < 0)
+      return malformed(which + "quantization steps must be finite and non-negative");
+    if ((modes & 3) == 3) return malformed(which + "invalid even-update mode 3");
+    if (modes & 0xF8) return malformed(which + "reserved mode bits set (Modes = " + std::to_string(modes) + ")");
+    lp.even = static_cast<EvenUpdate>(modes & 3);
+    lp.odd = static_cast<OddCoding>((modes >> 2) & 1);
+  }
+  if (r.pos != size) return malformed(std::to_string(size - r.pos) + " unexpected bytes at the end of the payload");
+  return NmshError::None;
+}
+
+void write_header_payload(const NmshInfo& info, std::vector<uint8_t>* out) {
+  out->push_back(info.flags);
+  out->push_back(uint8_t(info.level_count));
+  put_varint(uint32_t(info.levels[0].vertices), out);
+  put_varint(uint32_t(info.levels[0].edges), out);
+  put_varint(uint32_t(info.levels[0].triangles), out);
+  put_varint(info.source_vertices, out);
+  put_varint(info.source_triangles, out);
+  for (int k = 0; k < 3; ++k) put_f32(info.source_bbox_min[k], out);
+  for (int k = 0; k < 3; ++k) put_f32(info.source_bbox_max[k], out);
+  for (int l = 1; l <= info.level_count; ++l) {
+    const LevelParams& lp = info.levels[l].params;
+    put_f64(lp.step, out);
+    put_f64(lp.tangent_step, out);
+    out->push_back(uint8_t(uint8_t(lp.even) | uint8_t(lp.odd) << 2));
+  }
+}
+
+}  // namespace nmsh::wire

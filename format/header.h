@@ -1,0 +1,49 @@
+// Byte layout of a .nmsh stream (spec/nmsh-format.md "Stream layout", "Chunks",
+// "Header chunk"): the constants, the chunk frame, and the header payload, read and
+// written in one place so the writer and the decoder share them.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "format/nmsh_decoder.h"
+
+namespace nmsh::wire {
+
+inline constexpr uint8_t kMagic[4] = {'N', 'M', 'S', 'H'};
+inline constexpr uint8_t kVersion = 1;
+inline constexpr size_t kPreambleBytes = 5;  // magic + version
+
+enum ChunkType : uint8_t { kHeaderChunk = 'H', kBaseChunk = 'B', kLevelChunk = 'L', kEndChunk = 'E' };
+inline constexpr size_t kChunkHeadBytes = 5;  // Chunk_Type u8, Chunk_Length u32
+inline constexpr size_t kChunkTailBytes = 4;  // Chunk_CRC u32
+inline constexpr uint32_t kMaxChunkLength = 1u << 30;
+inline constexpr int kFormatMaxLevels = 30;
+// Base chunk fixed part: Origin (3 x f64), Grid_Step (f64).
+inline constexpr size_t kBaseFixedBytes = 32;
+
+inline uint32_t load_u32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+uint64_t load_u64(const uint8_t* p);
+double load_f64(const uint8_t* p);
+float load_f32(const uint8_t* p);
+void put_u32(uint32_t v, std::vector<uint8_t>* out);
+void put_f64(double v, std::vector<uint8_t>* out);
+void put_f32(float v, std::vector<uint8_t>* out);
+void put_varint(uint32_t v, std::vector<uint8_t>* out);
+
+// Appends Chunk_Type, Chunk_Length, the payload and its CRC-32.
+void append_chunk(uint8_t type, const uint8_t* payload, size_t size, std::vector<uint8_t>* out);
+
+// Parses a header chunk payload into *info (counts per level from format/refine.h's
+// level_counts, checked against `limits` and the format's own limits). None, or the
+// error with a one-line *detail.
+NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& limits, NmshInfo* info,
+                               std::string* detail);
+
+// The header payload for `info` (levels[0] counts, levels[1..L] params, source fields).
+void write_header_payload(const NmshInfo& info, std::vector<uint8_t>* out);
+
+}  // namespace nmsh::wire

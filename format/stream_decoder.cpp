@@ -1,0 +1,391 @@
+// The push-model decoder: a state machine over the chunks of spec/nmsh-format.md,
+// each state named after the spec section of what it expects next.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <new>
+
+#include "format/checksum.h"
+#include "format/coefficient_coding.h"
+#include "format/header.h"
+#include "format/nmsh_decoder.h"
+#include "format/range_decoder.h"
+#include "format/reconstruct.h"
+#include "format/refine.h"
+
+namespace nmsh {
+
+namespace {
+
+enum class Expect { Magic, HeaderChunk, BaseChunk, LevelChunk, EndChunk, Done };
+
+// The decoder side of the coder interface in format/coefficient_coding.h.
+struct DecodingCoder {
+  RangeDecoder& rc;
+  int bit(BitModel& m, int) { return rc.bit(m); }
+  uint32_t direct(uint32_t, int n) { return rc.direct_bits(n); }
+  void stream(coding::Stream) {}
+  void symbol(int64_t) {}
+  bool ok() const { return !rc.overran(); }
+};
+
+// Every symbol the coder reads costs at least ~0.005 bits (probabilities stay within
+// [1, 4095]/4096 and adapt no closer than 4081/4096), and every vertex, triangle or
+// edge codes at least one symbol, so a valid chunk of n payload bytes describes far
+// fewer than this many elements. Checked before allocating.
+uint64_t max_elements_for_payload(size_t n) { return 2048 * uint64_t(n) + 4096; }
+
+std::string chunk_name(Expect e, int level) {
+  switch (e) {
+    case Expect::HeaderChunk: return "header chunk";
+    case Expect::BaseChunk: return "base chunk";
+    case Expect::LevelChunk: return "level " + std::to_string(level) + " chunk";
+    case Expect::EndChunk: return "end chunk";
+    default: return "stream";
+  }
+}
+
+char hex_digit(unsigned v) { return "0123456789abcdef"[v & 15]; }
+std::string hex32(uint32_t v) {
+  std::string s = "0x";
+  for (int i = 7; i >= 0; --i) s += hex_digit(v >> (4 * i));
+  return s;
+}
+
+}  // namespace
+
+const char* nmsh_error_message(NmshError e) {
+  switch (e) {
+    case NmshError::None: return "no error";
+    case NmshError::BadMagic: return "not an .nmsh stream (bad magic number)";
+    case NmshError::UnsupportedVersion: return "unsupported format version";
+    case NmshError::ChecksumMismatch: return "checksum mismatch";
+    case NmshError::MalformedField: return "malformed field";
+    case NmshError::TrailingBytes: return "trailing bytes after the end chunk";
+    case NmshError::LimitExceeded: return "limit exceeded";
+    case NmshError::Truncated: return "truncated stream";
+    case NmshError::OutOfMemory: return "out of memory";
+    case NmshError::InvalidArgument: return "invalid argument";
+  }
+  return "unknown error";
+}
+
+struct NmshStreamDecoder::State {
+  Expect expect = Expect::Magic;
+  int next_level = 1;  // level the next level chunk produces
+  LevelTopology topo, fine_topo;
+  LevelGeometry geom, fine_geom;
+  OddPrediction pred;
+  QuantizedBase base;
+  QuantizedLevel q;
+  coding::ChunkModels models;
+  std::vector<int32_t> coef;  // ParentView arrays for the next level
+  std::vector<uint8_t> flag;
+  coding::ParentView parent;
+};
+
+NmshStreamDecoder::NmshStreamDecoder(const NmshLimits& limits) : limits_(limits), s_(new (std::nothrow) State) {}
+NmshStreamDecoder::~NmshStreamDecoder() = default;
+
+const std::vector<Vec3>& NmshStreamDecoder::positions() const { return s_->geom.positions; }
+const std::vector<Tri>& NmshStreamDecoder::triangles() const { return s_->topo.triangles; }
+void NmshStreamDecoder::copy_mesh(Mesh* out) const {
+  if (level_ < 0) {
+    out->positions.clear();
+    out->triangles.clear();
+    return;
+  }
+  out->positions = s_->geom.positions;
+  out->triangles = s_->topo.triangles;
+}
+
+NmshResult NmshStreamDecoder::fail(NmshError e, std::string detail) {
+  error_ = e;
+  detail_ = std::move(detail);
+  return {NmshStatus::Error, level_, e};
+}
+
+NmshResult NmshStreamDecoder::append(const void* data, size_t size) {
+  if (error_ != NmshError::None) return {NmshStatus::Error, level_, error_};
+  if (!s_) return fail(NmshError::OutOfMemory, "cannot allocate the decoder state");
+  const uint8_t* bytes = static_cast<const uint8_t*>(data);
+  if (size == 0) bytes = nullptr;
+  try {
+    if (pending_pos_ == pending_.size()) {
+      // Nothing buffered: decode straight from the caller's bytes, keep only the rest.
+      pending_.clear();
+      pending_pos_ = 0;
+      size_t used = 0;
+      const NmshResult r = run(bytes, size, &used);
+      if (r.status != NmshStatus::Error && used < size) pending_.assign(bytes + used, bytes + size);
+      return r;
+    }
+    if (size) {
+      if (pending_pos_ > 0 && pending_pos_ >= pending_.size() / 2) {
+        pending_.erase(pending_.begin(), pending_.begin() + std::ptrdiff_t(pending_pos_));
+        pending_pos_ = 0;
+      }
+      pending_.insert(pending_.end(), bytes, bytes + size);
+    }
+    size_t used = 0;
+    const NmshResult r = run(pending_.data() + pending_pos_, pending_.size() - pending_pos_, &used);
+    pending_pos_ += used;
+    return r;
+  } catch (const std::bad_alloc&) {
+    return fail(NmshError::OutOfMemory, chunk_name(s_->expect, s_->next_level) + ": out of memory");
+  } catch (...) {
+    return fail(NmshError::OutOfMemory, chunk_name(s_->expect, s_->next_level) + ": allocation failed");
+  }
+}
+
+NmshResult NmshStreamDecoder::finish() {
+  if (error_ != NmshError::None) return {NmshStatus::Error, level_, error_};
+  if (finished_) return {NmshStatus::Finished, level_, NmshError::None};
+  if (!s_) return fail(NmshError::OutOfMemory, "cannot allocate the decoder state");
+  return fail(NmshError::Truncated, chunk_name(s_->expect, s_->next_level) + ": stream ends early (" +
+                                        std::to_string(pending_.size() - pending_pos_) + " bytes of it received)");
+}
+
+NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* consumed) {
+  State& S = *s_;
+  size_t pos = 0;
+  auto done = [&](NmshResult r) {
+    *consumed = pos;
+    return r;
+  };
+  for (;;) {
+    const size_t avail = size - pos;
+    const uint8_t* p = data + pos;
+    if (finished_) {
+      if (S.expect == Expect::Done && avail > 0)
+        return done(fail(NmshError::TrailingBytes, std::to_string(avail) + " bytes after the end chunk"));
+      return done({NmshStatus::Finished, level_, NmshError::None});
+    }
+    if (S.expect == Expect::Magic) {
+      // Reject a wrong magic as soon as its first differing byte arrives.
+      for (size_t i = 0; i < std::min<size_t>(avail, 4); ++i)
+        if (p[i] != wire::kMagic[i]) return done(fail(NmshError::BadMagic, "stream: bad magic number"));
+      if (avail < wire::kPreambleBytes) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
+      if (p[4] != wire::kVersion)
+        return done(fail(NmshError::UnsupportedVersion,
+                         "stream: format version " + std::to_string(p[4]) + " (this decoder reads version 1)"));
+      info_.version = p[4];
+      pos += wire::kPreambleBytes;
+      S.expect = Expect::HeaderChunk;
+      continue;
+    }
+    // A chunk: Chunk_Type, Chunk_Length, payload, Chunk_CRC.
+    if (avail < wire::kChunkHeadBytes) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
+    const uint8_t type = p[0];
+    const uint32_t length = wire::load_u32(p + 1);
+    const std::string name = chunk_name(S.expect, S.next_level);
+    if (length > wire::kMaxChunkLength)
+      return done(fail(NmshError::LimitExceeded, name + ": chunk length " + std::to_string(length) +
+                                                     " exceeds the limit of 2^30 bytes"));
+    const size_t total = wire::kChunkHeadBytes + size_t(length) + wire::kChunkTailBytes;
+    if (avail < total) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
+    const uint32_t stored = wire::load_u32(p + wire::kChunkHeadBytes + length);
+    const uint32_t computed = crc32(p, wire::kChunkHeadBytes + length);
+    if (stored != computed)
+      return done(fail(NmshError::ChecksumMismatch,
+                       name + ": checksum mismatch (stored " + hex32(stored) + ", computed " + hex32(computed) + ")"));
+    const uint8_t* payload = p + wire::kChunkHeadBytes;
+    const bool known = type == wire::kHeaderChunk || type == wire::kBaseChunk || type == wire::kLevelChunk ||
+                       type == wire::kEndChunk;
+    if (S.expect == Expect::HeaderChunk && type != wire::kHeaderChunk)
+      return done(fail(NmshError::MalformedField, "stream: the first chunk is not a header chunk"));
+    if (!known) {  // ancillary chunk of a later revision: skipped (its CRC was checked)
+      pos += total;
+      continue;
+    }
+    const uint8_t wanted = S.expect == Expect::HeaderChunk  ? wire::kHeaderChunk
+                           : S.expect == Expect::BaseChunk  ? wire::kBaseChunk
+                           : S.expect == Expect::LevelChunk ? wire::kLevelChunk
+                                                            : wire::kEndChunk;
+    if (type != wanted)
+      return done(fail(NmshError::MalformedField, "stream: chunk '" + std::string(1, char(type)) +
+                                                      "' where the " + name + " was expected"));
+    NmshResult result{NmshStatus::NeedMoreData, level_, NmshError::None};
+    switch (S.expect) {
+      case Expect::HeaderChunk: {
+        const NmshError e = wire::parse_header_payload(payload, length, limits_, &info_, &detail_);
+        if (e != NmshError::None) return done(fail(e, detail_));
+        info_.header_bytes = wire::kPreambleBytes + total;
+        header_read_ = true;
+        S.expect = Expect::BaseChunk;
+        result = {NmshStatus::HeaderReady, level_, NmshError::None};
+        break;
+      }
+      case Expect::BaseChunk: {
+        const NmshLevelInfo& L0 = info_.levels[0];
+        if (length < wire::kBaseFixedBytes)
+          return done(fail(NmshError::MalformedField, name + ": payload too short"));
+        QuantizedBase& B = S.base;
+        B.origin = {wire::load_f64(payload), wire::load_f64(payload + 8), wire::load_f64(payload + 16)};
+        B.step = wire::load_f64(payload + 24);
+        if (!is_finite(B.origin) || !std::isfinite(B.step) || B.step < 0)
+          return done(fail(NmshError::MalformedField, name + ": origin and grid step must be finite, step >= 0"));
+        const size_t coded = length - wire::kBaseFixedBytes;
+        if (L0.vertices + L0.triangles > max_elements_for_payload(coded))
+          return done(fail(NmshError::MalformedField, name + ": " + std::to_string(coded) +
+                                                          " coded bytes cannot hold the header's base counts"));
+        B.triangles.assign(L0.triangles, Tri{0, 0, 0});
+        B.grid.assign(L0.vertices, IVec3{0, 0, 0});
+        RangeDecoder rc;
+        if (!rc.init(payload + wire::kBaseFixedBytes, coded))
+          return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
+        S.models = coding::ChunkModels{};
+        DecodingCoder c{rc};
+        if (!coding::code_base(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid))
+          return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
+        if (!rc.finished_exactly())
+          return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
+        std::string err;
+        if (!build_base_topology(B.triangles, uint32_t(L0.vertices), &S.topo, &err))
+          return done(fail(NmshError::MalformedField, name + ": " + err));
+        if (S.topo.edge_count() != L0.edges)
+          return done(fail(NmshError::MalformedField, name + ": " + std::to_string(S.topo.edge_count()) +
+                                                          " edges, the header says " + std::to_string(L0.edges)));
+        {
+          std::vector<uint8_t> used(L0.vertices, 0);
+          for (const Tri& t : B.triangles) used[t[0]] = used[t[1]] = used[t[2]] = 1;
+          const auto it = std::find(used.begin(), used.end(), uint8_t(0));
+          if (it != used.end())
+            return done(fail(NmshError::MalformedField,
+                             name + ": base vertex " + std::to_string(it - used.begin()) + " is in no triangle"));
+        }
+        reconstruct_base(B, S.topo, &S.geom);
+        if (keep_pyramid_) {
+          pyramid_.base = B;
+          pyramid_.levels.clear();
+        }
+        S.parent = coding::ParentView{};
+        info_.levels[0].chunk_bytes = total;
+        level_ = 0;
+        S.expect = info_.level_count > 0 ? Expect::LevelChunk : Expect::EndChunk;
+        result = {NmshStatus::LevelReady, 0, NmshError::None};
+        break;
+      }
+      case Expect::LevelChunk: {
+        const int k = S.next_level;
+        const uint32_t V = S.topo.vertex_count, E = S.topo.edge_count();
+        if (uint64_t(E) > max_elements_for_payload(length))
+          return done(fail(NmshError::MalformedField,
+                           name + ": " + std::to_string(length) + " bytes cannot hold " + std::to_string(E) +
+                               " coefficients"));
+        QuantizedLevel& q = S.q;
+        q.params = info_.levels[k].params;
+        const bool all_vector = q.params.odd == OddCoding::AllVector;
+        q.non_normal.assign(E, all_vector ? 1 : 0);
+        q.odd_scalar.assign(E, 0);
+        q.odd_vector.assign(E, IVec3{0, 0, 0});
+        if (q.params.even == EvenUpdate::Scalar) q.even_scalar.assign(V, 0);
+        else q.even_scalar.clear();
+        if (q.params.even == EvenUpdate::Vector) q.even_vector.assign(V, IVec3{0, 0, 0});
+        else q.even_vector.clear();
+        RangeDecoder rc;
+        if (!rc.init(payload, length))
+          return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
+        S.models = coding::ChunkModels{};
+        DecodingCoder c{rc};
+        if (!coding::code_level(c, S.models, S.topo.triangles, V, E, S.parent, q))
+          return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
+        if (!rc.finished_exactly())
+          return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
+        predict_odd(S.topo, S.geom.positions, &S.pred);
+        apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom);
+        refine_topology(S.topo, &S.fine_topo);
+        coding::collect_parent(q, V, E, &S.coef, &S.flag);
+        S.parent.present = true;
+        S.parent.prev_vertices = V;
+        S.parent.prev_edges = E;
+        S.parent.prev_even = q.params.even != EvenUpdate::None;
+        S.parent.coef = S.coef.data();
+        S.parent.flag = S.flag.data();
+        std::swap(S.topo, S.fine_topo);
+        std::swap(S.geom, S.fine_geom);
+        if (keep_pyramid_) pyramid_.levels.push_back(q);
+        info_.levels[k].chunk_bytes = total;
+        level_ = k;
+        S.next_level = k + 1;
+        if (k == info_.level_count) S.expect = Expect::EndChunk;
+        result = {NmshStatus::LevelReady, k, NmshError::None};
+        break;
+      }
+      case Expect::EndChunk:
+        if (length != 0)
+          return done(fail(NmshError::MalformedField, name + ": payload must be empty"));
+        S.expect = Expect::Done;
+        finished_ = true;
+        pos += total;
+        continue;  // trailing-byte check, then Finished
+      default:
+        break;
+    }
+    pos += total;
+    if (result.status == NmshStatus::LevelReady && result.level == stop_after_level_) finished_ = true;
+    return done(result);
+  }
+}
+
+NmshResult nmsh_peek_header(const void* data, size_t size, NmshInfo* info, const NmshLimits& limits) {
+  NmshStreamDecoder dec(limits);
+  const NmshResult r = dec.append(data, size);
+  if (r.status == NmshStatus::HeaderReady) *info = dec.info();
+  return r;
+}
+
+namespace {
+// Runs `dec` over a complete buffer until `level` (-1: to the end) is ready.
+NmshError run_to_level(NmshStreamDecoder& dec, const void* data, size_t size, int level, NmshInfo* info,
+                       std::string* detail) {
+  if (level >= 0) dec.set_stop_after_level(level);
+  NmshResult r = dec.append(data, size);
+  while (r.status == NmshStatus::HeaderReady || r.status == NmshStatus::LevelReady) {
+    if (r.status == NmshStatus::HeaderReady && level > dec.info().level_count) {
+      if (detail)
+        *detail = "level " + std::to_string(level) + " requested, the stream has levels 0.." +
+                  std::to_string(dec.info().level_count);
+      if (info) *info = dec.info();
+      return NmshError::InvalidArgument;
+    }
+    r = dec.append(nullptr, 0);
+  }
+  if (r.status == NmshStatus::NeedMoreData) r = dec.finish();
+  if (info) *info = dec.info();
+  if (r.status == NmshStatus::Error) {
+    if (detail) *detail = dec.error_detail();
+    return r.error;
+  }
+  return NmshError::None;
+}
+}  // namespace
+
+NmshError decode_nmsh(const void* data, size_t size, int level, Mesh* out, NmshInfo* info, std::string* detail,
+                      const NmshLimits& limits) {
+  NmshStreamDecoder dec(limits);
+  const NmshError e = run_to_level(dec, data, size, level, info, detail);
+  if (e != NmshError::None) return e;
+  try {
+    dec.copy_mesh(out);
+  } catch (...) {
+    return NmshError::OutOfMemory;
+  }
+  return NmshError::None;
+}
+
+NmshError decode_nmsh_pyramid(const void* data, size_t size, QuantizedPyramid* out, NmshInfo* info,
+                              std::string* detail, const NmshLimits& limits) {
+  NmshStreamDecoder dec(limits);
+  dec.set_keep_pyramid(true);
+  const NmshError e = run_to_level(dec, data, size, -1, info, detail);
+  if (e != NmshError::None) return e;
+  try {
+    *out = dec.pyramid();
+  } catch (...) {
+    return NmshError::OutOfMemory;
+  }
+  return NmshError::None;
+}
+
+}  // namespace nmsh
