@@ -7,6 +7,9 @@
 #include <charconv>
 #include <cstdio>
 #include <cstring>
+#include <new>
+
+#include <sys/stat.h>
 
 #include "common/mesh_io_internal.h"
 
@@ -150,12 +153,16 @@ bool read_mesh_from_memory(const std::string& name, MeshFormat fmt, const void* 
   if (size == 0 || d == nullptr) return io::fail(error, name, "empty file");
   if (fmt == MeshFormat::Unknown) fmt = sniff(d, size);
   bool ok = false;
-  switch (fmt) {
-    case MeshFormat::Ply: ok = io::read_ply(name, d, size, out, error); break;
-    case MeshFormat::Obj: ok = io::read_obj(name, d, size, out, error); break;
-    case MeshFormat::Off: ok = io::read_off(name, d, size, out, error); break;
-    case MeshFormat::Stl: ok = io::read_stl(name, d, size, out, error); break;
-    default: return io::fail(error, name, "unrecognized mesh format (expected PLY, OBJ, OFF or STL)");
+  try {
+    switch (fmt) {
+      case MeshFormat::Ply: ok = io::read_ply(name, d, size, out, error); break;
+      case MeshFormat::Obj: ok = io::read_obj(name, d, size, out, error); break;
+      case MeshFormat::Off: ok = io::read_off(name, d, size, out, error); break;
+      case MeshFormat::Stl: ok = io::read_stl(name, d, size, out, error); break;
+      default: return io::fail(error, name, "unrecognized mesh format (expected PLY, OBJ, OFF or STL)");
+    }
+  } catch (const std::bad_alloc&) {  // counts are bounded by the file size, but memory may still run out
+    ok = io::fail(error, name, "out of memory");
   }
   if (!ok) out = Mesh{};
   return ok;
@@ -166,18 +173,24 @@ bool read_mesh(const std::string& path, Mesh& out, std::string& error) {
   const std::string& name = path;
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return io::fail(error, name, std::string("cannot open: ") + std::strerror(errno));
-  std::string buf;
-  // Read in chunks rather than trusting a size query: works for pipes and special files.
-  char chunk[1 << 16];
-  if (std::fseek(f, 0, SEEK_END) == 0) {
-    long sz = std::ftell(f);
-    if (sz > 0) buf.reserve(size_t(sz));
-    std::fseek(f, 0, SEEK_SET);
+  struct stat st;
+  if (::fstat(::fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+    std::fclose(f);
+    return io::fail(error, name, "is a directory");
   }
-  for (;;) {
-    size_t n = std::fread(chunk, 1, sizeof chunk, f);
-    buf.append(chunk, n);
-    if (n < sizeof chunk) break;
+  std::string buf;
+  try {
+    // Reserve from the size of regular files only; read in chunks so pipes work too.
+    if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) buf.reserve(size_t(st.st_size));
+    char chunk[1 << 16];
+    for (;;) {
+      size_t n = std::fread(chunk, 1, sizeof chunk, f);
+      buf.append(chunk, n);
+      if (n < sizeof chunk) break;
+    }
+  } catch (const std::bad_alloc&) {
+    std::fclose(f);
+    return io::fail(error, name, "out of memory reading the file");
   }
   const bool read_error = std::ferror(f) != 0;
   const int err = errno;
@@ -196,13 +209,17 @@ bool write_mesh(const std::string& path, const Mesh& m, std::string& error, bool
                                          std::to_string(i) + " out of range (" +
                                          std::to_string(m.positions.size()) + " vertices)");
   std::string bytes;
-  switch (fmt) {
-    case MeshFormat::Ply: bytes = encode_ply(m, double_precision); break;
-    case MeshFormat::Obj: bytes = encode_obj(m); break;
-    case MeshFormat::Off: bytes = encode_off(m); break;
-    default:
-      return io::fail(error, name, std::string("cannot write ") + format_name(fmt) +
-                                       " files (use .ply, .obj or .off)");
+  try {
+    switch (fmt) {
+      case MeshFormat::Ply: bytes = encode_ply(m, double_precision); break;
+      case MeshFormat::Obj: bytes = encode_obj(m); break;
+      case MeshFormat::Off: bytes = encode_off(m); break;
+      default:
+        return io::fail(error, name, std::string("cannot write ") + format_name(fmt) +
+                                         " files (use .ply, .obj or .off)");
+    }
+  } catch (const std::bad_alloc&) {
+    return io::fail(error, name, "out of memory");
   }
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) return io::fail(error, name, std::string("cannot create: ") + std::strerror(errno));

@@ -15,6 +15,7 @@
 #include "codec/mesh/validate.h"
 
 #include <algorithm>
+#include <new>
 #include <numeric>
 #include <unordered_map>
 
@@ -289,9 +290,10 @@ size_t connected_components(const Mesh& mesh, std::vector<uint32_t>& vertex_comp
   return count;
 }
 
-bool validate_mesh(const std::string& name, Mesh& mesh, const ValidationOptions& opt, ValidationReport& report,
+namespace {
+
+bool validate_impl(const std::string& name, Mesh& mesh, const ValidationOptions& opt, ValidationReport& report,
                    std::string& error) {
-  report = ValidationReport{};
   if (mesh.positions.empty() || mesh.triangles.empty())
     return fail(error, name, "empty mesh (" + std::to_string(mesh.positions.size()) + " vertices, " +
                                  std::to_string(mesh.triangles.size()) + " triangles)");
@@ -355,6 +357,18 @@ bool validate_mesh(const std::string& name, Mesh& mesh, const ValidationOptions&
   report.euler_characteristic = s.euler_characteristic;
   report.genus = s.genus;
   return true;
+}
+
+}  // namespace
+
+bool validate_mesh(const std::string& name, Mesh& mesh, const ValidationOptions& opt, ValidationReport& report,
+                   std::string& error) {
+  report = ValidationReport{};
+  try {
+    return validate_impl(name, mesh, opt, report, error);
+  } catch (const std::bad_alloc&) {
+    return fail(error, name, "out of memory during validation");
+  }
 }
 
 }  // namespace nmsh

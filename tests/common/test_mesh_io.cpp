@@ -351,6 +351,10 @@ TEST_CASE("missing and empty files are rejected") {
   std::string err;
   CHECK_FALSE(read_mesh("/nonexistent/nothing.ply", m, err));
   CHECK(err.find("nothing.ply: cannot open") != std::string::npos);
+  const std::string dir = temp_path("a_directory.ply");
+  std::filesystem::create_directories(dir);
+  CHECK_FALSE(read_mesh(dir, m, err));
+  CHECK(err.find("a_directory.ply: is a directory") != std::string::npos);
   const std::string empty = temp_path("empty.obj");
   { std::ofstream f(empty); }
   CHECK_FALSE(read_mesh(empty, m, err));
