@@ -98,15 +98,16 @@ struct TextCursor {
 };
 
 // Fan-triangulates polygon `idx` (0-based, already resolved) into `out`, checking that
-// every index is below `num_vertices`. `what` names the face in messages ("face 12").
+// every index is below `num_vertices`. `face` numbers the polygon in messages.
 inline bool add_polygon(const std::string& name, const int64_t* idx, size_t n, uint64_t num_vertices,
-                        std::vector<Tri>& out, std::string& error, const std::string& what) {
+                        std::vector<Tri>& out, std::string& error, uint64_t face) {
   if (n < 3)
-    return fail(error, name, what + " has " + std::to_string(n) + " vertices (need at least 3)");
+    return fail(error, name, "face " + std::to_string(face) + " has " + std::to_string(n) +
+                                 " vertices (need at least 3)");
   for (size_t i = 0; i < n; ++i)
     if (idx[i] < 0 || uint64_t(idx[i]) >= num_vertices)
-      return fail(error, name, what + " references vertex " + std::to_string(idx[i]) + " out of range (" +
-                                   std::to_string(num_vertices) + " vertices)");
+      return fail(error, name, "face " + std::to_string(face) + " references vertex " + std::to_string(idx[i]) +
+                                   " out of range (" + std::to_string(num_vertices) + " vertices)");
   for (size_t i = 1; i + 1 < n; ++i)
     out.push_back(Tri{uint32_t(idx[0]), uint32_t(idx[i]), uint32_t(idx[i + 1])});
   return true;

@@ -65,7 +65,7 @@ bool read_off(const std::string& name, const char* data, size_t size, Mesh& out,
     poly.resize(size_t(n));
     for (int64_t& i : poly)
       if (!c.next_int(i)) return bad();
-    if (!add_polygon(name, poly.data(), poly.size(), uint64_t(nv), out.triangles, error, "face " + std::to_string(f)))
+    if (!add_polygon(name, poly.data(), poly.size(), uint64_t(nv), out.triangles, error, uint64_t(f)))
       return false;
     c.skip_blank();
     if (!c.at_line_end()) c.skip_line();  // per-face colour

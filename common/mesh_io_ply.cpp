@@ -305,7 +305,7 @@ bool read_binary(const std::string& name, const Header& h, const char* data, siz
             if (!load_as_int(p, prop.type, swap, poly[size_t(j)]))
               return fail(error, name, "face " + std::to_string(r) + " has a non-integer vertex index");
           if (!add_polygon(name, poly.data(), poly.size(), num_vertices, out.triangles, error,
-                           "face " + std::to_string(r)))
+                           r))
             return false;
         } else {
           p += size_t(n) * is;
@@ -377,7 +377,7 @@ bool read_ascii(const std::string& name, const Header& h, const char* data, size
           for (int64_t j = 0; j < n; ++j)
             if (!c.next_int(poly[size_t(j)])) return trunc();
           if (!add_polygon(name, poly.data(), poly.size(), num_vertices, out.triangles, error,
-                           "face " + std::to_string(r)))
+                           r))
             return false;
         } else {
           double v;
