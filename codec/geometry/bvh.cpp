@@ -298,7 +298,7 @@ TriangleBVH::TriangleBVH(const Mesh& mesh) : mesh_(mesh) {
 
 TriangleBVH::Closest TriangleBVH::closest_point(const Vec3& p, double max_dist2) const {
   Closest best;
-  if (nodes_.empty()) return best;
+  if (nodes_.empty() || !is_finite(p)) return best;  // a NaN point would visit every node
   double best_d2 = max_dist2;
   uint32_t stack[kStackSize];
   int sp = 0;

@@ -41,7 +41,9 @@ class TriangleBVH {
     Vec3 point;
     double dist2 = std::numeric_limits<double>::infinity();
   };
-  // Closest point on the mesh to p, searching only within squared distance max_dist2.
+  // Closest point on the mesh to p, searching only within squared distance max_dist2
+  // (inclusive). face == UINT32_MAX when nothing is that close, the mesh is empty or p is
+  // not finite. Among equally close faces the first in a fixed traversal order wins.
   Closest closest_point(const Vec3& p, double max_dist2 = std::numeric_limits<double>::infinity()) const;
 
   struct LineHit {

@@ -83,24 +83,25 @@ Sums measure(const std::vector<Vec3>& points, const TriangleBVH& target, double 
 }
 
 // One surface prepared for measuring: its BVH (as target) and its samples (as source).
+// The BVH builds on a second thread while the surface is sampled.
 struct Side {
   const Mesh& mesh;
   std::unique_ptr<TriangleBVH> bvh;
   std::vector<Vec3> samples, vertices;
-  Side(const Mesh& m, size_t n, uint64_t seed) : mesh(m) {
-    bvh = std::make_unique<TriangleBVH>(m);
+  double max_coordinate = 0;
+  Side(const Mesh& m, size_t n, uint64_t seed, int threads) : mesh(m) {
+    std::thread builder;
+    if (threads > 1) builder = std::thread([&] { bvh = std::make_unique<TriangleBVH>(m); });
+    else bvh = std::make_unique<TriangleBVH>(m);
     sample_surface(m, n, seed, samples);
     sort_morton(samples);
     vertices = referenced_vertices(m);
+    for (const Vec3& p : vertices)
+      max_coordinate = std::max({max_coordinate, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
     sort_morton(vertices);
+    if (builder.joinable()) builder.join();
   }
 };
-
-double max_abs_coordinate(const Mesh& m) {
-  double r = 0;
-  for (const Vec3& p : m.positions) r = std::max({r, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
-  return r;
-}
 
 DirectedDistance directed(const Side& from, const Side& to, double diag, double floor, double tiny2, int threads) {
   const auto t0 = Clock::now();
@@ -121,26 +122,15 @@ DirectedDistance directed(const Side& from, const Side& to, double diag, double 
   return d;
 }
 
-}  // namespace
+uint64_t seed_of_b(uint64_t seed) { return seed ^ 0x5bd1e9955bd1e995ULL; }  // B's samples independent of A's
 
-DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options) {
-  const auto t0 = Clock::now();
-  const int threads = std::max(1, options.threads);
-  // Prepare the two sides concurrently (BVH build and sampling are serial each).
-  std::unique_ptr<Side> side_b;
-  std::thread prep;
-  const uint64_t seed_b = options.seed ^ 0x5bd1e9955bd1e995ULL;  // B's samples independent of A's
-  if (threads > 1) prep = std::thread([&] { side_b = std::make_unique<Side>(b, options.samples, seed_b); });
-  Side side_a(a, options.samples, options.seed);
-  if (threads > 1) prep.join();
-  else side_b = std::make_unique<Side>(b, options.samples, seed_b);
-
+DistanceReport compare(const Side& side_a, const Side& side_b, int threads, Clock::time_point t0) {
   DistanceReport r;
-  r.diag = bounding_box(referenced_vertices(a)).diagonal();
-  const double floor = 16 * DBL_EPSILON * std::max(max_abs_coordinate(a), max_abs_coordinate(b));
+  r.diag = bounding_box(side_a.vertices).diagonal();
+  const double floor = 16 * DBL_EPSILON * std::max(side_a.max_coordinate, side_b.max_coordinate);
   const double tiny2 = floor * floor;
-  r.a_to_b = directed(side_a, *side_b, r.diag, floor, tiny2, threads);
-  r.b_to_a = directed(*side_b, side_a, r.diag, floor, tiny2, threads);
+  r.a_to_b = directed(side_a, side_b, r.diag, floor, tiny2, threads);
+  r.b_to_a = directed(side_b, side_a, r.diag, floor, tiny2, threads);
   r.hausdorff_abs = std::max(r.a_to_b.max_abs, r.b_to_a.max_abs);
   r.mean_abs = std::max(r.a_to_b.mean_abs, r.b_to_a.mean_abs);
   r.rms_abs = std::max(r.a_to_b.rms_abs, r.b_to_a.rms_abs);
@@ -150,6 +140,37 @@ DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions
   r.psnr = r.rms > 0 ? -20.0 * std::log10(r.rms) : kInf;
   r.seconds = seconds_since(t0);
   return r;
+}
+
+}  // namespace
+
+struct DistanceReference::Impl {
+  DistanceOptions options;
+  Side side;
+  Impl(const Mesh& a, const DistanceOptions& o)
+      : options(o), side(a, o.samples, o.seed, std::max(1, o.threads)) {}
+};
+
+DistanceReference::DistanceReference(const Mesh& a, const DistanceOptions& options)
+    : impl_(std::make_unique<Impl>(a, options)) {}
+
+DistanceReference::~DistanceReference() = default;
+
+double DistanceReference::diagonal() const { return bounding_box(impl_->side.vertices).diagonal(); }
+
+DistanceReport DistanceReference::measure(const Mesh& b) const {
+  const auto t0 = Clock::now();
+  const int threads = std::max(1, impl_->options.threads);
+  const Side side_b(b, impl_->options.samples, seed_of_b(impl_->options.seed), threads);
+  return compare(impl_->side, side_b, threads, t0);
+}
+
+DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options) {
+  const auto t0 = Clock::now();
+  const int threads = std::max(1, options.threads);
+  const Side side_a(a, options.samples, options.seed, threads);
+  const Side side_b(b, options.samples, seed_of_b(options.seed), threads);
+  return compare(side_a, side_b, threads, t0);
 }
 
 }  // namespace nmsh

@@ -15,6 +15,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 #include "common/mesh.h"
 
@@ -48,5 +49,24 @@ struct DistanceReport {
 };
 
 DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options = {});
+
+// Reference mesh A prepared once (its BVH, samples and vertices) to measure many meshes
+// against it, e.g. every level of a pyramid: measure(b) returns exactly the numbers of
+// mesh_distance(a, b, options) without rebuilding A's side. Keeps a reference to `a`
+// (must outlive this object, unchanged). measure() is const but not meant to be called
+// concurrently (it already uses options.threads).
+class DistanceReference {
+ public:
+  explicit DistanceReference(const Mesh& a, const DistanceOptions& options = {});
+  ~DistanceReference();
+  DistanceReference(const DistanceReference&) = delete;
+  DistanceReference& operator=(const DistanceReference&) = delete;
+  DistanceReport measure(const Mesh& b) const;
+  double diagonal() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace nmsh

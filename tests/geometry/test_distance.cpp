@@ -233,6 +233,22 @@ TEST_CASE("repeatable: same inputs give identical numbers for any thread count")
   CHECK(r1.a_to_b.rms >= r1.a_to_b.mean);
 }
 
+TEST_CASE("a prepared reference measures exactly like mesh_distance, for several meshes") {
+  const Mesh a = icosphere(4, 1.0);
+  DistanceOptions opt;
+  opt.samples = 50000;
+  const DistanceReference ref(a, opt);
+  CHECK(ref.diagonal() == mesh_distance(a, a, opt).diag);
+  for (double s : {1.001, 1.02}) {
+    const Mesh b = transformed(a, s, {0.01, 0, 0});
+    const DistanceReport x = ref.measure(b), y = mesh_distance(a, b, opt);
+    CHECK(same(x.a_to_b, y.a_to_b));
+    CHECK(same(x.b_to_a, y.b_to_a));
+    CHECK(x.psnr == y.psnr);
+    CHECK(x.rms > 0);
+  }
+}
+
 TEST_CASE("degenerate triangles, zero-area and empty meshes give no NaN") {
   const Mesh a = grid_cube(4);
   Mesh b = a;
