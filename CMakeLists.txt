@@ -68,6 +68,7 @@ if(NOT NMSH_DECODER_ONLY)
   nmsh_module(nmsh_param codec/param nmsh_mesh nmsh_geometry nmsh_decoder Eigen3::Eigen OpenMeshCore)  # MAPS
   nmsh_module(nmsh_remesh codec/remesh nmsh_param nmsh_decoder Eigen3::Eigen)  # INM / VNM / VVM
   nmsh_module(nmsh_encode codec/encode nmsh_remesh nmsh_decoder zstd::libzstd_shared)  # quantize, entropy code
+  nmsh_module(nmsh_baseline codec/baseline nmsh_geometry draco::draco)  # Draco, the comparison baseline
   add_library(nmsh_codec INTERFACE)
   target_link_libraries(nmsh_codec INTERFACE nmsh_encode nmsh_remesh nmsh_param nmsh_geometry nmsh_mesh nmsh_decoder)
 
@@ -75,8 +76,8 @@ if(NOT NMSH_DECODER_ONLY)
   nmsh_tool(nmparam nmsh_param)
   nmsh_tool(nmremesh nmsh_codec)
   nmsh_tool(nmenc nmsh_codec)
-  nmsh_tool(nmdemo nmsh_codec)
-  nmsh_tool(nmbench nmsh_codec draco::draco)
+  nmsh_tool(nmdemo nmsh_codec nmsh_baseline)
+  nmsh_tool(nmbench nmsh_codec nmsh_baseline)
 
   if(NMSH_BUILD_TESTS)
     enable_testing()

@@ -191,6 +191,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
                    st.vertices, st.non_normal, st.no_chart, st.quadrature_skipped, st.cg_iterations, st.seconds);
     out->stats.push_back(st);
   }
+  out->finest_params = std::move(U);
   out->seconds = now_seconds() - t_start;
   return true;
 }

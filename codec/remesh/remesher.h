@@ -51,6 +51,7 @@ struct RemeshResult {
   std::vector<Mesh> levels;                       // decoded meshes, level 0 (base) .. L
   std::vector<std::vector<uint8_t>> vertex_kind;  // per level: 0 even/base, 1 normal odd, 2 non-normal odd
   std::vector<RemeshLevelStats> stats;            // stats[l-1] for level l
+  std::vector<ParamPoint> finest_params;          // parameter point of each finest-level vertex
   double seconds = 0;
 };
 

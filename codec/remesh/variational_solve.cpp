@@ -1,5 +1,6 @@
 #include "codec/remesh/variational_solve.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/parallel.h"
@@ -56,6 +57,10 @@ void integrate(const Parameterization& param, const LevelTopology& topo, const s
       }
       const double area = 0.5 * norm(cross(X[f[1]] - X[f[0]], X[f[2]] - X[f[0]]));
       const double A = area / pattern.size();
+      // Samples of R farther from the remesh triangle than twice its longest edge come
+      // from a distorted chart, not from the surface the triangle approximates.
+      const double longest2 = std::max({norm2(X[f[1]] - X[f[0]]), norm2(X[f[2]] - X[f[1]]), norm2(X[f[0]] - X[f[2]])});
+      const double reject2 = 4.0 * longest2;
       int used = 0;
       for (const Sample& s : pattern) {
         const Vec2 p{s.w[0] * q[0].x + s.w[1] * q[1].x + s.w[2] * q[2].x,
@@ -63,6 +68,8 @@ void integrate(const Parameterization& param, const LevelTopology& topo, const s
         ParamPoint u;
         Vec3 r;
         if (!param.from_plane(chart, p, &u) || !param.evaluate(u, nullptr, &r)) continue;
+        const Vec3 x = X[f[0]] * s.w[0] + X[f[1]] * s.w[1] + X[f[2]] * s.w[2];
+        if (norm2(r - x) > reject2) continue;
         ++used;
         for (int j = 0; j < 3; ++j) {
           tm.m[j] += r * (A * s.w[j]);
@@ -167,7 +174,22 @@ void solve_normal_lines(const Parameterization& param, const LevelTopology& topo
       K.edge[topo.face_edges[t][j]] += tm[t].M[j][k] * dot(dir[f[j]], dir[f[k]]);
     }
   }
+  const std::vector<double> c0 = *c;
   stats->iterations = conjugate_gradient(K, b, *c);
+  // The variational step is a correction along the line; a move beyond half the
+  // longest incident edge means the quadrature saw a bad chart, not the surface.
+  std::vector<double> reach(V, 0.0);
+  for (uint32_t e = 0; e < topo.edge_count(); ++e) {
+    const uint32_t a = topo.edge_vertices[e][0], bb = topo.edge_vertices[e][1];
+    const double len = norm(X[a] - X[bb]);
+    reach[a] = std::max(reach[a], 0.5 * len);
+    reach[bb] = std::max(reach[bb], 0.5 * len);
+  }
+  for (size_t i = 0; i < V; ++i) {
+    const double d = (*c)[i] - c0[i];
+    if (std::fabs(d) > reach[i]) (*c)[i] = c0[i] + std::copysign(reach[i], d);
+    if (!std::isfinite((*c)[i])) (*c)[i] = c0[i];
+  }
 }
 
 void solve_free(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
