@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   PreparedInput in;
   std::string err;
   if (!prepare_input(input, popt, &in, &err)) fail(err);
-  for (const std::string& r : in.repairs)
+  for (const std::string& r : in.report.repairs)
     if (!quiet) std::fprintf(stderr, "nmenc: repaired: %s\n", r.c_str());
   if (progress) std::fprintf(stderr, "nmenc: remeshing and coding ...\n");
   opt.level_errors = !stats_path.empty();

@@ -35,9 +35,7 @@ bool prepare_input(const std::string& path, const PrepareOptions& opt, PreparedI
     }
   }
   if (!read_mesh(path, out->mesh, *error)) return false;
-  ValidationReport report;
-  if (!validate_mesh(path, out->mesh, ValidationOptions{}, report, *error)) return false;
-  out->repairs = report.repairs;
+  if (!validate_mesh(path, out->mesh, ValidationOptions{}, out->report, *error)) return false;
   out->read_seconds = seconds_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   std::string perr;

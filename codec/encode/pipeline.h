@@ -5,6 +5,7 @@
 #include <string>
 
 #include "codec/geometry/bvh.h"
+#include "codec/mesh/validate.h"
 #include "codec/param/parameterization.h"
 
 namespace nmsh {
@@ -12,7 +13,7 @@ namespace nmsh {
 struct PreparedInput {
   std::string name;
   Mesh mesh;                                     // validated (and safely repaired) input
-  std::vector<std::string> repairs;
+  ValidationReport report;                       // topology figures and repairs
   std::unique_ptr<Parameterization> param;       // over `mesh` (or its own generated input)
   std::unique_ptr<TriangleBVH> bvh;              // over param->input()
   double read_seconds = 0, param_seconds = 0;
