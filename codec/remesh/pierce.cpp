@@ -30,41 +30,48 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
     Chart chart, around;
     for (size_t e = begin; e < end; ++e) {
       const ParamPoint ends[2] = {U[topo.edge_vertices[e][0]], U[topo.edge_vertices[e][1]]};
-      if (!param.chart_for(ends, 2, &chart)) {
-        // No common chart: the edge spans more than the flattened neighbourhood.
-        place_at_closest(e);
-        ++*no_chart;
-        continue;
-      }
-      Vec2 qa, qb;
-      param.to_plane(chart, ends[0], &qa);
-      param.to_plane(chart, ends[1], &qb);
-      const Vec2 qm{(qa.x + qb.x) * 0.5, (qa.y + qb.y) * 0.5};
-      const double radius = aperture * dist2d(qa, qb);
+      const ParamPoint rev[2] = {ends[1], ends[0]};
+      // Parametric midpoint and length in a chart holding both endpoints; a second
+      // chart (found from the other endpoint) when the first one's union of faces is
+      // not convex enough to hold the midpoint.
       ParamPoint m;
-      if (!param.from_plane(chart, qm, &m)) {
-        // Midpoint outside the chart (a non-convex union).
+      double length = 0;
+      bool have_mid = false;
+      for (const ParamPoint* pts : {ends, rev}) {
+        Vec2 qa, qb;
+        if (!param.chart_for(pts, 2, &chart) || !param.to_plane(chart, pts[0], &qa) ||
+            !param.to_plane(chart, pts[1], &qb))
+          continue;
+        if (!param.from_plane(chart, Vec2{(qa.x + qb.x) * 0.5, (qa.y + qb.y) * 0.5}, &m)) continue;
+        length = dist2d(qa, qb);
+        have_mid = true;
+        break;
+      }
+      if (!have_mid) {
+        // The edge spans more than any flattened neighbourhood.
         place_at_closest(e);
         ++*no_chart;
         continue;
       }
-      // Judge hits in the chart centred on the midpoint's face: the aperture disk lies
-      // around the midpoint, whichever faces the endpoints sit in.
-      Vec2 qc;
-      if (!param.chart_for(&m, 1, &around) || !param.to_plane(around, m, &qc)) {
-        around = chart;
-        qc = qm;
-      }
-      bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
+      const double radius = aperture * length;
+      // Boundary edges: the new vertex stays on the input's boundary (a normal line
+      // through a boundary edge would leave it).
+      const bool boundary = topo.edge_faces[e][1] == kNoFace;
+      if (boundary) hits.clear();
+      else bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
       bool accepted = false;
       for (const auto& h : hits) {  // sorted by |t|: the first acceptable hit is the nearest
-        SurfacePoint s{h.face, {h.b[0], h.b[1], h.b[2]}};
-        ParamPoint u;
-        Vec2 q;
-        if (!param.invert(s, &u) || !param.to_plane(around, u, &q)) continue;
-        if (dist2d(q, qc) > radius) continue;
+        // Judge each hit in a chart holding it and the midpoint: the aperture disk may
+        // straddle base faces around a base vertex.
+        ParamPoint pair[2] = {m, {}};
+        Vec2 qm, q;
+        if (!param.invert(SurfacePoint{h.face, {h.b[0], h.b[1], h.b[2]}}, &pair[1]) ||
+            !param.chart_for(pair, 2, &around) || !param.to_plane(around, pair[0], &qm) ||
+            !param.to_plane(around, pair[1], &q))
+          continue;
+        if (dist2d(q, qm) > radius) continue;
         out->normal[e] = 1;
-        out->param[e] = u;
+        out->param[e] = pair[1];
         out->t[e] = h.t;
         out->point[e] = pred.point[e] + pred.normal[e] * h.t;
         accepted = true;
