@@ -1,8 +1,10 @@
 // Adaptive binary probability model shared by the range encoder and decoder
-// (spec/nmsh-format.md "Probability model"). 12-bit probability of a 0 bit with a
-// count-driven adaptation rate: the first few bits of a context move it fast (like a
-// frequency count), later ones by 1/2^kMaxShift, so both the tiny base chunk and the
-// big fine levels are coded well.
+// (spec/nmsh-format.md "Probability model"): the mean of two 15-bit estimates of
+// P(bit = 0), a fast one (rate 1/8) that follows local statistics and a slow one
+// (rate 1/128) that averages out noise. Both start like a frequency count (rate
+// 1/2, 1/4, 1/4, 1/8, ...: shift = bit width of the bits seen + 1) so the few
+// symbols of a small base or level chunk are coded well too. Chosen by measurement
+// (spec "Changelog" has the comparison).
 #pragma once
 #include <bit>
 #include <cstdint>
@@ -10,23 +12,27 @@
 namespace nmsh {
 
 struct BitModel {
-  static constexpr int kBits = 12;
+  static constexpr int kBits = 15;
   static constexpr uint32_t kOne = 1u << kBits;  // probability 1.0
-  static constexpr uint8_t kMaxShift = 5;
+  static constexpr int kFastShift = 3, kSlowShift = 7;
 
-  uint16_t p0 = kOne / 2;  // P(bit = 0) * 4096, always in [1, 4095]
-  uint8_t shift = 1;       // adaptation rate; grows 1, 2, 2, 3, 3, 3, 3, 4, ... up to kMaxShift
-  uint8_t count = 0;       // bits seen, saturating
+  uint16_t fast = kOne / 2, slow = kOne / 2;  // each in [1, kOne - 1]
+  uint8_t count = 0;                          // bits seen, saturating at 255
+
+  // P(bit = 0) * 2^15, in [1, 2^15 - 1].
+  uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
 
   void update(int bit) {
-    if (bit) p0 = static_cast<uint16_t>(p0 - (p0 >> shift));
-    else p0 = static_cast<uint16_t>(p0 + ((kOne - p0) >> shift));
-    if (shift < kMaxShift) {
-      ++count;
-      // shift = bit width of (count + 1): rate ~ 1/(count + 2), a frequency count.
-      const int w = std::bit_width(count + 1u);
-      shift = static_cast<uint8_t>(w < kMaxShift ? w : kMaxShift);
-    }
+    const int w = std::bit_width(count + 1u);
+    fast = step(fast, bit, w < kFastShift ? w : kFastShift);
+    slow = step(slow, bit, w < kSlowShift ? w : kSlowShift);
+    if (count < 255) ++count;
+  }
+
+ private:
+  static uint16_t step(uint16_t p, int bit, int shift) {
+    if (bit) return static_cast<uint16_t>(p - (p >> shift));
+    return static_cast<uint16_t>(p + ((kOne - p) >> shift));
   }
 };
 

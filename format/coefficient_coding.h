@@ -18,6 +18,7 @@
 
 #include "format/bit_model.h"
 #include "format/pyramid.h"
+#include "format/refine.h"
 
 namespace nmsh::coding {
 
@@ -38,7 +39,7 @@ enum Kind : int {
   kBaseGrid,     // base grid position residual
   kKindCount
 };
-inline constexpr int kClasses = 3;       // neighbourhood class (see code_level)
+inline constexpr int kClasses = 4;       // neighbourhood class (see code_level)
 inline constexpr int kBuckets = 8;       // activity buckets
 inline constexpr int kSignContexts = 3;  // parent sign: none/zero, positive, negative
 inline constexpr int kPrefixBins = 33;   // Exp-Golomb prefix bins 0..32
@@ -183,25 +184,34 @@ void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector
 
 // One level's coefficients (spec "Level chunk"): for each coarse edge e in order its
 // flag (Flagged mode) and scalar or vector, then for each coarse vertex its even update.
-// `triangles` are those of the coarse level (V vertices, E edges).
+// `coarse` is the topology of the level being refined.
+//
+// Contexts of an odd coefficient: its class (0: level 1, no parent; 1: first half
+// 2e' of parent edge e'; 2: second half 2e'+1; 3: interior edge of parent triangle t)
+// and an activity: 2 x the parent magnitude |c(e')| (halves) or the sum of the three
+// magnitudes of t's edges (interior), plus the magnitudes of the already-coded
+// same-level neighbours: the sibling 2e' (for 2e'+1) or the two halves sharing the
+// interior edge's corner triangle.
 template <class C>
-bool code_level(C& c, ChunkModels& M, const std::vector<Tri>& triangles, uint32_t V, uint32_t E,
-                const ParentView& P, QuantizedLevel& q) {
+bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentView& P, QuantizedLevel& q) {
   bool bad = false;
+  const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
   const bool flagged = q.params.odd == OddCoding::Flagged;
+  auto normal_part = [&](uint32_t x) -> int64_t { return q.non_normal[x] ? q.odd_vector[x][0] : q.odd_scalar[x]; };
   for (uint32_t e = 0; e < E; ++e) {
     int cls = 0, sctx = 0, fctx = 0;
     uint64_t act = 0;
     if (P.present) {
       if (e < 2 * P.prev_edges) {  // half of parent edge e/2
         const uint32_t p = P.prev_vertices + (e >> 1);
-        cls = 1;
-        act = magnitude(P.coef[p]);
+        cls = 1 + (e & 1);
+        act = 2 * magnitude(P.coef[p]);
+        if (e & 1) act += magnitude(normal_part(e - 1));
         sctx = sign_context(P.coef[p]);
         fctx = 1 + P.flag[p];
       } else {  // interior edge of parent triangle t: its three edges' odd vertices
         const uint32_t t = (e - 2 * P.prev_edges) / 3;
-        const Tri& centre = triangles[4 * size_t(t) + 3];
+        const Tri& centre = coarse.triangles[4 * size_t(t) + 3];
         int64_t sum = 0;
         int flags = 0;
         for (int j = 0; j < 3; ++j) {
@@ -209,12 +219,16 @@ bool code_level(C& c, ChunkModels& M, const std::vector<Tri>& triangles, uint32_
           sum += P.coef[centre[j]];
           flags += P.flag[centre[j]];
         }
-        cls = 2;
+        // The corner child (first face of e) has two halves, both coded already.
+        const auto& fe = coarse.face_edges[coarse.edge_faces[e][0]];
+        for (int j = 0; j < 3; ++j)
+          if (fe[j] != e) act += magnitude(normal_part(fe[j]));
+        cls = 3;
         sctx = sign_context(sum);
         fctx = 3 + std::min(flags, 2);
       }
     }
-    int nn = 1;
+  int nn = 1;
     if (flagged) {
       c.stream(Stream::Flags);
       c.symbol(q.non_normal[e] != 0);

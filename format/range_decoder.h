@@ -26,7 +26,7 @@ class RangeDecoder {
   }
 
   int bit(BitModel& m) {
-    const uint32_t bound = (range_ >> BitModel::kBits) * m.p0;
+    const uint32_t bound = (range_ >> BitModel::kBits) * m.p0();
     int b;
     if (code_ < bound) {
       range_ = bound;

@@ -29,11 +29,12 @@ struct DecodingCoder {
   bool ok() const { return !rc.overran(); }
 };
 
-// Every symbol the coder reads costs at least ~0.005 bits (probabilities stay within
-// [1, 4095]/4096 and adapt no closer than 4081/4096), and every vertex, triangle or
-// edge codes at least one symbol, so a valid chunk of n payload bytes describes far
-// fewer than this many elements. Checked before allocating.
-uint64_t max_elements_for_payload(size_t n) { return 2048 * uint64_t(n) + 4096; }
+// A modelled bit costs at least -log2(32701/32768) = 0.0029 bits (the two estimates
+// adapt no closer to 1 than 32761 and 32641 / 2^15), and every base vertex or
+// triangle and every level edge codes at least two bits, so a valid chunk of n coded
+// bytes holds fewer than 8 * n / 0.0059 + 1 = 1356 * n + 1 elements. Checked before
+// allocating, with a 3x margin, so tiny hostile chunks cannot demand huge buffers.
+uint64_t max_elements_for_payload(size_t n) { return 4096 * uint64_t(n) + 4096; }
 
 std::string chunk_name(Expect e, int level) {
   switch (e) {
@@ -288,7 +289,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
-        if (!coding::code_level(c, S.models, S.topo.triangles, V, E, S.parent, q))
+        if (!coding::code_level(c, S.models, S.topo, S.parent, q))
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));

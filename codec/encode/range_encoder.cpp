@@ -34,13 +34,13 @@ void RangeEncoder::shift_low() {
 }
 
 void RangeEncoder::bit(BitModel& m, int b) {
-  const uint32_t bound = (range_ >> BitModel::kBits) * m.p0;
+  const uint32_t bound = (range_ >> BitModel::kBits) * m.p0();
   const CostTable& ct = cost_table();
   if (b == 0) {
-    cost_ += ct.c[m.p0];
+    cost_ += ct.c[m.p0()];
     range_ = bound;
   } else {
-    cost_ += ct.c[BitModel::kOne - m.p0];
+    cost_ += ct.c[BitModel::kOne - m.p0()];
     low_ += bound;
     range_ -= bound;
   }

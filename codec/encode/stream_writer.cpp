@@ -176,7 +176,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     RangeEncoder enc(&payload);
     ChunkStats* cs = stats ? &stats->levels[l] : &scratch;
     EncodingCoder c{enc, cs, stats && options.collect_symbols, coding::Stream::Flags};
-    coding::code_level(c, models, topo.triangles, Vc, Ec, parent, q);
+    coding::code_level(c, models, topo, parent, q);
     enc.flush();
     c.charge();
     const size_t before = out->size();
