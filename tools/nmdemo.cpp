@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   std::printf("level  vertices  triangles  non-normal  bytes read  bits/vertex    RMS %%  Hausdorff %%  PSNR dB\n");
   DistanceOptions dopt;
   dopt.samples = 300000;
+  const DistanceReference reference(R, dopt);
   NmshStreamDecoder dec;
   double decode_seconds = 0;
   size_t fed = 0;
@@ -115,7 +116,7 @@ int main(int argc, char** argv) {
       if (r.status == NmshStatus::LevelReady) {
         Mesh m;
         dec.copy_mesh(&m);
-        const DistanceReport d = mesh_distance(R, m, dopt);
+        const DistanceReport d = reference.measure(m);
         const size_t nn = r.level > 0 ? res.levels[r.level].non_normal : 0;
         std::printf("%5d %9zu %10zu %11zu %11zu %12.3f %9.4f %12.4f %8.2f\n", r.level, m.positions.size(),
                     m.triangles.size(), nn, fed, 8.0 * fed / R.positions.size(), 100 * d.rms, 100 * d.hausdorff, d.psnr);

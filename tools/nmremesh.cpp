@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
   const double vol_in = mesh_volume(R);
   DistanceOptions dopt;
   dopt.samples = samples;
+  const DistanceReference reference(R, dopt);
   std::vector<std::string> rows;
   if (!quiet)
     std::printf("%s: %zu vertices, base %zu vertices, method %s, param %.2fs, remesh %.2fs\n", input.c_str(),
@@ -101,7 +102,7 @@ int main(int argc, char** argv) {
   if (!quiet) std::printf("level  vertices  triangles  non-normal      %%   RMS %%diag  Hausdorff %%  volume %%   time s\n");
   for (size_t l = 0; l < res.levels.size(); ++l) {
     const Mesh& S = res.levels[l];
-    const DistanceReport d = mesh_distance(R, S, dopt);
+    const DistanceReport d = reference.measure(S);
     const double vol = vol_in != 0 ? 100.0 * mesh_volume(S) / vol_in : 0;
     const size_t nn = l ? res.stats[l - 1].non_normal : 0;
     const double secs = l ? res.stats[l - 1].seconds : 0;

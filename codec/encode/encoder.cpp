@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "codec/geometry/distance.h"
 
@@ -42,10 +43,10 @@ bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, E
   return true;
 }
 
-double finest_psnr(const PreparedInput& in, const EncodeResult& r, size_t samples) {
+DistanceOptions distance_options(size_t samples) {
   DistanceOptions d;
   d.samples = samples;
-  return mesh_distance(in.input(), r.remesh.levels.back(), d).psnr;
+  return d;
 }
 
 }  // namespace
@@ -53,6 +54,10 @@ double finest_psnr(const PreparedInput& in, const EncodeResult& r, size_t sample
 bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult* out, std::string* error) {
   const auto t0 = std::chrono::steady_clock::now();
   const double diag = bounding_box(in.input().positions).diagonal();
+  // The input side of every measurement (BVH, samples) is prepared once.
+  std::unique_ptr<DistanceReference> reference;
+  if (opt.target_psnr > 0 || opt.level_errors)
+    reference = std::make_unique<DistanceReference>(in.input(), distance_options(opt.distance_samples));
   if (opt.target_psnr > 0 || opt.target_size > 0) {
     // Bisection on quality: PSNR and size both grow monotonically with it (up to noise).
     double lo = 0, hi = 100;
@@ -65,7 +70,7 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
       ++out->searches;
       bool ok;
       if (opt.target_psnr > 0) {
-        trial.psnr = finest_psnr(in, trial, opt.distance_samples);
+        trial.psnr = reference->measure(trial.remesh.levels.back()).psnr;
         ok = trial.psnr >= opt.target_psnr;
         if (ok && (!have || trial.bytes.size() < best.bytes.size())) { best = std::move(trial); have = true; }
         (ok ? hi : lo) = q;
@@ -104,9 +109,7 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
     cumulative += s.bytes;
     s.cumulative_bytes = cumulative;
     if (opt.level_errors) {
-      DistanceOptions d;
-      d.samples = opt.distance_samples;
-      const DistanceReport r = mesh_distance(in.input(), out->remesh.levels[l], d);
+      const DistanceReport r = reference->measure(out->remesh.levels[l]);
       s.rms = r.rms;
       s.hausdorff = r.hausdorff;
       s.psnr = r.psnr;
