@@ -1,0 +1,321 @@
+// The decoder library alone (links only nmsh_decoder) against the golden files:
+// recorded hashes at every level, every prefix, every single-bit flip, the named
+// error of every invalid file, limits, peeking, and the streaming state machine.
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "format/checksum.h"
+#include "format/nmsh_decoder.h"
+#include "format/reconstruct.h"
+#include "tests/format/test_golden_hash.h"
+
+using namespace nmsh;
+using namespace nmsh::testing;
+
+namespace {
+
+const std::string kGolden = std::string(NMSH_CORPUS_DIR) + "/golden";
+
+std::vector<uint8_t> read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  REQUIRE_MESSAGE(f.good(), path);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+struct GoldenLevel {
+  int level;
+  size_t vertices, triangles;
+  std::string hash;
+};
+std::map<std::string, std::vector<GoldenLevel>> golden_hashes() {
+  std::map<std::string, std::vector<GoldenLevel>> out;
+  std::ifstream f(kGolden + "/hashes.txt");
+  REQUIRE(f.good());
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    std::string name;
+    GoldenLevel g;
+    s >> name >> g.level >> g.vertices >> g.triangles >> g.hash;
+    out[name].push_back(g);
+  }
+  REQUIRE(out.size() >= 4);
+  return out;
+}
+
+// End offset of every chunk (after the 5-byte preamble), to know which levels a
+// prefix holds: the header, base, level and unknown chunks each end somewhere.
+struct ChunkEnd {
+  uint8_t type;
+  size_t end;
+};
+std::vector<ChunkEnd> chunk_ends(const std::vector<uint8_t>& b) {
+  std::vector<ChunkEnd> out;
+  for (size_t pos = 5; pos + 9 <= b.size();) {
+    const uint32_t len = uint32_t(b[pos + 1]) | uint32_t(b[pos + 2]) << 8 | uint32_t(b[pos + 3]) << 16 |
+                         uint32_t(b[pos + 4]) << 24;
+    pos += 9 + size_t(len);
+    out.push_back({b[pos - 9 - len], pos});
+  }
+  return out;
+}
+
+NmshError error_named(const std::string& s) {
+  static const std::map<std::string, NmshError> names = {
+      {"BadMagic", NmshError::BadMagic},           {"UnsupportedVersion", NmshError::UnsupportedVersion},
+      {"ChecksumMismatch", NmshError::ChecksumMismatch}, {"MalformedField", NmshError::MalformedField},
+      {"TrailingBytes", NmshError::TrailingBytes}, {"LimitExceeded", NmshError::LimitExceeded},
+      {"Truncated", NmshError::Truncated}};
+  REQUIRE_MESSAGE(names.count(s), s);
+  return names.at(s);
+}
+
+// Decodes from an exact-size heap copy so that ASan sees any read past the end.
+NmshError decode_exact(const std::vector<uint8_t>& b, size_t n, int level, Mesh* m) {
+  std::unique_ptr<uint8_t[]> copy(new uint8_t[n ? n : 1]);
+  std::copy(b.begin(), b.begin() + std::ptrdiff_t(n), copy.get());
+  return decode_nmsh(copy.get(), n, level, m);
+}
+
+}  // namespace
+
+TEST_CASE("goldenFilesDecodeToTheRecordedMeshAtEveryLevel") {
+  for (auto& [name, levels] : golden_hashes()) {
+    CAPTURE(name);
+    const std::vector<uint8_t> b = read_file(kGolden + "/" + name);
+    for (const GoldenLevel& g : levels) {
+      CAPTURE(g.level);
+      Mesh m;
+      std::string detail;
+      REQUIRE_MESSAGE(decode_nmsh(b.data(), b.size(), g.level, &m, nullptr, &detail) == NmshError::None, detail);
+      CHECK(m.positions.size() == g.vertices);
+      CHECK(m.triangles.size() == g.triangles);
+      CHECK(hex64(golden_hash(m)) == g.hash);
+    }
+    // The quantized pyramid the stream carries reconstructs to the same meshes through
+    // the normative reconstruction.
+    QuantizedPyramid p;
+    REQUIRE(decode_nmsh_pyramid(b.data(), b.size(), &p) == NmshError::None);
+    std::vector<Mesh> ref;
+    std::string err;
+    REQUIRE(reconstruct_pyramid(p, &ref, &err));
+    REQUIRE(ref.size() == levels.size());
+    for (const GoldenLevel& g : levels) CHECK(hex64(golden_hash(ref[g.level])) == g.hash);
+  }
+}
+
+TEST_CASE("invalidGoldenFilesAreRejectedWithTheNamedError") {
+  std::ifstream f(kGolden + "/invalid/expected.txt");
+  REQUIRE(f.good());
+  std::string line;
+  int files = 0;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    std::string name, err;
+    s >> name >> err;
+    CAPTURE(name);
+    const std::vector<uint8_t> b = read_file(kGolden + "/invalid/" + name);
+    Mesh m;
+    std::string detail;
+    CHECK(decode_nmsh(b.data(), b.size(), -1, &m, nullptr, &detail) == error_named(err));
+    CHECK(!detail.empty());
+    // Byte by byte, the streaming decoder reports the same error (or, for
+    // Truncated, runs out of data and finish() reports it).
+    NmshStreamDecoder dec;
+    NmshResult r;
+    for (size_t i = 0; i < b.size() && r.status != NmshStatus::Error; ++i)  // on past Finished, too
+      for (r = dec.append(&b[i], 1); r.status == NmshStatus::HeaderReady || r.status == NmshStatus::LevelReady;)
+        r = dec.append(nullptr, 0);
+    if (r.status != NmshStatus::Error) r = dec.finish();
+    CHECK(r.status == NmshStatus::Error);
+    CHECK(r.error == error_named(err));
+    ++files;
+  }
+  CHECK(files >= 10);
+}
+
+TEST_CASE("everyPrefixDecodesItsCompleteLevelsAndNeedsMoreDataForTheRest") {
+  for (auto& [name, levels] : golden_hashes()) {
+    CAPTURE(name);
+    const std::vector<uint8_t> b = read_file(kGolden + "/" + name);
+    const std::vector<ChunkEnd> ends = chunk_ends(b);
+    const int L = int(levels.size()) - 1;
+    for (size_t n = 0; n <= b.size(); ++n) {
+      CAPTURE(n);
+      // Levels complete in this prefix: base and level chunks that end within it.
+      int complete = -1;
+      bool header = false;
+      for (const ChunkEnd& c : ends)
+        if (c.end <= n) {
+          if (c.type == 'H') header = true;
+          if (c.type == 'B' || c.type == 'L') ++complete;
+        }
+      std::unique_ptr<uint8_t[]> copy(new uint8_t[n ? n : 1]);
+      std::copy(b.begin(), b.begin() + std::ptrdiff_t(n), copy.get());
+      NmshStreamDecoder dec;
+      int seen = -1;
+      NmshResult r = dec.append(copy.get(), n);
+      while (r.status == NmshStatus::HeaderReady || r.status == NmshStatus::LevelReady) {
+        if (r.status == NmshStatus::LevelReady) {
+          CHECK(r.level == seen + 1);
+          seen = r.level;
+          CHECK(hex64(golden_hash(Mesh{dec.positions(), dec.triangles()})) == levels[seen].hash);
+        }
+        r = dec.append(nullptr, 0);
+      }
+      CHECK(seen == complete);
+      CHECK(dec.has_header() == header);
+      if (n < b.size()) {
+        CHECK(r.status == NmshStatus::NeedMoreData);
+        CHECK(dec.finish().error == NmshError::Truncated);
+        Mesh m;
+        CHECK(decode_exact(b, n, -1, &m) == NmshError::Truncated);
+        if (complete >= 0) {
+          CHECK(decode_exact(b, n, complete, &m) == NmshError::None);
+          CHECK(hex64(golden_hash(m)) == levels[complete].hash);
+        }
+      } else {
+        CHECK(r.status == NmshStatus::Finished);
+        CHECK(seen == L);
+      }
+    }
+  }
+}
+
+TEST_CASE("everySingleBitFlipIsReportedAsAnError") {
+  for (const char* name : {"octahedron-inm-3.nmsh", "square-vvm-3.nmsh"}) {
+    CAPTURE(name);
+    const std::vector<uint8_t> good = read_file(kGolden + "/" + name);
+    std::map<NmshError, int> seen;
+    for (size_t i = 0; i < good.size(); ++i)
+      for (int bit = 0; bit < 8; ++bit) {
+        std::vector<uint8_t> b = good;
+        b[i] ^= uint8_t(1 << bit);
+        Mesh m;
+        const NmshError e = decode_exact(b, b.size(), -1, &m);
+        CAPTURE(i);
+        CAPTURE(bit);
+        CHECK(e != NmshError::None);  // CRC-32 catches every single-bit error
+        ++seen[e];
+      }
+    CHECK(seen[NmshError::ChecksumMismatch] > int(good.size()));
+    CHECK(seen[NmshError::BadMagic] == 32);
+    CHECK(seen[NmshError::UnsupportedVersion] == 8);
+  }
+}
+
+TEST_CASE("corruptionBehindValidChecksumsIsATypedErrorOrAValidMesh") {
+  // Flip bytes in every chunk and repair the CRCs: the header parser, the range
+  // decoder and the validation see the damage. Never a crash (ASan build), and a
+  // success must still be a well-formed mesh of the header's counts.
+  const std::vector<uint8_t> good = read_file(kGolden + "/icosahedron-vnm-3.nmsh");
+  const std::vector<ChunkEnd> ends = chunk_ends(good);
+  int errors = 0, decoded = 0;
+  for (size_t i = 5; i < good.size(); ++i)
+    for (uint8_t x : {uint8_t(0x01), uint8_t(0x80), uint8_t(0xFF)}) {
+      std::vector<uint8_t> b = good;
+      b[i] ^= x;
+      size_t start = 5;
+      for (const ChunkEnd& c : ends) {  // repair the CRC of the chunk holding byte i
+        if (i < c.end) {
+          const size_t len = c.end - start - 9;
+          if (i < c.end - 4 && i >= start + 5) {
+            const uint32_t crc = crc32(&b[start], 5 + len);
+            for (int k = 0; k < 4; ++k) b[start + 5 + len + k] = uint8_t(crc >> (8 * k));
+          }
+          break;
+        }
+        start = c.end;
+      }
+      Mesh m;
+      NmshInfo info;
+      const NmshError e = decode_nmsh(b.data(), b.size(), -1, &m, &info);
+      if (e == NmshError::None) {
+        ++decoded;
+        CHECK(m.positions.size() == info.levels.back().vertices);
+        for (const Tri& t : m.triangles) CHECK((t[0] < m.positions.size() && t[1] < m.positions.size() && t[2] < m.positions.size()));
+      } else {
+        ++errors;
+      }
+    }
+  MESSAGE("CRC-repaired corruptions: " << errors << " rejected, " << decoded << " decoded to another valid mesh");
+  CHECK(errors > decoded);
+}
+
+TEST_CASE("peekHeaderGivesLevelsAndCountsBeforeAnyMeshData") {
+  const std::vector<uint8_t> b = read_file(kGolden + "/icosahedron-vnm-3.nmsh");
+  const std::vector<ChunkEnd> ends = chunk_ends(b);
+  NmshInfo info;
+  CHECK(nmsh_peek_header(b.data(), ends[0].end - 1, &info).status == NmshStatus::NeedMoreData);
+  REQUIRE(nmsh_peek_header(b.data(), ends[0].end, &info).status == NmshStatus::HeaderReady);
+  CHECK(info.version == 1);
+  REQUIRE(info.level_count == 3);
+  REQUIRE(info.levels.size() == 4);
+  for (int l = 0; l < 3; ++l) {
+    CHECK(info.levels[l + 1].vertices == info.levels[l].vertices + info.levels[l].edges);
+    CHECK(info.levels[l + 1].triangles == 4 * info.levels[l].triangles);
+  }
+  CHECK(info.levels[0].vertices == 12);
+  CHECK(info.levels[0].triangles == 20);
+  CHECK(info.levels[0].edges == 30);
+  CHECK(info.levels[1].params.even == EvenUpdate::Scalar);
+}
+
+TEST_CASE("limitsAreEnforcedBeforeAllocating") {
+  const std::vector<uint8_t> b = read_file(kGolden + "/icosahedron-vnm-3.nmsh");  // 642 vertices at level 3
+  NmshLimits small;
+  small.max_vertices = 641;
+  Mesh m;
+  std::string detail;
+  CHECK(decode_nmsh(b.data(), b.size(), -1, &m, nullptr, &detail, small) == NmshError::LimitExceeded);
+  CHECK(detail.find("level 3") != std::string::npos);
+  small.max_vertices = 642;
+  CHECK(decode_nmsh(b.data(), b.size(), -1, &m, nullptr, nullptr, small) == NmshError::None);
+  small.max_levels = 2;
+  CHECK(decode_nmsh(b.data(), b.size(), -1, &m, nullptr, nullptr, small) == NmshError::LimitExceeded);
+}
+
+TEST_CASE("askingForALevelTheStreamDoesNotHaveIsAnInvalidArgument") {
+  const std::vector<uint8_t> b = read_file(kGolden + "/octahedron-inm-3.nmsh");
+  Mesh m;
+  CHECK(decode_nmsh(b.data(), b.size(), 4, &m) == NmshError::InvalidArgument);
+  CHECK(decode_nmsh(b.data(), b.size(), 3, &m) == NmshError::None);
+}
+
+TEST_CASE("errorsAreStickyAndBytesAfterTheEndAreTrailing") {
+  const std::vector<uint8_t> b = read_file(kGolden + "/octahedron-inm-3.nmsh");
+  NmshStreamDecoder dec;
+  NmshResult r = dec.append(b.data(), b.size());
+  while (r.status == NmshStatus::HeaderReady || r.status == NmshStatus::LevelReady) r = dec.append(nullptr, 0);
+  REQUIRE(r.status == NmshStatus::Finished);
+  CHECK(dec.level() == 3);
+  const uint8_t extra = 0;
+  r = dec.append(&extra, 1);
+  CHECK(r.status == NmshStatus::Error);
+  CHECK(r.error == NmshError::TrailingBytes);
+  CHECK(dec.append(nullptr, 0).error == NmshError::TrailingBytes);
+  CHECK(dec.finish().error == NmshError::TrailingBytes);
+  CHECK(std::string(nmsh_error_message(NmshError::TrailingBytes)).find("trailing") != std::string::npos);
+}
+
+TEST_CASE("unknownChunksAreSkipped") {
+  const std::vector<uint8_t> plain = read_file(kGolden + "/octahedron-inm-3.nmsh");
+  const std::vector<uint8_t> extra = read_file(kGolden + "/octahedron-inm-3-unknown-chunks.nmsh");
+  REQUIRE(extra.size() > plain.size());
+  Mesh a, b;
+  REQUIRE(decode_nmsh(plain.data(), plain.size(), -1, &a) == NmshError::None);
+  REQUIRE(decode_nmsh(extra.data(), extra.size(), -1, &b) == NmshError::None);
+  CHECK(golden_hash(a) == golden_hash(b));
+}
+
+TEST_CASE("crc32MatchesTheStandardCheckValue") {
+  CHECK(crc32("123456789", 9) == 0xCBF43926u);
+  CHECK(crc32("", 0) == 0u);
+  CHECK(crc32("56789", 5, crc32("1234", 4)) == 0xCBF43926u);
+}
