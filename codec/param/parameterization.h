@@ -6,6 +6,7 @@
 // evaluate (param -> R), invert (R -> param), and planar charts for midpoints/distances.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,6 +43,8 @@ struct ParamOptions {
   int target_base_vertices = 0;   // 0: automatic (stop where the guards stop)
   bool smooth = true;             // relax the parameterization after simplification
   bool verbose = false;
+  int smooth_iterations = 10;     // Gauss-Seidel sweeps of the fold-safe relaxation
+  double feature_angle_deg = 60;  // dihedral angle that makes an input edge a feature; <= 0: none
 };
 
 struct ParamStats {
@@ -51,6 +54,14 @@ struct ParamStats {
   double distortion_median = 0, distortion_max = 0;          // after smoothing
   double distortion_median_before = 0, distortion_max_before = 0;
   double seconds = 0;
+  // Added by the MAPS implementation (distortion = sigma_max/sigma_min of the linear map
+  // from each input triangle to its image in a hinge chart; 1 is conformal).
+  double distortion_p95 = 0, distortion_p95_before = 0;
+  size_t no_chart_triangles = 0;  // input triangles whose vertices fit in no chart at all
+  size_t fan_chart_triangles = 0; // ... in no hinge chart (they use a fan around a base vertex)
+  size_t feature_edges = 0;       // input edges treated as features (kept on base edges)
+  int rounds = 0;                 // simplification rounds
+  double simplify_seconds = 0, smooth_seconds = 0, index_seconds = 0;
 };
 
 class Parameterization {

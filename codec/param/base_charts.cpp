@@ -1,0 +1,726 @@
+#include "codec/param/base_charts.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+namespace nmsh {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+std::array<double, 3> planar_barycentrics(const std::array<Vec2, 3>& c, const Vec2& q) {
+  const double d = orient2(c[0], c[1], c[2]);
+  if (d == 0) return {-1e300, -1e300, -1e300};
+  return {orient2(q, c[1], c[2]) / d, orient2(c[0], q, c[2]) / d, orient2(c[0], c[1], q) / d};
+}
+
+BaseCharts::BaseCharts(const Mesh& base) : pos_(base.positions), tris_(base.triangles) {
+  const size_t nf = tris_.size();
+  nb_.assign(nf, {kNone, kNone, kNone});
+  std::unordered_map<uint64_t, uint32_t> directed;
+  directed.reserve(nf * 3);
+  for (uint32_t f = 0; f < nf; ++f)
+    for (int e = 0; e < 3; ++e) directed[(uint64_t(tris_[f][e]) << 32) | tris_[f][(e + 1) % 3]] = f;
+  for (uint32_t f = 0; f < nf; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t a = tris_[f][(e + 1) % 3], b = tris_[f][(e + 2) % 3];
+      auto it = directed.find((uint64_t(b) << 32) | a);
+      if (it != directed.end()) nb_[f][e] = it->second;
+    }
+  layout_.resize(nf);
+  for (uint32_t f = 0; f < nf; ++f) {
+    const Vec3 p0 = pos_[tris_[f][0]], e1 = pos_[tris_[f][1]] - p0, e2 = pos_[tris_[f][2]] - p0;
+    const double l = std::max(norm(e1), 1e-300);
+    layout_[f] = {Vec2{0, 0}, Vec2{l, 0}, Vec2{dot(e2, e1) / l, norm(cross(e1, e2)) / l}};
+  }
+  unfold_.resize(nf);
+  for (uint32_t f = 0; f < nf; ++f)
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t g = nb_[f][e];
+      if (g == kNone) continue;
+      const uint32_t va = tris_[f][(e + 1) % 3], vb = tris_[f][(e + 2) % 3];
+      uint32_t vd = tris_[g][0];
+      for (uint32_t w : tris_[g])
+        if (w != va && w != vb) vd = w;
+      const Vec2 A = layout_[f][(e + 1) % 3], B = layout_[f][(e + 2) % 3];
+      const double a = norm(pos_[vd] - pos_[va]), b = norm(pos_[vd] - pos_[vb]);
+      const double c = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
+      const double x = (a * a - b * b + c * c) / (2 * c), h = std::sqrt(std::max(0.0, a * a - x * x));
+      const Vec2 t{(B.x - A.x) / c, (B.y - A.y) / c};
+      unfold_[f][e] = {A.x + x * t.x + h * t.y, A.y + x * t.y - h * t.x};
+    }
+  vertex_faces_.assign(pos_.size(), {});
+  vertex_open_.assign(pos_.size(), 0);
+  for (uint32_t f = 0; f < nf; ++f)
+    for (uint32_t w : tris_[f]) vertex_faces_[w].push_back(f);
+  // Order each star CCW: face (w, a, b) is followed by the face (w, b, .).
+  for (uint32_t w = 0; w < pos_.size(); ++w) {
+    auto& fs = vertex_faces_[w];
+    const size_t k = fs.size();
+    if (k < 2) continue;
+    auto ab = [&](uint32_t f, int which) {
+      const Tri& t = tris_[f];
+      const int c = t[0] == w ? 0 : (t[1] == w ? 1 : 2);
+      return t[(c + 1 + which) % 3];
+    };
+    size_t start = 0;
+    for (size_t i = 0; i < k; ++i) {
+      bool has_pred = false;
+      for (size_t j = 0; j < k && !has_pred; ++j) has_pred = ab(fs[j], 1) == ab(fs[i], 0);
+      if (!has_pred) start = i, vertex_open_[w] = 1;
+    }
+    std::vector<uint32_t> ordered{fs[start]};
+    std::vector<uint8_t> used(k, 0);
+    used[start] = 1;
+    while (ordered.size() < k) {
+      const uint32_t b = ab(ordered.back(), 1);
+      size_t nxt = k;
+      for (size_t j = 0; j < k; ++j)
+        if (!used[j] && ab(fs[j], 0) == b) nxt = j;
+      if (nxt == k) break;
+      used[nxt] = 1;
+      ordered.push_back(fs[nxt]);
+    }
+    if (ordered.size() == k) fs = ordered;
+  }
+}
+
+bool chart_position(const BaseCharts& charts, const Chart& chart, const ParamPoint& p, Vec2* q) {
+  if (p.face >= charts.num_faces()) return false;
+  for (size_t i = 0; i < chart.faces.size(); ++i)
+    if (chart.faces[i] == p.face) {
+      *q = planar_combine(chart.uv[i], p.b);
+      return true;
+    }
+  int nz = 0, zi = -1, nzi = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (p.b[i] <= BaseCharts::kOnEdge)
+      ++nz, zi = i;
+    else
+      nzi = i;
+  }
+  const Tri& pt = charts.tri(p.face);
+  if (nz == 1) {
+    const uint32_t g = charts.neighbor(p.face, zi);
+    for (size_t i = 0; i < chart.faces.size(); ++i) {
+      if (chart.faces[i] != g) continue;
+      std::array<double, 3> b{0, 0, 0};
+      for (int k = 1; k <= 2; ++k) {
+        const int j = (zi + k) % 3;
+        for (int m = 0; m < 3; ++m)
+          if (charts.tri(g)[m] == pt[j]) b[m] += p.b[j];
+      }
+      *q = planar_combine(chart.uv[i], b);
+      return true;
+    }
+    return false;
+  }
+  if (nz == 2 && nzi >= 0) {
+    const uint32_t w = pt[nzi];
+    for (size_t i = 0; i < chart.faces.size(); ++i)
+      for (int k = 0; k < 3; ++k)
+        if (charts.tri(chart.faces[i])[k] == w) {
+          *q = chart.uv[i][k];
+          return true;
+        }
+  }
+  return false;
+}
+
+bool chart_locate(const Chart& chart, const Vec2& q, ParamPoint* p, double tolerance) {
+  double best = -1e300;
+  size_t bi = 0;
+  std::array<double, 3> bb{1, 0, 0};
+  for (size_t i = 0; i < chart.faces.size(); ++i) {
+    const auto b = planar_barycentrics(chart.uv[i], q);
+    const double mn = std::min({b[0], b[1], b[2]});
+    if (mn > best + 1e-14) best = mn, bi = i, bb = b;
+  }
+  if (chart.faces.empty() || best < -tolerance) return false;
+  for (double& x : bb) x = std::max(x, 0.0);
+  const double s = bb[0] + bb[1] + bb[2];
+  for (double& x : bb) x /= s;
+  p->face = chart.faces[bi];
+  p->b = bb;
+  return true;
+}
+
+bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* chart, bool ccw_from_first) const {
+  if (w >= vertex_faces_.size() || vertex_faces_[w].empty()) return false;
+  const auto& fs = vertex_faces_[w];
+  const int k = int(fs.size());
+  auto index_of = [&](uint32_t f) {
+    for (int i = 0; i < k; ++i)
+      if (fs[i] == f) return i;
+    return -1;
+  };
+  std::vector<int> used;
+  for (int i = 0; i < n; ++i) {
+    const ParamPoint& p = pts[i];
+    if (p.face >= tris_.size()) return false;
+    int idx = index_of(p.face);
+    if (ccw_from_first && (i == 0 || i == n - 1)) {
+      // A corner x next to w starts (ends) the wedge at the spoke (w, x): the face where x
+      // comes right after (before) w.
+      int nz = 0, nzi = -1;
+      for (int c = 0; c < 3; ++c) {
+        if (p.b[c] <= kOnEdge)
+          ++nz;
+        else
+          nzi = c;
+      }
+      // Likewise a point on a spoke (w, x).
+      uint32_t x = kNone;
+      if (nz == 2 && nzi >= 0 && tris_[p.face][nzi] != w) x = tris_[p.face][nzi];
+      if (nz == 1) {
+        int zc = 0;
+        for (int c = 0; c < 3; ++c)
+          if (p.b[c] <= kOnEdge) zc = c;
+        const uint32_t e1 = tris_[p.face][(zc + 1) % 3], e2 = tris_[p.face][(zc + 2) % 3];
+        if (e1 == w) x = e2;
+        if (e2 == w) x = e1;
+      }
+      if (x != kNone) {
+        for (int j = 0; j < k; ++j) {
+          const Tri& t = tris_[fs[j]];
+          const int cw = t[0] == w ? 0 : (t[1] == w ? 1 : 2);
+          if (t[(cw + (i == 0 ? 1 : 2)) % 3] == x) idx = j;
+        }
+      }
+    }
+    if (idx < 0) {
+      int nz = 0, zi = -1, nzi = -1;
+      for (int c = 0; c < 3; ++c) {
+        if (p.b[c] <= kOnEdge)
+          ++nz, zi = c;
+        else
+          nzi = c;
+      }
+      if (nz == 1) idx = index_of(nb_[p.face][zi]);
+      if (nz == 2 && nzi >= 0) {
+        const uint32_t x = tris_[p.face][nzi];
+        if (x == w) continue;  // the centre is in every face of the fan
+        for (int j = 0; j < k && idx < 0; ++j)
+          for (uint32_t y : tris_[fs[j]])
+            if (y == x) idx = j;
+      }
+    }
+    if (idx < 0) return false;
+    used.push_back(idx);
+  }
+  const int from = used.empty() ? 0 : used.front(), to = used.empty() ? 0 : used.back();
+  std::sort(used.begin(), used.end());
+  used.erase(std::unique(used.begin(), used.end()), used.end());
+  int first = 0, count = k;
+  if (used.empty()) {
+    count = 1;
+  } else if (ccw_from_first) {
+    first = from;
+    count = (to - from + k) % k + 1;
+    if (vertex_open_[w] && to < from) return false;
+  } else if (vertex_open_[w]) {
+    first = used.front();
+    count = used.back() - used.front() + 1;
+  } else {
+    // Cut the cycle at the widest gap (by angle at w) between used faces.
+    std::vector<double> ang(k);
+    for (int j = 0; j < k; ++j) {
+      const Tri& t = tris_[fs[j]];
+      const int cw = t[0] == w ? 0 : (t[1] == w ? 1 : 2);
+      const Vec3 da = pos_[t[(cw + 1) % 3]] - pos_[w], db = pos_[t[(cw + 2) % 3]] - pos_[w];
+      ang[j] = std::atan2(norm(cross(da, db)), dot(da, db));
+    }
+    double best_gap = -1;
+    int gap_faces = 0;
+    for (size_t i = 0; i < used.size(); ++i) {
+      const int a = used[i], b = i + 1 < used.size() ? used[i + 1] : used[0] + k;
+      double g = 0;
+      for (int j = a + 1; j < b; ++j) g += ang[j % k];
+      if (g > best_gap) best_gap = g, first = b % k, gap_faces = b - a - 1;
+    }
+    count = k - gap_faces;
+  }
+  chart->faces.clear();
+  chart->uv.clear();
+  for (int s = 0; s < count; ++s) {
+    const uint32_t f = fs[(first + s) % k];
+    std::array<Vec2, 3> c;
+    if (s == 0) {
+      c = layout_[f];
+    } else {
+      // Attach f to the previous face across their shared edge (w, a_f).
+      const uint32_t prev = chart->faces.back();
+      const auto& pc = chart->uv.back();
+      const Tri& pt = tris_[prev];
+      const Tri& t = tris_[f];
+      const int cw = t[0] == w ? 0 : (t[1] == w ? 1 : 2);
+      const uint32_t a = t[(cw + 1) % 3], d = t[(cw + 2) % 3];
+      Vec2 A{}, B{};
+      for (int j = 0; j < 3; ++j) {
+        if (pt[j] == a) A = pc[j];
+        if (pt[j] == w) B = pc[j];
+      }
+      // In prev the edge runs a -> w (CCW), so f's far vertex lies to its right.
+      const double la = norm(pos_[d] - pos_[a]), lb = norm(pos_[d] - pos_[w]);
+      const double lc = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
+      const double x = (la * la - lb * lb + lc * lc) / (2 * lc), h = std::sqrt(std::max(0.0, la * la - x * x));
+      const Vec2 tt{(B.x - A.x) / lc, (B.y - A.y) / lc};
+      c[cw] = B;
+      c[(cw + 1) % 3] = A;
+      c[(cw + 2) % 3] = {A.x + x * tt.x + h * tt.y, A.y + x * tt.y - h * tt.x};
+    }
+    chart->faces.push_back(f);
+    chart->uv.push_back(c);
+  }
+  return true;
+}
+
+bool BaseCharts::any_fan_chart(const ParamPoint* pts, int n, Chart* chart) const {
+  if (n <= 0) return false;
+  std::vector<uint32_t> tried;
+  for (int i = 0; i < n; ++i) {
+    if (pts[i].face >= tris_.size()) return false;
+    uint32_t cand[3] = {tris_[pts[i].face][0], tris_[pts[i].face][1], tris_[pts[i].face][2]};
+    std::sort(cand, cand + 3);
+    for (uint32_t w : cand) {
+      if (std::find(tried.begin(), tried.end(), w) != tried.end()) continue;
+      tried.push_back(w);
+      if (fan_chart(w, pts, n, chart)) return true;
+    }
+  }
+  return false;
+}
+
+bool BaseCharts::corners_in_hinge(uint32_t center, uint32_t g, std::array<Vec2, 3>* c) const {
+  if (g == center) {
+    *c = layout_[center];
+    return true;
+  }
+  for (int e = 0; e < 3; ++e) {
+    if (nb_[center][e] != g) continue;
+    const uint32_t va = tris_[center][(e + 1) % 3], vb = tris_[center][(e + 2) % 3];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t w = tris_[g][k];
+      (*c)[k] = w == va ? layout_[center][(e + 1) % 3] : (w == vb ? layout_[center][(e + 2) % 3] : unfold_[center][e]);
+    }
+    return true;
+  }
+  return false;
+}
+
+int BaseCharts::hinge_faces(uint32_t center, uint32_t out[4]) const {
+  int n = 0;
+  out[n++] = center;
+  for (int e = 0; e < 3; ++e)
+    if (nb_[center][e] != kNone) out[n++] = nb_[center][e];
+  return n;
+}
+
+bool BaseCharts::to_hinge(uint32_t center, const ParamPoint& p, Vec2* q, uint32_t hint, bool* ambiguous) const {
+  if (p.face >= tris_.size() || center >= tris_.size()) return false;
+  int nz = 0, zi = -1, nzi = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (p.b[i] <= kOnEdge)
+      ++nz, zi = i;
+    else
+      nzi = i;
+  }
+  if (nz == 1 && ambiguous) {
+    // A point on a base edge has one position per side unless the chart holds both faces
+    // joined across that edge (the edge is one of the centre's).
+    const uint32_t e1 = tris_[p.face][(zi + 1) % 3], e2 = tris_[p.face][(zi + 2) % 3];
+    const Tri& ct = tris_[center];
+    bool inner = false;
+    for (int e = 0; e < 3; ++e)
+      inner |= (ct[e] == e1 && ct[(e + 1) % 3] == e2) || (ct[e] == e2 && ct[(e + 1) % 3] == e1);
+    if (!inner) *ambiguous = true;
+  }
+  std::array<Vec2, 3> c;
+  if (corners_in_hinge(center, p.face, &c)) {
+    *q = planar_combine(c, p.b);
+    return true;
+  }
+  if (nz == 1) {
+    const uint32_t g = nb_[p.face][zi];
+    if (g == kNone || !corners_in_hinge(center, g, &c)) return false;
+    std::array<double, 3> b{0, 0, 0};
+    for (int k = 1; k <= 2; ++k) {
+      const int i = (zi + k) % 3;
+      const uint32_t w = tris_[p.face][i];
+      for (int j = 0; j < 3; ++j)
+        if (tris_[g][j] == w) b[j] += p.b[i];
+    }
+    *q = planar_combine(c, b);
+    return true;
+  }
+  if (nz == 2 && nzi >= 0) {
+    const uint32_t w = tris_[p.face][nzi];
+    uint32_t faces[4];
+    const int n = hinge_faces(center, faces);
+    // The hint first: a corner can appear twice in a chart (as the far vertex of two
+    // neighbours).
+    bool found = false;
+    for (int pass = 0; pass < 2; ++pass)
+      for (int i = 0; i < n; ++i) {
+        const uint32_t g = faces[i];
+        if ((pass == 0) != (g == hint)) continue;
+        for (int k = 0; k < 3; ++k)
+          if (tris_[g][k] == w) {
+            corners_in_hinge(center, g, &c);
+            if (!found) {
+              *q = c[k];
+              found = true;
+              if (!ambiguous) return true;
+            } else if (c[k].x != q->x || c[k].y != q->y) {
+              *ambiguous = true;
+              return true;
+            }
+          }
+      }
+    if (found) return true;
+  }
+  return false;
+}
+
+void BaseCharts::from_hinge(uint32_t center, const Vec2& q, ParamPoint* p, double* min_bary) const {
+  uint32_t faces[4];
+  const int n = hinge_faces(center, faces);
+  double best = -1e300;
+  std::array<double, 3> bb{1, 0, 0};
+  uint32_t bf = center;
+  std::array<Vec2, 3> c;
+  for (int i = 0; i < n; ++i) {
+    corners_in_hinge(center, faces[i], &c);
+    const auto b = planar_barycentrics(c, q);
+    const double mn = std::min({b[0], b[1], b[2]});
+    if (mn > best + 1e-14) {
+      best = mn;
+      bb = b;
+      bf = faces[i];
+    }
+  }
+  for (double& x : bb) x = std::max(x, 0.0);
+  const double s = bb[0] + bb[1] + bb[2];
+  if (s > 0)
+    for (double& x : bb) x /= s;
+  p->face = bf;
+  p->b = bb;
+  if (min_bary) *min_bary = best;
+}
+
+uint32_t BaseCharts::covering_center(const ParamPoint* pts, int n, bool canonical, uint32_t* hint_out,
+                                     bool* clean) const {
+  if (clean) *clean = true;
+  uint32_t hint = kNone;
+  for (int i = 0; i < n && hint == kNone; ++i) {
+    int nz = 0;
+    for (double x : pts[i].b) nz += x <= kOnEdge;
+    if (nz < 2) hint = pts[i].face;
+  }
+  if (hint_out) *hint_out = hint;
+  // 0: no, 1: yes but a corner is ambiguous, 2: yes.
+  auto covers = [&](uint32_t c) {
+    Vec2 q;
+    bool amb = false;
+    for (int i = 0; i < n; ++i)
+      if (!to_hinge(c, pts[i], &q, hint, &amb)) return 0;
+    return amb ? 1 : 2;
+  };
+  for (int i = 0; i < n; ++i)
+    if (pts[i].face >= tris_.size()) return kNone;
+  if (!canonical && n > 0 && covers(pts[0].face) == 2) return pts[0].face;
+  // Candidates: the points' faces (and the faces sharing their edge or corner), then
+  // the neighbours of those.
+  uint32_t buf[96];
+  int nc = 0;
+  auto add = [&](uint32_t f) {
+    if (f == kNone || nc == 96) return;
+    for (int i = 0; i < nc; ++i)
+      if (buf[i] == f) return;
+    buf[nc++] = f;
+  };
+  for (int i = 0; i < n; ++i) {
+    const ParamPoint& p = pts[i];
+    add(p.face);
+    int nz = 0, zi = -1, nzi = -1;
+    for (int k = 0; k < 3; ++k) {
+      if (p.b[k] <= kOnEdge)
+        ++nz, zi = k;
+      else
+        nzi = k;
+    }
+    if (nz == 1) add(nb_[p.face][zi]);
+    if (nz == 2 && nzi >= 0)
+      for (uint32_t f : vertex_faces_[tris_[p.face][nzi]]) add(f);
+  }
+  const int direct = nc;
+  for (int i = 0; i < direct; ++i)
+    for (int e = 0; e < 3; ++e) add(nb_[buf[i]][e]);
+  if (canonical) std::sort(buf, buf + nc);
+  uint32_t fallback = kNone;
+  for (int i = 0; i < nc; ++i) {
+    const int cv = covers(buf[i]);
+    if (cv == 2) return buf[i];
+    if (cv == 1 && fallback == kNone) fallback = buf[i];
+  }
+  if (clean) *clean = false;
+  return fallback;
+}
+
+Chart BaseCharts::hinge_chart(uint32_t center) const {
+  Chart ch;
+  uint32_t faces[4];
+  const int n = hinge_faces(center, faces);
+  for (int i = 0; i < n; ++i) {
+    std::array<Vec2, 3> c;
+    corners_in_hinge(center, faces[i], &c);
+    ch.faces.push_back(faces[i]);
+    ch.uv.push_back(c);
+  }
+  return ch;
+}
+
+bool BaseCharts::star_chart(uint32_t v, Chart* chart) const {
+  if (v >= vertex_faces_.size() || vertex_faces_[v].empty()) return false;
+  const auto& fs = vertex_faces_[v];
+  const size_t k = fs.size();
+  // Order the star: face (v, a, b) is followed by the face whose a is this b.
+  std::vector<uint32_t> a(k), b(k);
+  for (size_t i = 0; i < k; ++i) {
+    const Tri& t = tris_[fs[i]];
+    const int c = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+    a[i] = t[(c + 1) % 3];
+    b[i] = t[(c + 2) % 3];
+  }
+  size_t start = 0;
+  bool open = false;
+  for (size_t i = 0; i < k; ++i)
+    if (std::find(b.begin(), b.end(), a[i]) == b.end()) {
+      start = i;
+      open = true;
+    }
+  std::vector<size_t> order;
+  std::vector<uint8_t> used(k, 0);
+  for (size_t cur = start; order.size() < k;) {
+    order.push_back(cur);
+    used[cur] = 1;
+    size_t nxt = k;
+    for (size_t j = 0; j < k; ++j)
+      if (!used[j] && a[j] == b[cur]) nxt = j;
+    if (nxt == k) break;
+    cur = nxt;
+  }
+  if (order.size() != k) return false;
+  std::vector<double> theta(k);
+  double total = 0, rmean = 0;
+  for (size_t i = 0; i < k; ++i) {
+    const Vec3 da = pos_[a[order[i]]] - pos_[v], db = pos_[b[order[i]]] - pos_[v];
+    theta[i] = std::atan2(norm(cross(da, db)), dot(da, db));
+    total += theta[i];
+    rmean += norm(da);
+  }
+  rmean /= double(k);
+  if (!(total > 0) || !(rmean > 0)) return false;
+  const double alpha = (open ? kPi : 2 * kPi) / total;
+  chart->faces.clear();
+  chart->uv.clear();
+  double phi = 0;
+  auto at = [&](uint32_t w, double ang) {
+    const double rho = std::pow(norm(pos_[w] - pos_[v]) / rmean, alpha);
+    return Vec2{rho * std::cos(ang), rho * std::sin(ang)};
+  };
+  for (size_t i = 0; i < k; ++i) {
+    const uint32_t f = fs[order[i]];
+    const Vec2 ua = at(a[order[i]], phi);
+    const double phi2 = (i + 1 == k && !open) ? 2 * kPi : phi + alpha * theta[i];
+    const Vec2 ub = at(b[order[i]], phi2);
+    std::array<Vec2, 3> c;
+    for (int j = 0; j < 3; ++j) {
+      const uint32_t w = tris_[f][j];
+      c[j] = w == v ? Vec2{0, 0} : (w == a[order[i]] ? ua : ub);
+    }
+    chart->faces.push_back(f);
+    chart->uv.push_back(c);
+    phi = phi2;
+  }
+  return true;
+}
+
+}  // namespace nmsh
+
+namespace nmsh {
+
+bool BaseCharts::tree_chart(uint32_t root, int depth, const ParamPoint* pts, int n, Chart* chart) const {
+  if (root >= tris_.size()) return false;
+  chart->faces.assign(1, root);
+  chart->uv.assign(1, layout_[root]);
+  std::vector<int> level(1, 0);
+  Vec2 q;
+  auto all_in = [&] {
+    for (int i = 0; i < n; ++i)
+      if (!chart_position(*this, *chart, pts[i], &q)) return false;
+    return true;
+  };
+  for (size_t head = 0; head < chart->faces.size(); ++head) {
+    if (all_in()) return true;
+    if (level[head] >= depth) continue;
+    const uint32_t f = chart->faces[head];
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t g = nb_[f][e];
+      if (g == kNone || std::find(chart->faces.begin(), chart->faces.end(), g) != chart->faces.end()) continue;
+      // Unfold g across edge e of f, using f's corners in this chart.
+      const std::array<Vec2, 3> fc = chart->uv[head];
+      const uint32_t va = tris_[f][(e + 1) % 3], vb = tris_[f][(e + 2) % 3];
+      const Vec2 A = fc[(e + 1) % 3], B = fc[(e + 2) % 3];
+      uint32_t vd = tris_[g][0];
+      for (uint32_t w : tris_[g])
+        if (w != va && w != vb) vd = w;
+      const double a = norm(pos_[vd] - pos_[va]), b = norm(pos_[vd] - pos_[vb]);
+      const double c = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
+      const double x = (a * a - b * b + c * c) / (2 * c), h = std::sqrt(std::max(0.0, a * a - x * x));
+      const Vec2 t{(B.x - A.x) / c, (B.y - A.y) / c};
+      const Vec2 D{A.x + x * t.x + h * t.y, A.y + x * t.y - h * t.x};
+      std::array<Vec2, 3> gc;
+      for (int k = 0; k < 3; ++k) gc[k] = tris_[g][k] == va ? A : (tris_[g][k] == vb ? B : D);
+      chart->faces.push_back(g);
+      chart->uv.push_back(gc);
+      level.push_back(level[head] + 1);
+    }
+  }
+  return all_in();
+}
+
+bool BaseCharts::chart_covering(const ParamPoint* pts, int n, Chart* chart, bool canonical) const {
+  if (!chart_covering_first(pts, n, chart, canonical)) return false;
+  if (n < 2 || n > 4) return true;
+  // Prefer a chart that also holds the straight segments between the points (charts are
+  // not convex): try the fans around the points' base vertices.
+  auto segments_inside = [&](const Chart& ch) {
+    Vec2 q[4];
+    for (int i = 0; i < n; ++i)
+      if (!chart_position(*this, ch, pts[i], &q[i])) return false;
+    ParamPoint tmp;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        for (double t : {0.25, 0.5, 0.75})
+          if (!chart_locate(ch, Vec2{q[i].x + t * (q[j].x - q[i].x), q[i].y + t * (q[j].y - q[i].y)}, &tmp, 1e-9))
+            return false;
+    return true;
+  };
+  if (segments_inside(*chart)) return true;
+  Chart alt;
+  std::vector<uint32_t> cand;
+  for (int i = 0; i < n; ++i)
+    for (uint32_t w : tris_[pts[i].face]) cand.push_back(w);
+  std::sort(cand.begin(), cand.end());
+  cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+  for (uint32_t w : cand)
+    if (fan_chart(w, pts, n, &alt) && segments_inside(alt)) {
+      *chart = std::move(alt);
+      return true;
+    }
+  return true;
+}
+
+bool BaseCharts::chart_covering_first(const ParamPoint* pts, int n, Chart* chart, bool canonical) const {
+  if (n <= 0) return false;
+  for (int i = 0; i < n; ++i)
+    if (pts[i].face >= tris_.size()) return false;
+  // A point at a base vertex: the fan around it (a hinge chart may reach the others around
+  // the wrong side of that vertex).
+  for (int i = 0; i < n; ++i) {
+    int nz = 0, nzi = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (pts[i].b[k] <= kOnEdge)
+        ++nz;
+      else
+        nzi = k;
+    }
+    if (nz == 2 && fan_chart(tris_[pts[i].face][nzi], pts, n, chart)) return true;
+  }
+  bool clean;
+  const uint32_t c = covering_center(pts, n, canonical, nullptr, &clean);
+  if (c != kNone && !clean && any_fan_chart(pts, n, chart)) return true;
+  if (c != kNone) {
+    chart->faces.clear();
+    chart->uv.clear();
+    uint32_t faces[4];
+    const int m = hinge_faces(c, faces);
+    for (int i = 0; i < m; ++i) {
+      std::array<Vec2, 3> uv;
+      corners_in_hinge(c, faces[i], &uv);
+      chart->faces.push_back(faces[i]);
+      chart->uv.push_back(uv);
+    }
+    return true;
+  }
+  if (any_fan_chart(pts, n, chart)) return true;
+  return tree_chart(pts[0].face, 3, pts, n, chart);
+}
+
+}  // namespace nmsh
+
+namespace nmsh {
+
+bool triangle_chart_image(const BaseCharts& charts, const ParamPoint pts[3], uint32_t* center, std::array<Vec2, 3>* x,
+                          Chart* fan) {
+  Chart local;
+  Chart* ch = fan ? fan : &local;
+  // A corner at a base vertex w: the fan around w, opening CCW from the next vertex's face
+  // to the previous one's, as the triangle does (a hinge chart could reach the other
+  // vertices around the wrong side of w).
+  bool found = false;
+  for (int i = 0; i < 3 && !found; ++i) {
+    const ParamPoint& p = pts[i];
+    int nz = 0, nzi = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (p.b[k] <= BaseCharts::kOnEdge)
+        ++nz;
+      else
+        nzi = k;
+    }
+    if (nz != 2) continue;
+    const ParamPoint rest[2] = {pts[(i + 1) % 3], pts[(i + 2) % 3]};
+    found = charts.fan_chart(charts.tri(p.face)[nzi], rest, 2, ch, true);
+  }
+  *center = BaseCharts::kNone;
+  if (!found) {
+    // A hinge chart, unless it would have to place a point on a base edge through one
+    // side only (then a fan around the edge's end, where both sides are joined, first).
+    uint32_t hint;
+    bool clean;
+    const uint32_t c = charts.covering_center(pts, 3, false, &hint, &clean);
+    if (c != BaseCharts::kNone && (clean || !charts.any_fan_chart(pts, 3, ch))) {
+      *center = c;
+      for (int i = 0; i < 3; ++i) charts.to_hinge(c, pts[i], &(*x)[i], hint);
+      return true;
+    }
+    found = c != BaseCharts::kNone;  // the fan chart was found instead
+  }
+  if (!found && !charts.any_fan_chart(pts, 3, ch) && !charts.tree_chart(pts[0].face, 6, pts, 3, ch)) return false;
+  for (int i = 0; i < 3; ++i)
+    if (!chart_position(charts, *ch, pts[i], &(*x)[i])) return false;
+  return true;
+}
+
+double stretch_ratio(const Vec3& p0, const Vec3& p1, const Vec3& p2, const std::array<Vec2, 3>& x) {
+  const Vec3 e1 = p1 - p0, e2 = p2 - p0;
+  const double l1 = norm(e1);
+  if (!(l1 > 0)) return INFINITY;
+  const double ex = dot(e2, e1) / l1, ey = norm(cross(e1, e2)) / l1;  // 3D triangle laid flat
+  const double det_e = l1 * ey;
+  const double u1x = x[1].x - x[0].x, u1y = x[1].y - x[0].y, u2x = x[2].x - x[0].x, u2y = x[2].y - x[0].y;
+  if (!(det_e > 0)) return INFINITY;
+  // J = U * E^{-1}, E = [[l1, ex], [0, ey]].
+  const double i00 = 1 / l1, i01 = -ex / det_e, i11 = 1 / ey;
+  const double a = u1x * i00, b = u1x * i01 + u2x * i11, c = u1y * i00, d = u1y * i01 + u2y * i11;
+  const double det = a * d - b * c;
+  if (!(det > 0)) return INFINITY;
+  const double f = a * a + b * b + c * c + d * d;
+  const double disc = std::sqrt(std::max(0.0, f * f - 4 * det * det));
+  const double s1 = std::sqrt(0.5 * (f + disc)), s2 = std::sqrt(std::max(0.0, 0.5 * (f - disc)));
+  return s2 > 0 ? s1 / s2 : INFINITY;
+}
+
+}  // namespace nmsh

@@ -1,0 +1,870 @@
+// MAPS simplification: see maps_simplify.h. Flat arrays; each removal touches only the
+// removed vertex's star, so a round is linear and O(log N) rounds reach the base mesh.
+#include "codec/param/maps_simplify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace nmsh {
+namespace {
+
+constexpr uint32_t kNone = UINT32_MAX;
+constexpr double kPi = 3.14159265358979323846;
+
+inline uint64_t edge_key(uint32_t a, uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (uint64_t(a) << 32) | b;
+}
+
+inline double orient(const Vec2& a, const Vec2& b, const Vec2& c) {
+  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+inline double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }
+
+// 1 for an equilateral triangle, 0 for a degenerate one.
+inline double tri_quality(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double s = norm2(b - a) + norm2(c - b) + norm2(a - c);
+  if (!(s > 0)) return 0;
+  return 2.0 * std::sqrt(3.0) * norm(cross(b - a, c - a)) / s;
+}
+
+struct Ring {
+  std::vector<uint32_t> n;  // neighbours in CCW order
+  std::vector<uint32_t> f;  // f[j] = face (u, n[j], n[j+1 mod m])
+  bool open = false;        // boundary vertex: n.front() and n.back() are its boundary neighbours
+};
+
+class Simplifier {
+ public:
+  Simplifier(const Mesh& in, const SimplifyOptions& opt) : in_(in), opt_(opt) {}
+  bool run(SimplifyResult& out, std::string& error);
+
+ private:
+  bool ring_of(uint32_t u, Ring& r) const;
+  bool try_remove(uint32_t u);
+  bool ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vector<size_t>& js);
+  bool input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t t, const std::vector<size_t>& js,
+                                     const std::vector<std::array<Vec2, 3>>& plane_uv,
+                                     const std::vector<std::pair<uint32_t, Vec2>>& carried);
+  double priority_parts(uint32_t u, double* area, double* curv) const;
+  size_t degree(uint32_t x) const;
+  void neighbours(uint32_t x, std::vector<uint32_t>& out) const;
+  void detect_features();
+  Vec3 pos(uint32_t v) const { return in_.positions[v]; }
+  Vec3 face_normal(uint32_t a, uint32_t b, uint32_t c) const { return cross(pos(b) - pos(a), pos(c) - pos(a)); }
+
+  const Mesh& in_;
+  const SimplifyOptions& opt_;
+  std::vector<Tri> faces_;
+  std::vector<uint8_t> face_alive_;
+  std::vector<std::vector<uint32_t>> vf_;        // vertex -> alive incident faces
+  std::vector<std::vector<uint32_t>> face_pts_;  // removed input vertices located in a face
+  std::vector<uint32_t> pt_face_;
+  std::vector<std::array<double, 3>> pt_bary_;
+  std::vector<uint8_t> vertex_alive_;
+  std::vector<uint32_t> stamp_;
+  std::unordered_set<uint64_t> features_;
+  std::vector<Vec3> vnormal_;         // unit area-weighted input vertex normals
+  std::vector<uint8_t> free_normal_;  // 1: vertex normal is checked by the surface guard
+  std::vector<uint32_t> tri_start_, tri_list_;  // input vertex -> input triangles
+  std::vector<uint32_t> probe_stamp_;
+  std::vector<Vec2> probe_pos_;
+  std::vector<uint32_t> probe_face_;                 // carried point -> new face index
+  std::vector<std::array<double, 3>> probe_bary_;    // ... and barycentrics there
+  uint32_t probe_ = 0;
+  size_t alive_count_ = 0;
+  uint32_t round_ = 0;
+  mutable std::vector<uint32_t> scratch_;
+};
+
+bool Simplifier::ring_of(uint32_t u, Ring& r) const {
+  const auto& fs = vf_[u];
+  const size_t k = fs.size();
+  r.n.clear();
+  r.f.clear();
+  r.open = false;
+  if (k == 0) return false;
+  uint32_t a[64], b[64];
+  bool used[64] = {};
+  if (k > 64) return false;
+  for (size_t i = 0; i < k; ++i) {
+    const Tri& t = faces_[fs[i]];
+    const int c = t[0] == u ? 0 : (t[1] == u ? 1 : 2);
+    a[i] = t[(c + 1) % 3];
+    b[i] = t[(c + 2) % 3];
+  }
+  size_t start = 0;
+  int starts = 0;
+  for (size_t i = 0; i < k; ++i) {
+    bool has_pred = false;
+    for (size_t j = 0; j < k && !has_pred; ++j) has_pred = b[j] == a[i];
+    if (!has_pred) {
+      start = i;
+      ++starts;
+    }
+  }
+  if (starts > 1) return false;  // several fans: not a manifold vertex
+  r.open = starts == 1;
+  size_t cur = start;
+  for (size_t step = 0; step < k; ++step) {
+    used[cur] = true;
+    r.n.push_back(a[cur]);
+    r.f.push_back(fs[cur]);
+    if (step + 1 == k) break;
+    size_t nxt = k;
+    for (size_t j = 0; j < k; ++j)
+      if (!used[j] && a[j] == b[cur]) {
+        nxt = j;
+        break;
+      }
+    if (nxt == k) return false;
+    cur = nxt;
+  }
+  if (r.open)
+    r.n.push_back(b[cur]);
+  else if (b[cur] != a[start])
+    return false;
+  // A manifold ring has distinct vertices.
+  for (size_t i = 0; i < r.n.size(); ++i)
+    for (size_t j = i + 1; j < r.n.size(); ++j)
+      if (r.n[i] == r.n[j]) return false;
+  return true;
+}
+
+void Simplifier::neighbours(uint32_t x, std::vector<uint32_t>& out) const {
+  out.clear();
+  for (uint32_t f : vf_[x])
+    for (uint32_t w : faces_[f])
+      if (w != x && std::find(out.begin(), out.end(), w) == out.end()) out.push_back(w);
+}
+
+size_t Simplifier::degree(uint32_t x) const {
+  neighbours(x, scratch_);
+  return scratch_.size();
+}
+
+// Star area and integrated |dihedral| along the spokes (a mean-curvature measure).
+double Simplifier::priority_parts(uint32_t u, double* area, double* curv) const {
+  Ring r;
+  *area = *curv = 0;
+  if (!ring_of(u, r)) return -1;
+  const size_t m = r.n.size(), nf = r.f.size();
+  std::vector<Vec3> nrm(nf);
+  for (size_t j = 0; j < nf; ++j) {
+    nrm[j] = face_normal(u, r.n[j], r.n[(j + 1) % m]);
+    *area += 0.5 * norm(nrm[j]);
+  }
+  for (size_t j = 0; j < m; ++j) {
+    if (r.open && (j == 0 || j + 1 == m)) continue;
+    const size_t fa = (j + nf - 1) % nf, fb = j % nf;
+    *curv += angle_between(nrm[fa], nrm[fb]) * norm(pos(r.n[j]) - pos(u));
+  }
+  return 0;
+}
+
+// The fold guard: lay the new faces around v out isometrically (as the final hinge and fan
+// charts will) and check that every input triangle whose vertices all live in the new star
+// keeps a positive image there.
+bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t t, const std::vector<size_t>& js,
+                                               const std::vector<std::array<Vec2, 3>>& plane_uv,
+                                               const std::vector<std::pair<uint32_t, Vec2>>& carried) {
+  const size_t m = r.n.size();
+  const uint32_t v = r.n[t];
+  if (js.empty()) return true;
+  ++probe_;
+  // Isometric open fan around v: ring vertex positions by accumulated 3D angles at v.
+  std::vector<Vec2> F(m);
+  size_t start = js.front();
+  if (!r.open) start = (t + 1) % m;
+  {
+    double phi = 0;
+    F[start] = {norm(pos(r.n[start]) - pos(v)), 0};
+    for (size_t k = 0; k < js.size(); ++k) {
+      const size_t j = (start + k) % m, j1 = (j + 1) % m;
+      phi += angle_between(pos(r.n[j]) - pos(v), pos(r.n[j1]) - pos(v));
+      const double l = norm(pos(r.n[j1]) - pos(v));
+      F[j1] = {l * std::cos(phi), l * std::sin(phi)};
+    }
+  }
+  auto mark = [&](uint32_t w, Vec2 q) {
+    probe_stamp_[w] = probe_;
+    probe_pos_[w] = q;
+  };
+  mark(v, {0, 0});
+  for (size_t j = 0; j < m; ++j)
+    if (j != t) mark(r.n[j], F[j]);
+  std::array<double, 3> b;
+  for (const auto& [p, q] : carried) {
+    // Locate in the plane fan, then map to the isometric fan face by face.
+    size_t best = 0;
+    double best_min = -1e300;
+    for (size_t i = 0; i < plane_uv.size(); ++i) {
+      const auto& c = plane_uv[i];
+      const double d = orient(c[0], c[1], c[2]);
+      std::array<double, 3> bb{orient(q, c[1], c[2]) / d, orient(c[0], q, c[2]) / d, orient(c[0], c[1], q) / d};
+      const double mn = std::min({bb[0], bb[1], bb[2]});
+      if (mn > best_min) best_min = mn, best = i, b = bb;
+    }
+    const size_t j = js[best], j1 = (j + 1) % m;
+    mark(p, {b[1] * F[j].x + b[2] * F[j1].x, b[1] * F[j].y + b[2] * F[j1].y});
+    probe_face_[p] = uint32_t(best);
+    for (double& x : b) x = std::max(x, 0.0);
+    const double sum = b[0] + b[1] + b[2];
+    for (double& x : b) x /= sum;
+    probe_bary_[p] = b;
+  }
+  (void)u;
+  // Directed edges of the new faces, to unfold faces next to the new star.
+  std::vector<std::array<uint32_t, 2>> dir;
+  for (size_t j : js) {
+    const uint32_t f[3] = {v, r.n[j], r.n[(j + 1) % m]};
+    for (int e = 0; e < 3; ++e) dir.push_back({f[e], f[(e + 1) % 3]});
+  }
+  // Position of a vertex carried by a current face next to the new star (sharing one of
+  // its edges), that face unfolded across the edge; false if it is farther away.
+  auto outside_position = [&](uint32_t w, Vec2* out) {
+    if (vertex_alive_[w] || pt_face_[w] == kNone || !face_alive_[pt_face_[w]]) return false;
+    const Tri& g = faces_[pt_face_[w]];
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t x = g[e], y = g[(e + 1) % 3];
+      if (probe_stamp_[x] != probe_ || probe_stamp_[y] != probe_) continue;
+      bool shared = false;
+      for (const auto& d : dir) shared |= d[0] == y && d[1] == x;
+      if (!shared) continue;
+      // In the new face the edge runs y -> x, so g's far vertex lies to its right.
+      const uint32_t z = g[(e + 2) % 3];
+      const Vec2 A = probe_pos_[y], B = probe_pos_[x];
+      const double la = norm(pos(z) - pos(y)), lb = norm(pos(z) - pos(x));
+      const double lc = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
+      const double px = (la * la - lb * lb + lc * lc) / (2 * lc), h = std::sqrt(std::max(0.0, la * la - px * px));
+      const Vec2 tt{(B.x - A.x) / lc, (B.y - A.y) / lc};
+      const Vec2 D{A.x + px * tt.x + h * tt.y, A.y + px * tt.y - h * tt.x};
+      Vec2 c[3];
+      c[e] = B;
+      c[(e + 1) % 3] = A;
+      c[(e + 2) % 3] = D;
+      const auto& bw = pt_bary_[w];
+      *out = {bw[0] * c[0].x + bw[1] * c[1].x + bw[2] * c[2].x, bw[0] * c[0].y + bw[1] * c[1].y + bw[2] * c[2].y};
+      return true;
+    }
+    return false;
+  };
+  for (const auto& [p, q] : carried)
+    for (uint32_t k = tri_start_[p]; k < tri_start_[p + 1]; ++k) {
+      const Tri& tri = in_.triangles[tri_list_[k]];
+      Vec2 x[3];
+      bool known = true;
+      for (int i = 0; i < 3 && known; ++i) {
+        if (probe_stamp_[tri[i]] == probe_)
+          x[i] = probe_pos_[tri[i]];
+        else
+          known = outside_position(tri[i], &x[i]);
+      }
+      if (known && !(orient(x[0], x[1], x[2]) > 0)) return false;
+    }
+  return ring_fans_stay_unfolded(r, t, js);
+}
+
+// The fans around the ring vertices change shape (their corner angles do), which can fold
+// input triangles at those vertices even when none of their vertices moves. Check every
+// input triangle incident to a ring vertex in the isometric fan around it after the
+// collapse, opened CCW from the triangle's next vertex to its previous one.
+bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vector<size_t>& js) {
+  const size_t m = r.n.size();
+  const uint32_t v = r.n[t];
+  const uint32_t virt = uint32_t(faces_.size());  // new face i has id virt + i
+  struct SimFace {
+    uint32_t id;
+    Tri tri;
+  };
+  std::vector<SimFace> star;
+  std::vector<Vec2> uv;  // 3 per fan face
+  for (size_t jj = 0; jj < m; ++jj) {
+    const uint32_t c = r.n[jj];  // v included: its fan changes most
+    // Post-collapse star of c: its faces outside u's star, and the new faces with c.
+    star.clear();
+    for (uint32_t f : vf_[c])
+      if (std::find(r.f.begin(), r.f.end(), f) == r.f.end()) star.push_back({f, faces_[f]});
+    for (size_t i = 0; i < js.size(); ++i) {
+      const Tri nt{v, r.n[js[i]], r.n[(js[i] + 1) % m]};
+      if (nt[0] == c || nt[1] == c || nt[2] == c) star.push_back({virt + uint32_t(i), nt});
+    }
+    const size_t k = star.size();
+    if (k == 0 || k > 40) continue;
+    auto after = [&](const Tri& tr, int which) {
+      const int ci = tr[0] == c ? 0 : (tr[1] == c ? 1 : 2);
+      return tr[(ci + 1 + which) % 3];
+    };
+    // Order CCW (face (c, a, b) is followed by (c, b, .)).
+    size_t start = 0;
+    bool open = false;
+    for (size_t i = 0; i < k; ++i) {
+      bool pred = false;
+      for (size_t q = 0; q < k && !pred; ++q) pred = after(star[q].tri, 1) == after(star[i].tri, 0);
+      if (!pred) start = i, open = true;
+    }
+    std::vector<SimFace> fan{star[start]};
+    std::vector<uint8_t> used(k, 0);
+    used[start] = 1;
+    while (fan.size() < k) {
+      const uint32_t b = after(fan.back().tri, 1);
+      size_t nxt = k;
+      for (size_t q = 0; q < k; ++q)
+        if (!used[q] && after(star[q].tri, 0) == b) nxt = q;
+      if (nxt == k) break;
+      used[nxt] = 1;
+      fan.push_back(star[nxt]);
+    }
+    if (fan.size() != k) continue;  // not a single fan: leave it to the other guards
+    // Where is input vertex w around c: fan index (and barycentrics in that face), for the
+    // start (`first`) or the end of a wedge.
+    auto where = [&](uint32_t w, bool first, int* idx, std::array<double, 3>* b) {
+      if (vertex_alive_[w] || w == v) {
+        for (size_t i = 0; i < k; ++i) {
+          const uint32_t a = after(fan[i].tri, first ? 0 : 1);
+          if (a == w) {
+            *idx = int(i);
+            for (int q = 0; q < 3; ++q) (*b)[q] = fan[i].tri[q] == w ? 1.0 : 0.0;
+            return true;
+          }
+        }
+        return false;
+      }
+      uint32_t fid;
+      if (probe_stamp_[w] == probe_) {
+        fid = virt + probe_face_[w];
+        *b = probe_bary_[w];
+      } else {
+        fid = pt_face_[w];
+        *b = pt_bary_[w];
+        if (fid == kNone || !face_alive_[fid]) return false;
+      }
+      for (size_t i = 0; i < k; ++i)
+        if (fan[i].id == fid) {
+          *idx = int(i);
+          return true;
+        }
+      return false;
+    };
+    const uint32_t cin = c;  // alive: the base vertex is its own input vertex
+    for (uint32_t q = tri_start_[cin]; q < tri_start_[cin + 1]; ++q) {
+      const Tri& tri = in_.triangles[tri_list_[q]];
+      const int ci = tri[0] == cin ? 0 : (tri[1] == cin ? 1 : 2);
+      const uint32_t p1 = tri[(ci + 1) % 3], p2 = tri[(ci + 2) % 3];
+      int i1, i2;
+      std::array<double, 3> b1, b2;
+      if (!where(p1, true, &i1, &b1) || !where(p2, false, &i2, &b2)) continue;
+      if (open && i2 < i1) return false;  // wraps past the boundary: folded
+      const int count = (i2 - i1 + int(k)) % int(k) + 1;
+      // Unfold faces i1 .. i2 around c (c at the origin, first spoke on +x).
+      uv.assign(size_t(count) * 3, Vec2{});
+      double phi = 0;
+      Vec2 X1{}, X2{};
+      for (int s2 = 0; s2 < count; ++s2) {
+        const SimFace& f = fan[(i1 + s2) % k];
+        const uint32_t a = after(f.tri, 0), b = after(f.tri, 1);
+        const double la = norm(pos(a) - pos(c)), lb = norm(pos(b) - pos(c));
+        const double ang = angle_between(pos(a) - pos(c), pos(b) - pos(c));
+        const Vec2 A{la * std::cos(phi), la * std::sin(phi)};
+        phi += ang;
+        const Vec2 B{lb * std::cos(phi), lb * std::sin(phi)};
+        Vec2 corner[3];
+        for (int e = 0; e < 3; ++e) corner[e] = f.tri[e] == c ? Vec2{0, 0} : (f.tri[e] == a ? A : B);
+        auto comb = [&](const std::array<double, 3>& bb) {
+          return Vec2{bb[0] * corner[0].x + bb[1] * corner[1].x + bb[2] * corner[2].x,
+                      bb[0] * corner[0].y + bb[1] * corner[1].y + bb[2] * corner[2].y};
+        };
+        if (s2 == 0) X1 = comb(b1);
+        if (s2 == count - 1) X2 = comb(b2);
+      }
+      if (!(orient(Vec2{0, 0}, X1, X2) > 0)) return false;
+    }
+  }
+  return true;
+}
+
+bool Simplifier::try_remove(uint32_t u) {
+  Ring r;
+  if (!ring_of(u, r)) return false;
+  const size_t nf = r.f.size();
+  if (nf > size_t(opt_.max_valence) || nf < 2) return false;
+  if (!r.open && nf < 3) return false;
+
+  // Constraint edges (boundary or feature) at u: none, or exactly two of one kind.
+  int cons[2] = {-1, -1};
+  int ncons = 0;
+  for (size_t j = 0; j < r.n.size(); ++j)
+    if (features_.count(edge_key(u, r.n[j]))) {
+      if (r.open || ncons == 2) return false;
+      cons[ncons++] = int(j);
+    }
+  if (!r.open && ncons == 1) return false;
+  if (!r.open && ncons == 2) {
+    // Rotate so the first feature neighbour is n[0].
+    const int s0 = cons[0];
+    std::rotate(r.n.begin(), r.n.begin() + s0, r.n.end());
+    std::rotate(r.f.begin(), r.f.begin() + s0, r.f.end());
+    cons[1] -= s0;
+    cons[0] = 0;
+  }
+  if (r.open) {
+    cons[0] = 0;
+    cons[1] = int(r.n.size()) - 1;
+    ncons = 2;
+  }
+  const size_t m = r.n.size();
+  // A one-face sector would flatten to a degenerate half disk (its face straddles the line).
+  if (!r.open && ncons == 2 && (cons[1] < 2 || int(m) - cons[1] < 2)) return false;
+  if (ncons == 2) {
+    const double ang = angle_between(pos(r.n[cons[0]]) - pos(u), pos(r.n[cons[1]]) - pos(u));
+    if (ang < opt_.min_constraint_angle_deg * kPi / 180) return false;
+  }
+
+  // Conformal flattening: angles at u scaled to fill the disk (or each half disk).
+  std::vector<double> theta(nf), rad(m);
+  double rmean = 0;
+  for (size_t j = 0; j < m; ++j) {
+    rad[j] = norm(pos(r.n[j]) - pos(u));
+    if (!(rad[j] > 0)) return false;
+    rmean += rad[j];
+  }
+  rmean /= double(m);
+  for (size_t j = 0; j < nf; ++j) {
+    theta[j] = angle_between(pos(r.n[j]) - pos(u), pos(r.n[(j + 1) % m]) - pos(u));
+    if (!(theta[j] > 1e-12)) return false;
+  }
+  std::vector<double> phi(m);
+  double a_radial;
+  if (ncons == 0) {
+    const double total = std::accumulate(theta.begin(), theta.end(), 0.0);
+    const double a = 2 * kPi / total;
+    a_radial = a;
+    phi[0] = 0;
+    for (size_t j = 1; j < m; ++j) phi[j] = phi[j - 1] + a * theta[j - 1];
+  } else {
+    const size_t s = size_t(cons[1]);
+    double ta = 0, tb = 0;
+    for (size_t j = 0; j < nf; ++j) (j < s ? ta : tb) += theta[j];
+    a_radial = (r.open ? kPi : 2 * kPi) / (ta + tb);
+    phi[0] = 0;
+    for (size_t j = 1; j <= s; ++j) phi[j] = phi[j - 1] + kPi * theta[j - 1] / ta;
+    phi[s] = kPi;
+    for (size_t j = s + 1; j < m; ++j) phi[j] = phi[j - 1] + kPi * theta[j - 1] / tb;
+  }
+  std::vector<Vec2> U(m);
+  double rho_max = 0;
+  for (size_t j = 0; j < m; ++j) {
+    const double rho = std::pow(rad[j] / rmean, a_radial);
+    U[j] = {rho * std::cos(phi[j]), rho * std::sin(phi[j])};
+    rho_max = std::max(rho_max, rho);
+  }
+  if (ncons == 2) {
+    // Exactly on the x axis, so carried line points keep an exact zero barycentric.
+    U[cons[0]].y = 0;
+    U[cons[1]].y = 0;
+    U[cons[1]].x = -std::pow(rad[cons[1]] / rmean, a_radial);
+  }
+  if (!std::isfinite(rho_max)) return false;
+  const double plane_eps = 1e-10 * rho_max * rho_max;
+
+  double old_quality = 1;
+  std::vector<Vec3> old_normal(nf);
+  for (size_t j = 0; j < nf; ++j) {
+    old_normal[j] = face_normal(u, r.n[j], r.n[(j + 1) % m]);
+    old_quality = std::min(old_quality, tri_quality(pos(u), pos(r.n[j]), pos(r.n[(j + 1) % m])));
+  }
+  const double q_needed = std::min(opt_.min_triangle_quality, old_quality);
+  const double cos_max = std::cos(opt_.max_normal_change_deg * kPi / 180);
+
+  // Candidate targets: any neighbour of a free vertex, only the line neighbours otherwise.
+  std::vector<size_t> targets;
+  if (ncons == 0) {
+    targets.resize(m);
+    std::iota(targets.begin(), targets.end(), 0);
+  } else {
+    targets = {size_t(cons[0]), size_t(cons[1])};
+  }
+
+  std::vector<uint32_t> vnb;
+  std::vector<std::pair<double, size_t>> passing;  // (-quality, target)
+  for (size_t t : targets) {
+    const uint32_t v = r.n[t];
+    // Opposite vertices of edge (u, v).
+    uint32_t opp[2] = {kNone, kNone};
+    if (r.open) {
+      opp[0] = t == 0 ? r.n[1] : r.n[m - 2];
+    } else {
+      opp[0] = r.n[(t + m - 1) % m];
+      opp[1] = r.n[(t + 1) % m];
+    }
+    // Planar validity of the fan from v and the 3D guards.
+    bool ok = true;
+    double qmin = 1;
+    for (size_t j = 0; j < nf && ok; ++j) {
+      const size_t j1 = (j + 1) % m;
+      if (j == t || j1 == t) continue;
+      if (orient(U[t], U[j], U[j1]) <= plane_eps) ok = false;
+      if (!ok) break;
+      const Vec3 nn = face_normal(v, r.n[j], r.n[j1]);
+      const double ln = norm(nn), lo = norm(old_normal[j]);
+      if (!(ln > 0) || !(lo > 0) || dot(nn, old_normal[j]) < cos_max * ln * lo) ok = false;
+      const double q = tri_quality(pos(v), pos(r.n[j]), pos(r.n[j1]));
+      if (q < q_needed) ok = false;
+      qmin = std::min(qmin, q);
+    }
+    if (!ok) continue;
+    // Link condition: the only common neighbours of u and v are the opposite vertices.
+    neighbours(v, vnb);
+    for (size_t j = 0; j < m && ok; ++j) {
+      const uint32_t x = r.n[j];
+      if (x == v || x == opp[0] || x == opp[1]) continue;
+      if (std::find(vnb.begin(), vnb.end(), x) != vnb.end()) ok = false;
+    }
+    if (!ok) continue;
+    // Valence guards: v gains u's other neighbours; the opposite vertices lose u.
+    const size_t nopp = opp[1] == kNone ? 1 : 2;
+    const size_t new_deg_v = vnb.size() - 1 + (m - 1 - nopp);
+    if (new_deg_v > size_t(opt_.max_valence) || new_deg_v < 3) continue;
+    for (size_t o = 0; o < nopp && ok; ++o)
+      if (degree(opp[o]) - 1 < 3) ok = false;
+    if (!ok) continue;
+    passing.push_back({-qmin, t});
+  }
+  if (passing.empty()) return false;
+  std::sort(passing.begin(), passing.end());
+
+  // Plane positions of everything carried by the star (candidate independent).
+  auto plane_of = [&](uint32_t w) -> Vec2 {
+    if (w == u) return {0, 0};
+    for (size_t j = 0; j < m; ++j)
+      if (r.n[j] == w) return U[j];
+    return {0, 0};  // unreachable: every corner of a star face is u or in the ring
+  };
+  std::vector<std::pair<uint32_t, Vec2>> carried;
+  struct EdgePoint {
+    uint32_t a, b;
+    double wa, wb;
+  };
+  std::vector<EdgePoint> on_edge;  // parallel to carried
+  for (size_t j = 0; j < nf; ++j) {
+    const uint32_t f = r.f[j];
+    const Tri& tri = faces_[f];
+    const Vec2 c0 = plane_of(tri[0]), c1 = plane_of(tri[1]), c2 = plane_of(tri[2]);
+    const int cu = tri[0] == u ? 0 : (tri[1] == u ? 1 : 2);
+    for (uint32_t p : face_pts_[f]) {
+      const auto& b = pt_bary_[p];
+      carried.push_back({p, Vec2{b[0] * c0.x + b[1] * c1.x + b[2] * c2.x, b[0] * c0.y + b[1] * c1.y + b[2] * c2.y}});
+      // On the edge opposite u: that edge survives, so keep the point exactly on it.
+      if (b[cu] == 0)
+        on_edge.push_back({tri[(cu + 1) % 3], tri[(cu + 2) % 3], b[(cu + 1) % 3], b[(cu + 2) % 3]});
+      else
+        on_edge.push_back({kNone, kNone, 0, 0});
+    }
+  }
+  carried.push_back({u, Vec2{0, 0}});
+  on_edge.push_back({kNone, kNone, 0, 0});
+
+  // Fan from target t: faces (n_t, n_j, n_j+1) and their planar corners.
+  auto fan = [&](size_t t, std::vector<size_t>& js, std::vector<std::array<Vec2, 3>>& uv) {
+    js.clear();
+    uv.clear();
+    for (size_t j = 0; j < nf; ++j) {
+      const size_t j1 = (j + 1) % m;
+      if (j == t || j1 == t) continue;
+      js.push_back(j);
+      uv.push_back({U[t], U[j], U[j1]});
+    }
+  };
+  auto locate = [&](const std::vector<std::array<Vec2, 3>>& uv, const Vec2& q, std::array<double, 3>* bary) {
+    size_t best = 0;
+    double best_min = -1e300;
+    for (size_t i = 0; i < uv.size(); ++i) {
+      const auto& c = uv[i];
+      const double d = orient(c[0], c[1], c[2]);
+      std::array<double, 3> b{orient(q, c[1], c[2]) / d, orient(c[0], q, c[2]) / d, orient(c[0], c[1], q) / d};
+      const double mn = std::min({b[0], b[1], b[2]});
+      if (mn > best_min) best_min = mn, best = i, *bary = b;
+    }
+    return best;
+  };
+  std::vector<size_t> js;
+  std::vector<std::array<Vec2, 3>> new_uv;
+  std::array<double, 3> bary;
+  // The surface guard: every carried input vertex stays within max_surface_deviation of
+  // the normal of the base face it lands in, so each patch stays a height field.
+  const double cos_dev = std::cos(opt_.max_surface_deviation_deg * kPi / 180);
+  int best_t = -1;
+  for (const auto& [score, t] : passing) {
+    fan(t, js, new_uv);
+    std::vector<Vec3> fn(js.size());
+    for (size_t i = 0; i < js.size(); ++i) {
+      fn[i] = face_normal(r.n[t], r.n[js[i]], r.n[(js[i] + 1) % m]);
+      fn[i] = fn[i] / norm(fn[i]);
+    }
+    bool ok = true;
+    for (const auto& [p, q] : carried) {
+      if (free_normal_[p] == 0) continue;
+      const size_t i = locate(new_uv, q, &bary);
+      if (dot(fn[i], vnormal_[p]) < cos_dev) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok && !input_triangles_stay_unfolded(u, r, t, js, new_uv, carried)) ok = false;
+    if (ok) {
+      best_t = int(t);
+      break;
+    }
+  }
+  if (best_t < 0) return false;
+
+  // Apply the collapse u -> v.
+  const size_t t = size_t(best_t);
+  const uint32_t v = r.n[t];
+  fan(t, js, new_uv);
+  std::vector<uint32_t> new_faces;
+  for (size_t j : js) {
+    new_faces.push_back(uint32_t(faces_.size()));
+    faces_.push_back({v, r.n[j], r.n[(j + 1) % m]});
+    face_alive_.push_back(1);
+    face_pts_.emplace_back();
+  }
+  for (size_t ci = 0; ci < carried.size(); ++ci) {
+    const auto& [p, q] = carried[ci];
+    size_t i = locate(new_uv, q, &bary);
+    for (double& x : bary) x = std::max(x, 0.0);
+    const double sum = bary[0] + bary[1] + bary[2];
+    for (double& x : bary) x /= sum;
+    const EdgePoint& ep = on_edge[ci];
+    if (ep.a != kNone)
+      for (size_t k = 0; k < new_faces.size(); ++k) {
+        const Tri& nt = faces_[new_faces[k]];
+        int ia = -1, ib = -1;
+        for (int c = 0; c < 3; ++c) {
+          if (nt[c] == ep.a) ia = c;
+          if (nt[c] == ep.b) ib = c;
+        }
+        if (ia < 0 || ib < 0) continue;
+        i = k;
+        bary = {0, 0, 0};
+        bary[ia] = ep.wa;
+        bary[ib] = ep.wb;
+        break;
+      }
+    pt_face_[p] = new_faces[i];
+    pt_bary_[p] = bary;
+    face_pts_[new_faces[i]].push_back(p);
+  }
+  for (uint32_t f : r.f) {
+    face_alive_[f] = 0;
+    std::vector<uint32_t>().swap(face_pts_[f]);
+  }
+
+  // Incidence update.
+  for (size_t j = 0; j < m; ++j) {
+    auto& list = vf_[r.n[j]];
+    list.erase(std::remove_if(list.begin(), list.end(),
+                              [&](uint32_t f) { return std::find(r.f.begin(), r.f.end(), f) != r.f.end(); }),
+               list.end());
+  }
+  for (uint32_t f : new_faces)
+    for (uint32_t w : faces_[f]) vf_[w].push_back(f);
+  vf_[u].clear();
+  vf_[u].shrink_to_fit();
+  vertex_alive_[u] = 0;
+  --alive_count_;
+  if (!r.open && ncons == 2) {
+    const uint32_t other = r.n[t == size_t(cons[0]) ? cons[1] : cons[0]];
+    features_.erase(edge_key(u, r.n[cons[0]]));
+    features_.erase(edge_key(u, r.n[cons[1]]));
+    features_.insert(edge_key(v, other));
+  }
+  for (size_t j = 0; j < m; ++j) stamp_[r.n[j]] = round_;
+  return true;
+}
+
+// Feature edges: dihedral angle above the threshold, in chains of at least
+// min_feature_chain edges (shorter ones are scan noise and would only lock vertices).
+void Simplifier::detect_features() {
+  if (!(opt_.feature_angle_deg > 0)) return;
+  const double thr = opt_.feature_angle_deg * kPi / 180;
+  std::unordered_map<uint64_t, uint32_t> first_face;
+  first_face.reserve(in_.triangles.size() * 2);
+  std::vector<std::pair<uint32_t, uint32_t>> cand;
+  for (uint32_t f = 0; f < in_.triangles.size(); ++f) {
+    const Tri& t = in_.triangles[f];
+    for (int e = 0; e < 3; ++e) {
+      const uint64_t k = edge_key(t[e], t[(e + 1) % 3]);
+      auto it = first_face.find(k);
+      if (it == first_face.end()) {
+        first_face.emplace(k, f);
+        continue;
+      }
+      const Tri& g = in_.triangles[it->second];
+      const double ang = angle_between(face_normal(t[0], t[1], t[2]), face_normal(g[0], g[1], g[2]));
+      if (ang > thr) cand.push_back({t[e], t[(e + 1) % 3]});
+    }
+  }
+  // Union-find over vertices of candidate edges; keep components with enough edges.
+  std::unordered_map<uint32_t, uint32_t> parent;
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (auto [a, b] : cand) {
+    parent.emplace(a, a);
+    parent.emplace(b, b);
+  }
+  for (auto [a, b] : cand) parent[find(a)] = find(b);
+  std::unordered_map<uint32_t, int> count;
+  for (auto [a, b] : cand) ++count[find(a)];
+  for (auto [a, b] : cand)
+    if (count[find(a)] >= opt_.min_feature_chain) features_.insert(edge_key(a, b));
+}
+
+bool Simplifier::run(SimplifyResult& out, std::string& error) {
+  const size_t nv = in_.positions.size(), nt = in_.triangles.size();
+  if (nv == 0 || nt == 0) {
+    error = "empty mesh";
+    return false;
+  }
+  faces_ = in_.triangles;
+  faces_.reserve(nt * 3);
+  face_alive_.assign(nt, 1);
+  face_pts_.resize(nt);
+  vf_.assign(nv, {});
+  for (uint32_t f = 0; f < nt; ++f)
+    for (uint32_t w : in_.triangles[f]) vf_[w].push_back(f);
+  pt_face_.assign(nv, kNone);
+  pt_bary_.assign(nv, {1, 0, 0});
+  vertex_alive_.assign(nv, 0);
+  stamp_.assign(nv, UINT32_MAX);
+  for (uint32_t w = 0; w < nv; ++w)
+    if (!vf_[w].empty()) {
+      vertex_alive_[w] = 1;
+      ++alive_count_;
+    }
+  detect_features();
+  tri_start_.assign(nv + 1, 0);
+  for (const Tri& t : in_.triangles)
+    for (uint32_t w : t) ++tri_start_[w + 1];
+  for (size_t i = 0; i < nv; ++i) tri_start_[i + 1] += tri_start_[i];
+  tri_list_.resize(nt * 3);
+  {
+    std::vector<uint32_t> fill(tri_start_.begin(), tri_start_.end() - 1);
+    for (uint32_t f = 0; f < nt; ++f)
+      for (uint32_t w : in_.triangles[f]) tri_list_[fill[w]++] = f;
+  }
+  probe_stamp_.assign(nv, 0);
+  probe_pos_.assign(nv, Vec2{});
+  probe_face_.assign(nv, 0);
+  probe_bary_.assign(nv, {1, 0, 0});
+
+  // Constrained input vertices (boundary or feature): fixed by the later smoothing.
+  out.constrained.assign(nv, 0);
+  {
+    Ring r;
+    for (uint32_t w = 0; w < nv; ++w) {
+      if (!vertex_alive_[w]) continue;
+      if (!ring_of(w, r)) {
+        error = "non-manifold vertex " + std::to_string(w) + " (its faces form several fans)";
+        return false;
+      }
+      if (r.open) out.constrained[w] = 1;
+      for (uint32_t x : r.n)
+        if (features_.count(edge_key(w, x))) out.constrained[w] = 1;
+    }
+  }
+  out.feature_edges = features_.size();
+  vnormal_.assign(nv, Vec3{});
+  for (const Tri& t : in_.triangles) {
+    const Vec3 n = face_normal(t[0], t[1], t[2]);
+    for (uint32_t w : t) vnormal_[w] += n;
+  }
+  free_normal_.assign(nv, 0);
+  for (uint32_t w = 0; w < nv; ++w) {
+    const double l = norm(vnormal_[w]);
+    if (l > 0) vnormal_[w] = vnormal_[w] / l;
+    free_normal_[w] = l > 0 && !out.constrained[w];
+  }
+
+  const size_t target = opt_.target_vertices > 0 ? size_t(opt_.target_vertices) : 0;
+  std::vector<std::pair<double, uint32_t>> order;
+  std::vector<double> area(nv), curv(nv);
+  for (round_ = 0; alive_count_ > target; ++round_) {
+    order.clear();
+    double amax = 0, cmax = 0;
+    std::vector<uint32_t> cands;
+    for (uint32_t w = 0; w < nv; ++w) {
+      if (!vertex_alive_[w] || vf_[w].size() > size_t(opt_.max_valence)) continue;
+      if (priority_parts(w, &area[w], &curv[w]) < 0) continue;
+      amax = std::max(amax, area[w]);
+      cmax = std::max(cmax, curv[w]);
+      cands.push_back(w);
+    }
+    for (uint32_t w : cands)
+      order.push_back({0.5 * area[w] / (amax > 0 ? amax : 1) + 0.5 * curv[w] / (cmax > 0 ? cmax : 1), w});
+    std::sort(order.begin(), order.end());
+    size_t removed = 0;
+    for (const auto& [p, w] : order) {
+      if (alive_count_ <= target) break;
+      if (stamp_[w] == round_ || !vertex_alive_[w]) continue;
+      if (try_remove(w)) ++removed;
+    }
+    if (opt_.verbose)
+      std::fprintf(stderr, "maps: round %u removed %zu, %zu vertices left\n", round_, removed, alive_count_);
+    if (removed == 0) break;
+  }
+  out.rounds = int(round_);
+
+  // Extract the base mesh.
+  std::vector<uint32_t> base_index(nv, kNone);
+  out.base = Mesh{};
+  out.origin.clear();
+  for (uint32_t w = 0; w < nv; ++w)
+    if (vertex_alive_[w]) {
+      base_index[w] = uint32_t(out.origin.size());
+      out.origin.push_back(w);
+      out.base.positions.push_back(in_.positions[w]);
+    }
+  std::vector<uint32_t> face_index(faces_.size(), kNone);
+  for (uint32_t f = 0; f < faces_.size(); ++f)
+    if (face_alive_[f]) {
+      face_index[f] = uint32_t(out.base.triangles.size());
+      const Tri& t = faces_[f];
+      out.base.triangles.push_back({base_index[t[0]], base_index[t[1]], base_index[t[2]]});
+    }
+  out.params.assign(nv, ParamPoint{});
+  for (uint32_t w = 0; w < nv; ++w) {
+    ParamPoint& p = out.params[w];
+    if (vertex_alive_[w]) {
+      const uint32_t f = vf_[w][0];
+      const Tri& t = faces_[f];
+      p.face = face_index[f];
+      p.b = {t[0] == w ? 1.0 : 0.0, t[1] == w ? 1.0 : 0.0, t[2] == w ? 1.0 : 0.0};
+    } else if (pt_face_[w] != kNone) {
+      p.face = face_index[pt_face_[w]];
+      p.b = pt_bary_[w];
+    } else {
+      p.face = kNone;  // unreferenced input vertex
+    }
+  }
+  out.base_feature_edges.clear();
+  for (uint64_t k : features_)
+    out.base_feature_edges.push_back({base_index[uint32_t(k >> 32)], base_index[uint32_t(k & 0xffffffffu)]});
+  return true;
+}
+
+}  // namespace
+
+bool maps_simplify(const Mesh& input, const SimplifyOptions& opt, SimplifyResult& out, std::string& error) {
+  Simplifier s(input, opt);
+  return s.run(out, error);
+}
+
+}  // namespace nmsh

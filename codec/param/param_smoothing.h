@@ -1,0 +1,23 @@
+// Fold-safe relaxation of a parameterization over a base mesh: each free input vertex moves
+// toward the mean-value-weighted average (weights from the input's 3D geometry) of its
+// neighbours, in a hinge chart that holds its whole 1-ring. A move is kept only if no
+// incident triangle ends up folded (or, on a folded 1-ring, if it unfolds some), so the
+// relaxation never creates folds and repairs existing ones when it can.
+#pragma once
+#include <vector>
+
+#include "codec/param/base_charts.h"
+#include "common/mesh.h"
+
+namespace nmsh {
+
+struct SmoothingReport {
+  int sweeps = 0;
+  size_t moves = 0;  // accepted vertex moves, all sweeps
+};
+
+// `fixed`: per input vertex, 1 if it must not move (base vertices, boundary, features).
+SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
+                                        int sweeps, std::vector<ParamPoint>& params);
+
+}  // namespace nmsh
