@@ -156,6 +156,7 @@ bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* char
     return -1;
   };
   std::vector<int> used;
+  std::vector<std::pair<int, ParamPoint>> point_face;  // star index of each non-centre point
   for (int i = 0; i < n; ++i) {
     const ParamPoint& p = pts[i];
     if (p.face >= tris_.size()) return false;
@@ -208,6 +209,7 @@ bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* char
     }
     if (idx < 0) return false;
     used.push_back(idx);
+    point_face.push_back({idx, p});
   }
   const int from = used.empty() ? 0 : used.front(), to = used.empty() ? 0 : used.back();
   std::sort(used.begin(), used.end());
@@ -223,23 +225,42 @@ bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* char
     first = used.front();
     count = used.back() - used.front() + 1;
   } else {
-    // Cut the cycle at the widest gap (by angle at w) between used faces.
-    std::vector<double> ang(k);
+    // Cut the cycle at the widest angular gap between the points (their polar angles
+    // around w in the isometric unfolding), so straight segments between them stay inside.
+    std::vector<double> cum(k + 1, 0.0);
     for (int j = 0; j < k; ++j) {
       const Tri& t = tris_[fs[j]];
       const int cw = t[0] == w ? 0 : (t[1] == w ? 1 : 2);
       const Vec3 da = pos_[t[(cw + 1) % 3]] - pos_[w], db = pos_[t[(cw + 2) % 3]] - pos_[w];
-      ang[j] = std::atan2(norm(cross(da, db)), dot(da, db));
+      cum[j + 1] = cum[j] + std::atan2(norm(cross(da, db)), dot(da, db));
     }
+    std::vector<std::pair<double, int>> polar;  // (angle, face index)
+    for (size_t i = 0; i < point_face.size(); ++i) {
+      const int j = point_face[i].first;
+      const ParamPoint& p = point_face[i].second;
+      const Tri& t = tris_[fs[j]];
+      const int cw = t[0] == w ? 0 : (t[1] == w ? 1 : 2);
+      const Vec3 da = pos_[t[(cw + 1) % 3]] - pos_[w], db = pos_[t[(cw + 2) % 3]] - pos_[w];
+      const double la = norm(da), lb = norm(db), th = cum[j + 1] - cum[j];
+      // Barycentrics of the point in fs[j] (it may come through an edge of another face).
+      double wa = 0, wb = 0;
+      for (int c = 0; c < 3; ++c) {
+        if (tris_[p.face][c] == t[(cw + 1) % 3]) wa = p.b[c];
+        if (tris_[p.face][c] == t[(cw + 2) % 3]) wb = p.b[c];
+      }
+      const double x = wa * la + wb * lb * std::cos(th), y = wb * lb * std::sin(th);
+      polar.push_back({cum[j] + std::clamp(std::atan2(y, x), 0.0, th), j});
+    }
+    std::sort(polar.begin(), polar.end());
     double best_gap = -1;
-    int gap_faces = 0;
-    for (size_t i = 0; i < used.size(); ++i) {
-      const int a = used[i], b = i + 1 < used.size() ? used[i + 1] : used[0] + k;
-      double g = 0;
-      for (int j = a + 1; j < b; ++j) g += ang[j % k];
-      if (g > best_gap) best_gap = g, first = b % k, gap_faces = b - a - 1;
+    int from = 0, to = 0;
+    for (size_t i = 0; i < polar.size(); ++i) {
+      const size_t nx = (i + 1) % polar.size();
+      const double g = (nx == 0 ? polar[0].first + cum[k] : polar[nx].first) - polar[i].first;
+      if (g > best_gap) best_gap = g, from = polar[nx].second, to = polar[i].second;
     }
-    count = k - gap_faces;
+    first = from;
+    count = (to - from + k) % k + 1;
   }
   chart->faces.clear();
   chart->uv.clear();
@@ -278,7 +299,39 @@ bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* char
 
 bool BaseCharts::any_fan_chart(const ParamPoint* pts, int n, Chart* chart) const {
   if (n <= 0) return false;
+  // Clean: every point on a spoke (w, x) has both faces of the spoke in the fan, so it is
+  // not placed through one side only.
+  auto clean = [&](uint32_t w, const Chart& ch) {
+    for (int i = 0; i < n; ++i) {
+      const ParamPoint& p = pts[i];
+      uint32_t x = kNone;
+      int nz = 0, zi = -1, nzi = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (p.b[k] <= kOnEdge)
+          ++nz, zi = k;
+        else
+          nzi = k;
+      }
+      if (nz == 1) {
+        const uint32_t e1 = tris_[p.face][(zi + 1) % 3], e2 = tris_[p.face][(zi + 2) % 3];
+        x = e1 == w ? e2 : (e2 == w ? e1 : kNone);
+      } else if (nz == 2 && nzi >= 0 && tris_[p.face][nzi] != w) {
+        x = tris_[p.face][nzi];
+      }
+      if (x == kNone) continue;
+      int sides = 0;
+      for (uint32_t f : ch.faces) {
+        bool hw = false, hx = false;
+        for (uint32_t y : tris_[f]) hw |= y == w, hx |= y == x;
+        sides += hw && hx;
+      }
+      if (sides == 1) return false;
+    }
+    return true;
+  };
   std::vector<uint32_t> tried;
+  Chart cand_chart;
+  bool have = false;
   for (int i = 0; i < n; ++i) {
     if (pts[i].face >= tris_.size()) return false;
     uint32_t cand[3] = {tris_[pts[i].face][0], tris_[pts[i].face][1], tris_[pts[i].face][2]};
@@ -286,10 +339,15 @@ bool BaseCharts::any_fan_chart(const ParamPoint* pts, int n, Chart* chart) const
     for (uint32_t w : cand) {
       if (std::find(tried.begin(), tried.end(), w) != tried.end()) continue;
       tried.push_back(w);
-      if (fan_chart(w, pts, n, chart)) return true;
+      if (!fan_chart(w, pts, n, &cand_chart)) continue;
+      if (clean(w, cand_chart)) {
+        *chart = std::move(cand_chart);
+        return true;
+      }
+      if (!have) *chart = cand_chart, have = true;
     }
   }
-  return false;
+  return have;
 }
 
 bool BaseCharts::corners_in_hinge(uint32_t center, uint32_t g, std::array<Vec2, 3>* c) const {
