@@ -24,6 +24,14 @@ inline double orient(const Vec2& a, const Vec2& b, const Vec2& c) {
   return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
 }
 
+// Clearly positive: points that rounding put a hair off a common line count as folded.
+inline bool positive(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double s = std::max({(b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y),
+                             (c.x - a.x) * (c.x - a.x) + (c.y - a.y) * (c.y - a.y),
+                             (c.x - b.x) * (c.x - b.x) + (c.y - b.y) * (c.y - b.y)});
+  return orient(a, b, c) > 1e-12 * s;
+}
+
 inline double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }
 
 // 1 for an equilateral triangle, 0 for a degenerate one.
@@ -68,11 +76,12 @@ class Simplifier {
   std::vector<std::array<double, 3>> pt_bary_;
   std::vector<uint8_t> vertex_alive_;
   std::vector<uint32_t> stamp_;
+  std::vector<uint8_t> settled_;  // last removal attempt failed and nothing near changed since
   std::unordered_set<uint64_t> features_;
   std::vector<Vec3> vnormal_;         // unit area-weighted input vertex normals
   std::vector<uint8_t> free_normal_;  // 1: vertex normal is checked by the surface guard
   std::vector<uint32_t> tri_start_, tri_list_;  // input vertex -> input triangles
-  std::vector<uint32_t> probe_stamp_;
+  std::vector<uint32_t> probe_stamp_, tri_stamp_;
   std::vector<Vec2> probe_pos_;
   std::vector<uint32_t> probe_face_;                 // carried point -> new face index
   std::vector<std::array<double, 3>> probe_bary_;    // ... and barycentrics there
@@ -80,6 +89,8 @@ class Simplifier {
   size_t alive_count_ = 0;
   uint32_t round_ = 0;
   mutable std::vector<uint32_t> scratch_;
+  mutable std::vector<uint32_t> nb_mark_;
+  mutable uint32_t nb_counter_ = 0;
 };
 
 bool Simplifier::ring_of(uint32_t u, Ring& r) const {
@@ -136,11 +147,17 @@ bool Simplifier::ring_of(uint32_t u, Ring& r) const {
   return true;
 }
 
+// Distinct neighbours of x; until the next call, nb_mark_[w] == nb_counter_ tells
+// membership in O(1).
 void Simplifier::neighbours(uint32_t x, std::vector<uint32_t>& out) const {
   out.clear();
+  ++nb_counter_;
   for (uint32_t f : vf_[x])
     for (uint32_t w : faces_[f])
-      if (w != x && std::find(out.begin(), out.end(), w) == out.end()) out.push_back(w);
+      if (w != x && nb_mark_[w] != nb_counter_) {
+        nb_mark_[w] = nb_counter_;
+        out.push_back(w);
+      }
 }
 
 size_t Simplifier::degree(uint32_t x) const {
@@ -176,7 +193,6 @@ bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t
   const size_t m = r.n.size();
   const uint32_t v = r.n[t];
   if (js.empty()) return true;
-  ++probe_;
   // Isometric open fan around v: ring vertex positions by accumulated 3D angles at v.
   std::vector<Vec2> F(m);
   size_t start = js.front();
@@ -198,25 +214,13 @@ bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t
   mark(v, {0, 0});
   for (size_t j = 0; j < m; ++j)
     if (j != t) mark(r.n[j], F[j]);
-  std::array<double, 3> b;
+  (void)plane_uv;
   for (const auto& [p, q] : carried) {
-    // Locate in the plane fan, then map to the isometric fan face by face.
-    size_t best = 0;
-    double best_min = -1e300;
-    for (size_t i = 0; i < plane_uv.size(); ++i) {
-      const auto& c = plane_uv[i];
-      const double d = orient(c[0], c[1], c[2]);
-      std::array<double, 3> bb{orient(q, c[1], c[2]) / d, orient(c[0], q, c[2]) / d, orient(c[0], c[1], q) / d};
-      const double mn = std::min({bb[0], bb[1], bb[2]});
-      if (mn > best_min) best_min = mn, best = i, b = bb;
-    }
-    const size_t j = js[best], j1 = (j + 1) % m;
+    // Located in the plane fan by the caller (probe_face_/probe_bary_); map to the
+    // isometric fan face by face.
+    const auto& b = probe_bary_[p];
+    const size_t j = js[probe_face_[p]], j1 = (j + 1) % m;
     mark(p, {b[1] * F[j].x + b[2] * F[j1].x, b[1] * F[j].y + b[2] * F[j1].y});
-    probe_face_[p] = uint32_t(best);
-    for (double& x : b) x = std::max(x, 0.0);
-    const double sum = b[0] + b[1] + b[2];
-    for (double& x : b) x /= sum;
-    probe_bary_[p] = b;
   }
   (void)u;
   // Directed edges of the new faces, to unfold faces next to the new star.
@@ -256,6 +260,8 @@ bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t
   };
   for (const auto& [p, q] : carried)
     for (uint32_t k = tri_start_[p]; k < tri_start_[p + 1]; ++k) {
+      if (tri_stamp_[tri_list_[k]] == probe_) continue;  // checked through another vertex
+      tri_stamp_[tri_list_[k]] = probe_;
       const Tri& tri = in_.triangles[tri_list_[k]];
       Vec2 x[3];
       bool known = true;
@@ -265,7 +271,7 @@ bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t
         else
           known = outside_position(tri[i], &x[i]);
       }
-      if (known && !(orient(x[0], x[1], x[2]) > 0)) return false;
+      if (known && !positive(x[0], x[1], x[2])) return false;
     }
   return ring_fans_stay_unfolded(r, t, js);
 }
@@ -382,7 +388,7 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
         if (s2 == 0) X1 = comb(b1);
         if (s2 == count - 1) X2 = comb(b2);
       }
-      if (!(orient(Vec2{0, 0}, X1, X2) > 0)) return false;
+      if (!positive(Vec2{0, 0}, X1, X2)) return false;
     }
   }
   return true;
@@ -523,7 +529,7 @@ bool Simplifier::try_remove(uint32_t u) {
     for (size_t j = 0; j < m && ok; ++j) {
       const uint32_t x = r.n[j];
       if (x == v || x == opp[0] || x == opp[1]) continue;
-      if (std::find(vnb.begin(), vnb.end(), x) != vnb.end()) ok = false;
+      if (nb_mark_[x] == nb_counter_) ok = false;
     }
     if (!ok) continue;
     // Valence guards: v gains u's other neighbours; the opposite vertices lose u.
@@ -607,10 +613,15 @@ bool Simplifier::try_remove(uint32_t u) {
       fn[i] = fn[i] / norm(fn[i]);
     }
     bool ok = true;
+    ++probe_;
     for (const auto& [p, q] : carried) {
-      if (free_normal_[p] == 0) continue;
       const size_t i = locate(new_uv, q, &bary);
-      if (dot(fn[i], vnormal_[p]) < cos_dev) {
+      probe_face_[p] = uint32_t(i);
+      for (double& x : bary) x = std::max(x, 0.0);
+      const double sum = bary[0] + bary[1] + bary[2];
+      for (double& x : bary) x /= sum;
+      probe_bary_[p] = bary;
+      if (free_normal_[p] && dot(fn[i], vnormal_[p]) < cos_dev) {
         ok = false;
         break;
       }
@@ -684,7 +695,13 @@ bool Simplifier::try_remove(uint32_t u) {
     features_.erase(edge_key(u, r.n[cons[1]]));
     features_.insert(edge_key(v, other));
   }
-  for (size_t j = 0; j < m; ++j) stamp_[r.n[j]] = round_;
+  for (size_t j = 0; j < m; ++j) {
+    stamp_[r.n[j]] = round_;
+    // The guards of a vertex look at its star and at its neighbours' fans.
+    settled_[r.n[j]] = 0;
+    for (uint32_t f : vf_[r.n[j]])
+      for (uint32_t w : faces_[f]) settled_[w] = 0;
+  }
   return true;
 }
 
@@ -744,6 +761,8 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
   pt_bary_.assign(nv, {1, 0, 0});
   vertex_alive_.assign(nv, 0);
   stamp_.assign(nv, UINT32_MAX);
+  settled_.assign(nv, 0);
+  nb_mark_.assign(nv, 0);
   for (uint32_t w = 0; w < nv; ++w)
     if (!vf_[w].empty()) {
       vertex_alive_[w] = 1;
@@ -761,6 +780,7 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
       for (uint32_t w : in_.triangles[f]) tri_list_[fill[w]++] = f;
   }
   probe_stamp_.assign(nv, 0);
+  tri_stamp_.assign(nt, 0);
   probe_pos_.assign(nv, Vec2{});
   probe_face_.assign(nv, 0);
   probe_bary_.assign(nv, {1, 0, 0});
@@ -801,7 +821,7 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
     double amax = 0, cmax = 0;
     std::vector<uint32_t> cands;
     for (uint32_t w = 0; w < nv; ++w) {
-      if (!vertex_alive_[w] || vf_[w].size() > size_t(opt_.max_valence)) continue;
+      if (!vertex_alive_[w] || settled_[w] || vf_[w].size() > size_t(opt_.max_valence)) continue;
       if (priority_parts(w, &area[w], &curv[w]) < 0) continue;
       amax = std::max(amax, area[w]);
       cmax = std::max(cmax, curv[w]);
@@ -813,8 +833,11 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
     size_t removed = 0;
     for (const auto& [p, w] : order) {
       if (alive_count_ <= target) break;
-      if (stamp_[w] == round_ || !vertex_alive_[w]) continue;
-      if (try_remove(w)) ++removed;
+      if (stamp_[w] == round_ || !vertex_alive_[w] || settled_[w]) continue;
+      if (try_remove(w))
+        ++removed;
+      else
+        settled_[w] = 1;  // fails again until something near it changes
     }
     if (opt_.verbose)
       std::fprintf(stderr, "maps: round %u removed %zu, %zu vertices left\n", round_, removed, alive_count_);
