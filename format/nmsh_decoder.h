@@ -152,6 +152,9 @@ class NmshStreamDecoder {
   const std::vector<Vec3>& positions() const;
   const std::vector<Tri>& triangles() const;
   void copy_mesh(Mesh* out) const;
+  // Once Finished: moves the last level's mesh into *out without copying (positions()
+  // and triangles() are empty afterwards). False, and *out untouched, before Finished.
+  bool take_mesh(Mesh* out);
 
   // Quantized coefficients decoded so far (base, and levels 1..level()), kept only if
   // enabled before the first append (costs memory).

@@ -12,6 +12,7 @@
 #include "format/range_decoder.h"
 #include "format/reconstruct.h"
 #include "format/refine.h"
+#include "format/refine_triangles.h"
 
 namespace nmsh {
 
@@ -98,6 +99,15 @@ void NmshStreamDecoder::copy_mesh(Mesh* out) const {
   }
   out->positions = s_->geom.positions;
   out->triangles = s_->topo.triangles;
+}
+
+bool NmshStreamDecoder::take_mesh(Mesh* out) {
+  if (!finished_ || error_ != NmshError::None || level_ < 0 || !s_) return false;
+  out->positions = std::move(s_->geom.positions);
+  out->triangles = std::move(s_->topo.triangles);
+  s_->geom.positions.clear();
+  s_->topo.triangles.clear();
+  return true;
 }
 
 NmshResult NmshStreamDecoder::fail(NmshError e, std::string detail) {
@@ -295,7 +305,16 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
         predict_odd(S.topo, S.geom.positions, &S.pred);
         apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom);
-        refine_topology(S.topo, &S.fine_topo);
+        if (k == info_.level_count || k == stop_after_level_) {
+          // No level follows: only the triangles of the fine level are needed.
+          refine_triangles(S.topo, &S.fine_topo.triangles);
+          S.fine_topo.vertex_count = V + E;
+          S.fine_topo.edge_vertices.clear();
+          S.fine_topo.edge_faces.clear();
+          S.fine_topo.face_edges.clear();
+        } else {
+          refine_topology(S.topo, &S.fine_topo);
+        }
         coding::collect_parent(q, V, E, &S.coef, &S.flag);
         S.parent.present = true;
         S.parent.prev_vertices = V;
@@ -367,11 +386,7 @@ NmshError decode_nmsh(const void* data, size_t size, int level, Mesh* out, NmshI
   NmshStreamDecoder dec(limits);
   const NmshError e = run_to_level(dec, data, size, level, info, detail);
   if (e != NmshError::None) return e;
-  try {
-    dec.copy_mesh(out);
-  } catch (...) {
-    return NmshError::OutOfMemory;
-  }
+  if (!dec.take_mesh(out)) return NmshError::InvalidArgument;  // unreachable: run_to_level finished
   return NmshError::None;
 }
 

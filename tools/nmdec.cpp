@@ -213,7 +213,7 @@ int main(int argc, char** argv) {
 
   if (incremental == 0 && !output.empty()) {
     Mesh m;
-    dec.copy_mesh(&m);
+    if (!dec.take_mesh(&m)) dec.copy_mesh(&m);
     std::string err;
     if (!write_mesh(output, m, err, use_double)) fail(err);
   }

@@ -3,6 +3,7 @@
 // error of every invalid file, limits, peeking, and the streaming state machine.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -11,6 +12,7 @@
 #include "format/checksum.h"
 #include "format/nmsh_decoder.h"
 #include "format/reconstruct.h"
+#include "format/refine_triangles.h"
 #include "tests/format/test_golden_hash.h"
 
 using namespace nmsh;
@@ -318,4 +320,24 @@ TEST_CASE("crc32MatchesTheStandardCheckValue") {
   CHECK(crc32("123456789", 9) == 0xCBF43926u);
   CHECK(crc32("", 0) == 0u);
   CHECK(crc32("56789", 5, crc32("1234", 4)) == 0xCBF43926u);
+}
+
+TEST_CASE("refineTrianglesEqualsRefineTopologysTriangles") {
+  std::string err;
+  for (const std::vector<Tri>& base : {std::vector<Tri>{{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                                                        {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}},
+                                       std::vector<Tri>{{0, 1, 2}, {0, 2, 3}}}) {
+    LevelTopology L;
+    uint32_t V = 0;
+    for (const Tri& t : base) V = std::max({V, t[0] + 1, t[1] + 1, t[2] + 1});
+    REQUIRE(build_base_topology(base, V, &L, &err));
+    for (int level = 0; level < 3; ++level) {
+      LevelTopology F;
+      refine_topology(L, &F);
+      std::vector<Tri> tris;
+      refine_triangles(L, &tris);
+      CHECK(tris == F.triangles);
+      L = std::move(F);
+    }
+  }
 }

@@ -1,0 +1,21 @@
+#include "format/refine_triangles.h"
+
+namespace nmsh {
+
+void refine_triangles(const LevelTopology& c, std::vector<Tri>* fine) {
+  const uint32_t V = c.vertex_count;
+  const size_t F = c.triangles.size();
+  fine->resize(4 * F);
+  Tri* out = fine->data();
+  for (size_t t = 0; t < F; ++t) {
+    const Tri& tri = c.triangles[t];
+    const auto& fe = c.face_edges[t];
+    const uint32_t m0 = V + fe[0], m1 = V + fe[1], m2 = V + fe[2];
+    out[4 * t + 0] = {tri[0], m0, m2};
+    out[4 * t + 1] = {m0, tri[1], m1};
+    out[4 * t + 2] = {m2, m1, tri[2]};
+    out[4 * t + 3] = {m0, m1, m2};
+  }
+}
+
+}  // namespace nmsh
