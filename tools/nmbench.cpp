@@ -70,6 +70,8 @@ void usage() {
       "  --quick            smoke run: qualities 30,80, levels auto, Draco qp 8,11,14 at cl 10,\n"
       "                     1 run, 50000 samples (explicit options still win)\n"
       "  --no-svg           do not write plots\n"
+      "  --from-csv FILE    no measuring: rebuild summaries, tables and plots from an earlier\n"
+      "                     results.csv (parameterization times are not in it)\n"
       "  -v, --verbose      more progress (per-setting timings)\n"
       "  --quiet            no progress on stderr (progress is on by default: runs are long)\n"
       "  -h, --help         this help\n",
@@ -209,6 +211,8 @@ struct MeshSummary {
   size_t base_vertices = 0;
   int auto_levels = -1;
   BdRate bd, bd_pw, bd_cl2;           // nmsh vs Draco at the reference cl (cubic, piecewise), vs the second cl
+  BdRate bd_qp8;                      // vs the reference cl at qp >= 8 only (the issue's settings)
+  double kg_bpv[4] = {NAN, NAN, NAN, NAN};  // nmsh bits/vertex at the K&G anchor PSNRs
   double ratio[3] = {NAN, NAN, NAN};  // nmsh / Draco(ref cl) bytes at kEqualPsnr
   double nmsh_psnr_lo = NAN, nmsh_psnr_hi = NAN, draco_psnr_lo = NAN, draco_psnr_hi = NAN;
   const Row* nmsh_speed = nullptr;    // settings nearest kSpeedPsnr
@@ -223,7 +227,7 @@ std::string csv_field(const std::string& s) {
   return o + "\"";
 }
 
-std::string num(double x, int prec = 6) {
+std::string num(double x, int prec = 9) {
   if (!std::isfinite(x)) return "";
   char b[40];
   std::snprintf(b, sizeof b, "%.*g", prec, x);
@@ -274,6 +278,60 @@ std::string row_json(const Row& r) {
     o.str("error", r.error);
   }
   return o.str();
+}
+
+// Parses results.csv as written above (RFC 4180 quoting), for --from-csv.
+bool read_rows_csv(const std::string& path, std::vector<Row>* rows, std::string* error) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) {
+    *error = path + ": cannot open";
+    return false;
+  }
+  std::string text;
+  char buf[65536];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+  std::fclose(f);
+  std::vector<std::vector<std::string>> records(1, std::vector<std::string>(1));
+  bool quoted = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    std::string& field = records.back().back();
+    if (quoted) {
+      if (ch == '"' && i + 1 < text.size() && text[i + 1] == '"') field += '"', ++i;
+      else if (ch == '"') quoted = false;
+      else field += ch;
+    } else if (ch == '"') quoted = true;
+    else if (ch == ',') records.back().emplace_back();
+    else if (ch == '\n') records.emplace_back(1);
+    else if (ch != '\r') field += ch;
+  }
+  if (records.back().size() == 1 && records.back()[0].empty()) records.pop_back();
+  if (records.empty() || records[0].size() != 20 || records[0][0] != "mesh" || records[0][19] != "error") {
+    *error = path + ": not an nmbench results.csv (header differs)";
+    return false;
+  }
+  auto d = [](const std::string& v) { return v.empty() ? NAN : std::strtod(v.c_str(), nullptr); };
+  auto i = [](const std::string& v) { return v.empty() ? -1 : std::atoi(v.c_str()); };
+  for (size_t k = 1; k < records.size(); ++k) {
+    const std::vector<std::string>& c = records[k];
+    if (c.size() != 20) {
+      *error = path + ": line " + std::to_string(k + 1) + " has " + std::to_string(c.size()) + " fields, want 20";
+      return false;
+    }
+    Row r;
+    r.mesh = c[0], r.codec = c[1], r.setting = c[2];
+    r.input_vertices = std::strtoull(c[3].c_str(), nullptr, 10);
+    r.input_triangles = std::strtoull(c[4].c_str(), nullptr, 10);
+    r.levels = i(c[5]), r.quality = d(c[6]), r.qp = i(c[7]), r.cl = i(c[8]);
+    r.bytes = std::strtoull(c[9].c_str(), nullptr, 10);
+    r.bpv = d(c[10]), r.rms_pct = d(c[11]), r.hausdorff_pct = d(c[12]), r.psnr = d(c[13]);
+    r.encode_s = d(c[14]), r.decode_s = d(c[15]), r.decode_tris_per_s = d(c[16]);
+    r.out_vertices = std::strtoull(c[17].c_str(), nullptr, 10);
+    r.out_triangles = std::strtoull(c[18].c_str(), nullptr, 10);
+    r.error = c[19];
+    rows->push_back(r);
+  }
+  return true;
 }
 
 struct Config {
@@ -372,6 +430,21 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
   ms->base_vertices = in.param->base().positions.size();
   ms->auto_levels = auto_levels(in.param->base().triangles.size(), in.input().triangles.size());
   progress(c, "nmbench: %s: parameterized in %s s\n", ms->mesh, fixed(in.param_seconds, 2));
+  {
+    // Parameterization is done once per mesh: its own row (encode_s = its time, levels =
+    // the automatic level count, out_vertices = base-mesh vertices), not a curve point.
+    Row p;
+    p.mesh = ms->mesh;
+    p.codec = "nmsh-param";
+    p.setting = "parameterize";
+    p.input_vertices = input.positions.size();
+    p.input_triangles = input.triangles.size();
+    p.levels = ms->auto_levels;
+    p.encode_s = in.param_seconds;
+    p.out_vertices = ms->base_vertices;
+    p.out_triangles = in.param->base().triangles.size();
+    rows->push_back(p);
+  }
 
   std::vector<int> levels;
   for (const LevelSpec& s : c.levels) {
@@ -442,10 +515,11 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
     }
 }
 
-std::vector<RdPoint> curve(const std::vector<Row>& rows, const std::string& mesh, const std::string& codec) {
+std::vector<RdPoint> curve(const std::vector<Row>& rows, const std::string& mesh, const std::string& codec,
+                           int min_qp = 0) {
   std::vector<RdPoint> c;
   for (const Row& r : rows)
-    if (r.mesh == mesh && r.codec == codec && r.ok()) c.push_back({r.bpv, r.psnr});
+    if (r.mesh == mesh && r.codec == codec && r.ok() && (r.qp < 0 || r.qp >= min_qp)) c.push_back({r.bpv, r.psnr});
   return c;
 }
 
@@ -463,6 +537,9 @@ void summarize(const Config& c, const std::vector<Row>& rows, MeshSummary* ms) {
   const std::vector<RdPoint> n = curve(rows, ms->mesh, "nmsh"), d = curve(rows, ms->mesh, ref);
   ms->bd = bd_rate(d, n);
   ms->bd_pw = bd_rate_piecewise(d, n);
+  ms->bd_qp8 = bd_rate(curve(rows, ms->mesh, ref, 8), n);
+  for (int k = 0; k < 4; ++k)
+    if (const auto b = rate_at_psnr(n, kKhodakovskyGuskov[k].second)) ms->kg_bpv[k] = *b;
   if (c.draco_levels.size() > 1) ms->bd_cl2 = bd_rate(curve(rows, ms->mesh, codec_name(c.draco_levels[1])), n);
   for (int k = 0; k < 3; ++k) {
     const auto rn = rate_at_psnr(n, kEqualPsnr[k]), rd = rate_at_psnr(d, kEqualPsnr[k]);
@@ -531,6 +608,9 @@ std::string summary_json(const Config& c, const MeshSummary& m) {
   o.num("bd_rate_pct", m.bd.ok ? m.bd.percent : NAN).num("bd_rate_piecewise_pct", m.bd_pw.ok ? m.bd_pw.percent : NAN);
   o.num("bd_psnr_lo", m.bd.ok ? m.bd.psnr_lo : NAN).num("bd_psnr_hi", m.bd.ok ? m.bd.psnr_hi : NAN);
   if (!m.bd.ok) o.str("bd_rate_why", m.bd.why);
+  o.num("bd_rate_qp8_pct", m.bd_qp8.ok ? m.bd_qp8.percent : NAN);
+  o.num("bd_qp8_psnr_lo", m.bd_qp8.ok ? m.bd_qp8.psnr_lo : NAN).num("bd_qp8_psnr_hi", m.bd_qp8.ok ? m.bd_qp8.psnr_hi : NAN);
+  for (int k = 0; k < 4; ++k) o.num("nmsh_bpv_at_" + num(kKhodakovskyGuskov[k].second) + "db", m.kg_bpv[k]);
   if (c.draco_levels.size() > 1)
     o.num("bd_rate_vs_" + codec_name(c.draco_levels[1]) + "_pct", m.bd_cl2.ok ? m.bd_cl2.percent : NAN);
   for (int k = 0; k < 3; ++k) o.num("size_ratio_at_" + num(kEqualPsnr[k]) + "db", m.ratio[k]);
@@ -545,31 +625,38 @@ std::string pct(double x) { return std::isfinite(x) ? fixed(x, 1) + " %" : "n/a"
 std::string ratio_str(double x) { return std::isfinite(x) ? fixed(100 * x, 1) + " %" : "n/a"; }
 
 struct Tables {
-  std::string rd_md, speed_md, rd_txt, speed_txt;
+  std::string rd_md, speed_md, rd_txt, speed_txt, kg_md;
 };
 
 Tables make_tables(const Config& c, const std::vector<MeshSummary>& ms) {
   Tables t;
   const std::string ref = "Draco -cl " + std::to_string(c.draco_levels[0]);
-  t.rd_md = "| mesh | V | BD-rate vs " + ref + " (cubic) | (piecewise) | common PSNR range | size @60 dB | @70 dB | @80 dB | nmsh PSNR range | Draco PSNR range |\n"
-            "|---|---:|---:|---:|---|---:|---:|---:|---|---|\n";
+  t.rd_md = "| mesh | V | BD-rate vs " + ref + " (cubic) | (piecewise) | common PSNR range | BD-rate, Draco qp >= 8 only | its range | size @60 dB | @70 dB | @80 dB | nmsh PSNR range | Draco PSNR range |\n"
+            "|---|---:|---:|---:|---|---:|---|---:|---:|---:|---|---|\n";
+  t.kg_md = "| mesh | V | bpv @45 dB | @54 dB | @62 dB | @75 dB |\n|---|---:|---:|---:|---:|---:|\n"
+            "| K&G 2002, dinosaur | 14,000 | 0.31 | 0.70 | 1.74 | 10.3 |\n";
   char line[512];
   std::snprintf(line, sizeof line, "%-14s %8s %10s %10s %8s %8s %8s  %-13s %-13s\n", "mesh", "V", "BD-rate", "BD(pw)",
                 "@60dB", "@70dB", "@80dB", "nmsh dB", "Draco dB");
   t.rd_txt = line;
-  std::vector<double> bds, bdpw, rs[3];
+  std::vector<double> bds, bdpw, bd8, rs[3];
   auto range = [](double lo, double hi) {
     return std::isfinite(lo) ? fixed(lo, 1) + "-" + fixed(hi, 1) : std::string("n/a");
   };
   for (const MeshSummary& m : ms) {
     if (m.bd.ok) bds.push_back(m.bd.percent);
     if (m.bd_pw.ok) bdpw.push_back(m.bd_pw.percent);
+    if (m.bd_qp8.ok) bd8.push_back(m.bd_qp8.percent);
+    t.kg_md += "| " + m.mesh + " | " + std::to_string(m.vertices);
+    for (double b : m.kg_bpv) t.kg_md += " | " + fixed(b, 2);
+    t.kg_md += " |\n";
     for (int k = 0; k < 3; ++k)
       if (std::isfinite(m.ratio[k])) rs[k].push_back(m.ratio[k]);
     const std::string bd = m.bd.ok ? pct(m.bd.percent) : "n/a", bdp = m.bd_pw.ok ? pct(m.bd_pw.percent) : "n/a";
     t.rd_md += "| " + m.mesh + (m.error.empty() ? "" : " (nmsh failed)") + " | " + std::to_string(m.vertices) + " | " +
                bd + " | " + bdp + " | " + (m.bd.ok ? range(m.bd.psnr_lo, m.bd.psnr_hi) : m.bd.why) + " | " +
-               ratio_str(m.ratio[0]) + " | " + ratio_str(m.ratio[1]) + " | " + ratio_str(m.ratio[2]) + " | " +
+               (m.bd_qp8.ok ? pct(m.bd_qp8.percent) : "n/a") + " | " +
+               (m.bd_qp8.ok ? range(m.bd_qp8.psnr_lo, m.bd_qp8.psnr_hi) : m.bd_qp8.why) + " | " + ratio_str(m.ratio[0]) + " | " + ratio_str(m.ratio[1]) + " | " + ratio_str(m.ratio[2]) + " | " +
                range(m.nmsh_psnr_lo, m.nmsh_psnr_hi) + " | " + range(m.draco_psnr_lo, m.draco_psnr_hi) + " |\n";
     std::snprintf(line, sizeof line, "%-14s %8zu %10s %10s %8s %8s %8s  %-13s %-13s%s\n", m.mesh.c_str(), m.vertices,
                   bd.c_str(), bdp.c_str(), ratio_str(m.ratio[0]).c_str(), ratio_str(m.ratio[1]).c_str(),
@@ -582,6 +669,7 @@ Tables make_tables(const Config& c, const std::vector<MeshSummary>& ms) {
   };
   const size_t n = ms.size();
   t.rd_md += "| **median** | | **" + pct(median(bds)) + "**" + count(bds, n) + " | " + pct(median(bdpw)) + " | | " +
+             pct(median(bd8)) + count(bd8, n) + " | | " +
              ratio_str(median(rs[0])) + count(rs[0], n) + " | **" + ratio_str(median(rs[1])) + "**" + count(rs[1], n) +
              " | " + ratio_str(median(rs[2])) + count(rs[2], n) + " | | |\n";
   std::snprintf(line, sizeof line, "%-14s %8s %10s %10s %8s %8s %8s  (meshes with a value: BD %zu, @60 %zu, @70 %zu, @80 %zu of %zu)\n",
@@ -634,6 +722,7 @@ int main(int argc, char** argv) {
   bool quick = false, set_q = false, set_l = false, set_b = false, set_cl = false, set_runs = false,
        set_samples = false;
   std::vector<std::string> args;
+  std::string from_csv;
   std::string command = "nmbench";
   for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
   for (int i = 1; i < argc; ++i) {
@@ -653,6 +742,7 @@ int main(int argc, char** argv) {
     else if (a == "--samples") { c.samples = static_cast<size_t>(number(a, value())); set_samples = true; }
     else if (a == "--quick") quick = true;
     else if (a == "--no-svg") c.svg = false;
+    else if (a == "--from-csv") from_csv = value();
     else if (a == "-v" || a == "--verbose") c.verbose = true;
     else if (a == "--quiet") c.progress = false;
     else if (a.size() > 1 && a[0] == '-') fail("unknown option " + a + " (see --help)");
@@ -681,12 +771,13 @@ int main(int argc, char** argv) {
   }
   if (c.runs < 1 || c.runs > 100) fail("--runs must be 1..100");
   if (c.samples < 1000 || c.samples > 100000000) fail("--samples must be 1000..100000000");
-  if (args.empty()) {
+  if (!from_csv.empty() && !args.empty()) fail("give either inputs or --from-csv, not both");
+  if (args.empty() && from_csv.empty()) {
     const std::string d = default_input_dir(argv[0]);
     if (d.empty()) fail("no inputs given and neither ../shared/corpus nor corpus/ exists");
     args.push_back(d);
   }
-  const std::vector<std::string> files = collect_inputs(args);
+  const std::vector<std::string> files = from_csv.empty() ? collect_inputs(args) : std::vector<std::string>();
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir)) fail(out_dir + ": cannot create output folder");
@@ -695,6 +786,35 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   std::vector<MeshSummary> summaries;
   const auto t_all = std::chrono::steady_clock::now();
+  if (!from_csv.empty()) {
+    // Re-summarize earlier measurements (new tables or plots without re-encoding). Per-mesh
+    // figures that only a run measures (parameterization time) are not in the CSV.
+    std::string err;
+    if (!read_rows_csv(from_csv, &rows, &err)) fail(err);
+    if (!set_cl) {  // the compression levels the CSV has, in its order
+      c.draco_levels.clear();
+      for (const Row& r : rows)
+        if (r.cl >= 0 && std::find(c.draco_levels.begin(), c.draco_levels.end(), r.cl) == c.draco_levels.end())
+          c.draco_levels.push_back(r.cl);
+      if (c.draco_levels.empty()) fail(from_csv + ": no Draco rows");
+    }
+    for (const Row& r : rows) {
+      if (!summaries.empty() && summaries.back().mesh == r.mesh) continue;
+      MeshSummary ms;
+      ms.mesh = ms.path = r.mesh;
+      ms.vertices = r.input_vertices;
+      ms.triangles = r.input_triangles;
+      summaries.push_back(ms);
+    }
+    for (const Row& r : rows)
+      for (MeshSummary& ms : summaries)
+        if (ms.mesh == r.mesh && r.codec == "nmsh" && r.setting == "prepare") ms.error = r.error;
+        else if (ms.mesh == r.mesh && r.codec == "nmsh-param") {
+          ms.param_s = r.encode_s;
+          ms.base_vertices = r.out_vertices;
+          ms.auto_levels = r.levels;
+        }
+  }
   for (size_t fi = 0; fi < files.size(); ++fi) {
     const std::string& path = files[fi];
     MeshSummary ms;
@@ -760,7 +880,10 @@ int main(int argc, char** argv) {
                    std::to_string(c.draco_levels[0]) + " (interpolated on both curves, n/a where a curve does not reach that PSNR).\n\n"
                    "## Rate-distortion\n\n" + t.rd_md + "\n## Speed at the settings nearest " + num(kSpeedPsnr) +
                    " dB\n\nnmsh encode = remesh + quantize + entropy coding (parameterization separate); median of " +
-                   std::to_string(c.runs) + " runs; decode to an indexed mesh in memory.\n\n" + t.speed_md + "\n## Plots\n\n";
+                   std::to_string(c.runs) + " runs; decode to an indexed mesh in memory.\n\n" + t.speed_md +
+                   "\n## nmsh against the Khodakovsky & Guskov 2002 anchors\n\nnmsh bits/vertex needed for each anchor PSNR "
+                   "(interpolated; n/a: the curve does not reach it). Their figures are for one other mesh.\n\n" + t.kg_md +
+                   "\n## Plots\n\n";
   for (const MeshSummary& m : summaries)
     if (c.svg && m.vertices > 0) md += "![" + m.mesh + "](" + m.mesh + ".svg)\n";
   const std::string top = "{\"command\": " + json_string(command) + ", \"date\": " + json_string(date) +

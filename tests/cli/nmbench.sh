@@ -31,7 +31,10 @@ want = ["mesh", "codec", "setting", "input_vertices", "input_triangles", "levels
 got = list(rows[0].keys())
 assert got == want, "columns %s" % got
 codecs = sorted(r["codec"] for r in rows)
-assert codecs == ["draco-cl10", "draco-cl10", "nmsh", "nmsh"], codecs
+assert codecs == ["draco-cl10", "draco-cl10", "nmsh", "nmsh", "nmsh-param"], codecs
+param = [r for r in rows if r["codec"] == "nmsh-param"][0]
+assert float(param["encode_s"]) > 0 and int(param["out_vertices"]) > 3 and int(param["levels"]) >= 1, param
+rows = [r for r in rows if r["codec"] != "nmsh-param"]
 assert sorted(r["quality"] for r in rows if r["codec"] == "nmsh") == ["30", "60"]
 assert sorted(r["setting"] for r in rows if r["codec"] != "nmsh") == ["qp11 cl10", "qp8 cl10"]
 for r in rows:
@@ -51,7 +54,7 @@ for r in rows:
 dr = {r["draco_qp"]: r for r in rows if r["codec"] == "draco-cl10"}
 assert int(dr["11"]["bytes"]) > int(dr["8"]["bytes"]) and float(dr["11"]["psnr_db"]) > float(dr["8"]["psnr_db"]) + 10
 top = json.load(open(os.path.join(d, "results.json")))
-assert len(top["rows"]) == len(rows) and top["command"].startswith("nmbench") and top["date"]
+assert len(top["rows"]) == len(rows) + 1 and top["command"].startswith("nmbench") and top["date"]
 s = json.load(open(os.path.join(d, "summary.json")))
 assert len(s) == 1 and s[0]["mesh"] == "fandisk"
 for k in ("bd_rate_pct", "size_ratio_at_60db", "size_ratio_at_70db", "size_ratio_at_80db", "param_s"):
@@ -64,6 +67,30 @@ PY
 else
   fail "smoke run exited non-zero: $(tail -3 "$tmp/stderr")"
 fi
+
+# 1b. --from-csv rebuilds the same summary from the CSV alone (no measuring).
+if "$tool" --from-csv "$tmp/out/results.csv" --out "$tmp/re" --quiet >"$tmp/stdout_re" 2>"$tmp/stderr_re"; then
+  python3 - "$tmp/out/summary.json" "$tmp/re/summary.json" <<'PY' || fail "--from-csv summary differs"
+import json, sys
+a, b = (json.load(open(p))[0] for p in sys.argv[1:3])
+a.pop("path"); b.pop("path")
+for k in a:
+    if isinstance(a[k], float):
+        assert abs(a[k] - b[k]) <= 1e-6 * max(1, abs(a[k])), (k, a[k], b[k])
+    else:
+        assert a[k] == b[k], (k, a[k], b[k])
+assert a.keys() == b.keys()
+PY
+  diff <(sed -n '/^mesh /,/^median/p' "$tmp/stdout") <(sed -n '/^mesh /,/^median/p' "$tmp/stdout_re") >/dev/null \
+    || fail "--from-csv table differs"
+else
+  fail "--from-csv exited non-zero: $(cat "$tmp/stderr_re")"
+fi
+check_csv_error() { "$tool" --from-csv "$1" --out "$tmp/re2" >/dev/null 2>"$tmp/err_csv"; [ $? -eq 1 ] && grep -q '^nmbench: error: ' "$tmp/err_csv" || fail "bad CSV $1 accepted"; }
+printf 'a,b\n1,2\n' >"$tmp/bad.csv"
+check_csv_error "$tmp/bad.csv"
+head -c 300 "$tmp/out/results.csv" >"$tmp/cut.csv"
+check_csv_error "$tmp/cut.csv"
 
 # 2. A folder with a broken mesh among good ones: the broken one is a recorded error, the run goes on.
 mkdir -p "$tmp/dir"
@@ -98,7 +125,7 @@ check_error "missing value" "--runs" "$mesh" --runs
 
 # 4. --help: stdout, exit 0, every option.
 help=$("$tool" --help) || fail "--help exit non-zero"
-for opt in --out --rates --levels --method --draco-qp --draco-cl --runs --samples --quick --no-svg -v --quiet --help; do
+for opt in --from-csv --out --rates --levels --method --draco-qp --draco-cl --runs --samples --quick --no-svg -v --quiet --help; do
   echo "$help" | grep -qF -- "$opt" || fail "--help does not list $opt"
 done
 
