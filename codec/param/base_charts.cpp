@@ -649,6 +649,49 @@ bool BaseCharts::tree_chart(uint32_t root, int depth, const ParamPoint* pts, int
   return all_in();
 }
 
+bool BaseCharts::fan_ring_chart(uint32_t w, const ParamPoint& first, const ParamPoint* pts, int n,
+                                Chart* chart) const {
+  if (w >= vertex_faces_.size() || vertex_faces_[w].empty()) return false;
+  const auto& fs = vertex_faces_[w];
+  const int k = int(fs.size());
+  int start = 0;
+  if (!vertex_open_[w])
+    for (int j = 0; j < k; ++j)
+      if (fs[j] == first.face) start = j;
+  // All faces around w, CCW from `start`: reuse fan_chart with a point in the first and one
+  // in the last face.
+  ParamPoint a{fs[start], {1.0 / 3, 1.0 / 3, 1.0 / 3}}, b{fs[(start + k - 1) % k], {1.0 / 3, 1.0 / 3, 1.0 / 3}};
+  const ParamPoint ends[2] = {a, b};
+  if (!fan_chart(w, ends, 2, chart, true)) return false;
+  // One layer outside: unfold each fan face's neighbour across its outer edge.
+  const size_t nfan = chart->faces.size();
+  for (size_t i = 0; i < nfan; ++i) {
+    const uint32_t f = chart->faces[i];
+    const int cw = tris_[f][0] == w ? 0 : (tris_[f][1] == w ? 1 : 2);
+    const uint32_t g = nb_[f][cw];  // across the edge opposite w
+    if (g == kNone || std::find(chart->faces.begin(), chart->faces.end(), g) != chart->faces.end()) continue;
+    const std::array<Vec2, 3> fc = chart->uv[i];
+    const uint32_t va = tris_[f][(cw + 1) % 3], vb = tris_[f][(cw + 2) % 3];
+    const Vec2 A = fc[(cw + 1) % 3], B = fc[(cw + 2) % 3];
+    uint32_t vd = tris_[g][0];
+    for (uint32_t x : tris_[g])
+      if (x != va && x != vb) vd = x;
+    const double la = norm(pos_[vd] - pos_[va]), lb = norm(pos_[vd] - pos_[vb]);
+    const double lc = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
+    const double x = (la * la - lb * lb + lc * lc) / (2 * lc), h = std::sqrt(std::max(0.0, la * la - x * x));
+    const Vec2 t{(B.x - A.x) / lc, (B.y - A.y) / lc};
+    const Vec2 D{A.x + x * t.x + h * t.y, A.y + x * t.y - h * t.x};
+    std::array<Vec2, 3> gc;
+    for (int c = 0; c < 3; ++c) gc[c] = tris_[g][c] == va ? A : (tris_[g][c] == vb ? B : D);
+    chart->faces.push_back(g);
+    chart->uv.push_back(gc);
+  }
+  Vec2 q;
+  for (int i = 0; i < n; ++i)
+    if (!chart_position(*this, *chart, pts[i], &q)) return false;
+  return true;
+}
+
 bool BaseCharts::chart_covering(const ParamPoint* pts, int n, Chart* chart, bool canonical) const {
   if (!chart_covering_first(pts, n, chart, canonical)) return false;
   if (n < 2 || n > 4) return true;
@@ -729,6 +772,8 @@ bool triangle_chart_image(const BaseCharts& charts, const ParamPoint pts[3], uin
   // to the previous one's, as the triangle does (a hinge chart could reach the other
   // vertices around the wrong side of w).
   bool found = false;
+  int corner = -1;
+  uint32_t corner_vertex = BaseCharts::kNone;
   for (int i = 0; i < 3 && !found; ++i) {
     const ParamPoint& p = pts[i];
     int nz = 0, nzi = 0;
@@ -741,7 +786,10 @@ bool triangle_chart_image(const BaseCharts& charts, const ParamPoint pts[3], uin
     if (nz != 2) continue;
     const ParamPoint rest[2] = {pts[(i + 1) % 3], pts[(i + 2) % 3]};
     found = charts.fan_chart(charts.tri(p.face)[nzi], rest, 2, ch, true);
+    if (corner < 0) corner = i, corner_vertex = charts.tri(p.face)[nzi];
   }
+  // The other vertices reach beyond the star of the corner: its fan plus one ring.
+  if (!found && corner >= 0) found = charts.fan_ring_chart(corner_vertex, pts[(corner + 1) % 3], pts, 3, ch);
   *center = BaseCharts::kNone;
   if (!found) {
     // A hinge chart, unless it would have to place a point on a base edge through one

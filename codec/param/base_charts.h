@@ -74,6 +74,11 @@ class BaseCharts {
   // each face unfolded across the edge it was reached through), stopping as soon as it
   // holds all n points. Agrees with the hinge charts on every tree edge.
   bool tree_chart(uint32_t root, int depth, const ParamPoint* pts, int n, Chart* chart) const;
+  // The whole fan around base vertex w, opened just before the face of `first` (a point in
+  // w's star, or any), plus the faces across its outer edges: for a triangle at w whose
+  // other vertices reach one face beyond w's star. Agrees with the fan and hinge charts
+  // near w. False if a point is not in it.
+  bool fan_ring_chart(uint32_t w, const ParamPoint& first, const ParamPoint* pts, int n, Chart* chart) const;
   // Any chart that holds the points: hinge, else fan around a base vertex, else tree.
   // For 2 to 4 points, a chart that also holds the straight segments between them is
   // preferred (hinge charts are not convex around their corners).

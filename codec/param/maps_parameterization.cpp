@@ -136,6 +136,22 @@ void MapsParameterization::build_index() {
     const bool in_hinge = c != BaseCharts::kNone;
     const int n = in_hinge ? charts_.hinge_faces(c, hinge) : int(fan.faces.size());
     if (!in_hinge) ++stats_.fan_chart_triangles;  // fan or tree chart
+    // A fan's faces share its centre; a wider chart (fan + ring, tree) is less consistent
+    // with its neighbours' charts, so evaluate prefers the others where images overlap.
+    uint32_t wide = 0;
+    if (!in_hinge) {
+      const Tri& f0 = charts_.tri(fan.faces[0]);
+      bool common = false;
+      for (uint32_t w : f0) {
+        bool all = true;
+        for (uint32_t g : fan.faces) {
+          const Tri& tg = charts_.tri(g);
+          all = all && (tg[0] == w || tg[1] == w || tg[2] == w);
+        }
+        common = common || all;
+      }
+      wide = common ? 0 : 1;
+    }
     for (int i = 0; i < n; ++i) {
       const uint32_t face = in_hinge ? hinge[i] : fan.faces[i];
       std::array<Vec2, 3> cg;
@@ -145,6 +161,7 @@ void MapsParameterization::build_index() {
         cg = fan.uv[i];
       Entry e;
       e.tri = t;
+      e.wide = wide;
       for (int k = 0; k < 3; ++k) e.y[k] = planar_combine(charts_.layout(face), planar_barycentrics(cg, x[k]));
       const auto& L = charts_.layout(face);
       const double scale = std::max({std::fabs(L[1].x), std::fabs(L[2].x), std::fabs(L[2].y)});
@@ -213,12 +230,16 @@ bool MapsParameterization::evaluate(const ParamPoint& p, SurfacePoint* on_input,
   const int cy = std::clamp(int(std::floor((q.y - g.lo.y) * g.inv_cell)), 0, g.n - 1);
   double best = -1e300;
   uint32_t best_tri = UINT32_MAX;
+  bool best_wide = true;
   std::array<double, 3> best_b{1, 0, 0};
   auto test = [&](uint32_t k) {
     const Entry& e = entries_[k];
     const auto b = planar_barycentrics(e.y, q);
     const double mn = std::min({b[0], b[1], b[2]});
-    if (mn > best) best = mn, best_tri = e.tri, best_b = b;
+    // Containing images from hinge/fan charts win over wide ones; else the most inside.
+    const bool inside = mn >= -1e-12, best_inside = best >= -1e-12;
+    const bool better = inside && best_inside && e.wide != uint32_t(best_wide) ? !e.wide : mn > best;
+    if (better) best = mn, best_tri = e.tri, best_b = b, best_wide = e.wide;
   };
   const uint32_t c = g.first_cell + uint32_t(cy * g.n + cx);
   for (uint32_t i = cell_start_[c]; i < cell_start_[c + 1]; ++i) test(cell_items_[i]);

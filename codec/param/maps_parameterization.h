@@ -43,6 +43,7 @@ class MapsParameterization final : public Parameterization {
  private:
   struct Entry {
     uint32_t tri;
+    uint32_t wide;          // 1: image from a chart wider than a hinge or fan (less consistent)
     std::array<Vec2, 3> y;  // the triangle's image in the face's own frame
   };
   struct Grid {
