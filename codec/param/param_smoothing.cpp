@@ -95,7 +95,9 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
       if (!(wsum > 0)) continue;
       target.x /= wsum;
       target.y /= wsum;
-      (void)scale2;
+      // Converged here (the move would be under 0.1% of the ring size): skip the checks.
+      const double dx = target.x - P[0].x, dy = target.y - P[0].y;
+      if (dx * dx + dy * dy < 1e-6 * scale2) continue;
       // Judge a move by the canonical images of the incident triangles (the same ones
       // the fold count and evaluate use): folded count and worst stretch.
       auto assess = [&](int* bad, double* worst) {

@@ -314,7 +314,8 @@ TEST_CASE("maps parameterization of the small corpus meshes") {
 }
 
 TEST_CASE("maps parameterization of the shared corpus meshes") {
-  for (const char* name : {"rocker-arm.obj", "camelhead.off", "bunny70k.ply", "armadillo.obj", "horse.ply"}) {
+  for (const char* name :
+       {"rocker-arm.obj", "camelhead.off", "bunny70k.ply", "armadillo.obj", "horse.ply", "igea.ply"}) {
     Mesh m;
     if (!load(std::string(NMSH_SHARED_CORPUS_DIR) + "/" + name, m)) {
       MESSAGE("skipping " << name << ": not found");
