@@ -67,9 +67,13 @@ struct IntModels {
 };
 
 // All adaptive state of one chunk; every chunk starts from a fresh ChunkModels.
+inline constexpr int kBaseCacheSize = 8;  // recently used base vertices (spec "Base chunk")
+
 struct ChunkModels {
   IntModels kinds[kKindCount];
   BitModel flag[kFlagContexts];
+  BitModel cache_hit[3];     // per corner
+  BitModel cache_pos[3][8];  // per corner, 3-level bit tree (nodes 1..7)
 };
 
 inline int sign_context(int64_t v) { return v == 0 ? 0 : (v > 0 ? 1 : 2); }
@@ -114,11 +118,32 @@ bool code_base(C& c, ChunkModels& M, uint32_t vertex_count, std::vector<Tri>& tr
   IntModels& mi = M.kinds[kBaseIndex];
   c.stream(Stream::BaseConnectivity);
   int64_t next_new = 0;  // 1 + the largest index so far
+  // Move-to-front cache of the most recently used vertices: consecutive triangles of
+  // any locally coherent order share vertices, which then cost a few bits.
+  uint32_t cache[kBaseCacheSize];
+  int cached = 0;
   for (Tri& t : tris) {
     for (int k = 0; k < 3; ++k) {
-      const int64_t r = code_int(c, mi, k, 0, 0, int64_t(t[k]) - next_new, kMaxOrderBase, &bad);
-      const int64_t x = next_new + r;
-      if (bad || x < 0 || x >= int64_t(vertex_count)) return false;
+      int pos = 0;
+      while (pos < cached && cache[pos] != t[k]) ++pos;  // encoder side
+      const int hit = c.bit(M.cache_hit[k], pos < cached);
+      int64_t x;
+      if (hit) {
+        int node = 1;
+        for (int level = 2; level >= 0; --level) node = 2 * node + c.bit(M.cache_pos[k][node], (pos >> level) & 1);
+        pos = node - 8;
+        if (pos >= cached) return false;
+        x = cache[pos];
+      } else {
+        const int64_t r = code_int(c, mi, k, 0, 0, int64_t(t[k]) - next_new, kMaxOrderBase, &bad);
+        x = next_new + r;
+        if (bad || x < 0 || x >= int64_t(vertex_count)) return false;
+        for (int j = 0; j < cached; ++j)
+          if (cache[j] == uint32_t(x)) return false;  // a cached vertex must be coded as a hit
+        pos = cached < kBaseCacheSize ? cached++ : kBaseCacheSize - 1;
+      }
+      for (int j = pos; j > 0; --j) cache[j] = cache[j - 1];
+      cache[0] = uint32_t(x);
       t[k] = uint32_t(x);
       if (x >= next_new) next_new = x + 1;
     }
