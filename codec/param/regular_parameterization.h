@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 
+#include "codec/param/base_charts.h"
 #include "codec/param/parameterization.h"
 #include "format/refine.h"
 
@@ -32,12 +33,9 @@ class RegularParameterization final : public Parameterization {
   const ParamStats& stats() const override { return stats_; }
 
  private:
-  bool hinge_chart(uint32_t face, Chart* chart) const;
-  bool star_chart(uint32_t vertex, Chart* chart) const;
-
   Mesh base_, input_;
   LevelTopology base_topo_;
-  std::vector<std::vector<uint32_t>> vertex_faces_;  // base vertex -> incident base faces, in fan order
+  BaseCharts charts_;  // hinge / fan / tree charts of the base, shared with MAPS
   std::vector<std::array<std::array<double, 3>, 3>> tri_corner_bary_;  // input triangle corners in its base face
   std::vector<uint32_t> base_origin_;
   std::vector<ParamPoint> vertex_params_;

@@ -35,8 +35,13 @@ int auto_levels(size_t base_triangles, size_t input_triangles) {
 
 namespace {
 
+// Uniform quantizer with a dead zone: |x| rounds up from `offset` of a step (0.5 is
+// plain rounding; less zeroes more small coefficients, which the entropy coder sells
+// cheaply, at a small distortion cost).
+double g_rounding_offset = 0.5;
 int32_t quantize(double x, double step) {
-  const double q = std::nearbyint(x / step);
+  const double a = std::floor(std::fabs(x) / step + g_rounding_offset);
+  const double q = std::copysign(a, x);
   const double lim = 1073741823.0;  // 2^30 - 1: far beyond any sane coefficient
   return static_cast<int32_t>(std::fmax(-lim, std::fmin(lim, q)));
 }
@@ -56,6 +61,7 @@ double now_seconds() {
 bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshOptions& opt, RemeshResult* out,
             std::string* error) {
   const double t_start = now_seconds();
+  g_rounding_offset = opt.rounding_offset;
   const Mesh& input = param.input();
   const Mesh& base = param.base();
   const double diag = bounding_box(input.positions).diagonal();
@@ -118,6 +124,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     const int side = std::clamp(static_cast<int>(std::ceil(2 * std::sqrt(ratio))), opt.min_quadrature_side,
                                 opt.max_quadrature_side);
     SolveStats ss;
+    std::vector<uint8_t> coded_normal(E, 0);  // odd vertices coded as a scalar
     if (opt.method == RemeshMethod::VVM) {
       q.params.even = EvenUpdate::Vector;
       q.params.odd = OddCoding::AllVector;
@@ -159,12 +166,21 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
       }
       for (uint32_t e = 0; e < E; ++e) {
         if (pr.normal[e]) {
+          coded_normal[e] = 1;
           q.odd_scalar[e] = quantize(c[V + e], s);
         } else {
-          q.non_normal[e] = 1;
           const Vec3 target = origin[V + e] + dir[V + e] * c[V + e];
-          q.odd_vector[e] = quantize_in_frame(target - pred.point[e], pred.normal[e], pred.tangent[e], s, ts);
-          ++st.non_normal;
+          const IVec3 v = quantize_in_frame(target - pred.point[e], pred.normal[e], pred.tangent[e], s, ts);
+          if (v[1] == 0 && v[2] == 0) {
+            // Its tangential part is below the quantizer's resolution: a scalar says the
+            // same, and a rare flag costs more than the vector saves.
+            q.odd_scalar[e] = v[0];
+            coded_normal[e] = 1;
+          } else {
+            q.non_normal[e] = 1;
+            q.odd_vector[e] = v;
+            ++st.non_normal;
+          }
         }
       }
     }
@@ -179,7 +195,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     U = std::move(FU);
 
     std::vector<uint8_t> kind(FV, 0);
-    for (uint32_t e = 0; e < E; ++e) kind[V + e] = pr.normal[e] && opt.method != RemeshMethod::VVM ? 1 : 2;
+    for (uint32_t e = 0; e < E; ++e) kind[V + e] = coded_normal[e] ? 1 : 2;
     out->vertex_kind.push_back(std::move(kind));
     out->levels.push_back(Mesh{geom.positions, topo.triangles});
     st.vertices = FV;
