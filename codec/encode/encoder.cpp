@@ -26,8 +26,16 @@ bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, E
                std::string* error) {
   RemeshOptions ro = opt.remesh;
   if (!opt.explicit_steps) {
+    // Level l of L gets step * ratio^(L-l): the few coarse coefficients are worth a finer
+    // step, since every finer level is predicted from them (bunny, INM, 70 dB: 1.0 ->
+    // 0.8 saves 10 % of the bits; 0.65 and 0.5 save less).
+    const int L = ro.levels > 0 ? ro.levels
+                                : auto_levels(in.param->base().triangles.size(), in.input().triangles.size());
+    ro.levels = L;
     ro.step = step;
     ro.level_steps.clear();
+    for (int l = 1; l <= L; ++l) ro.level_steps.push_back(step * std::pow(opt.coarse_step_ratio, L - l));
+    ro.base_step = ro.level_steps.front();
   }
   ro.verbose = opt.verbose;
   if (!remesh(*in.param, *in.bvh, ro, &out->remesh, error)) return false;

@@ -16,6 +16,7 @@ struct EncodeOptions {
   RemeshOptions remesh;       // method, levels, aperture; steps are set from quality unless
   bool explicit_steps = false;  // explicit_steps (remesh.step / level_steps used as given)
   double quality = 75;        // 0..100
+  double coarse_step_ratio = 0.8;  // step of level l = finest step * ratio^(L - l)
   double target_psnr = 0;     // > 0: search the step that reaches this PSNR (dB)
   uint64_t target_size = 0;   // > 0: search the finest quality within this many bytes
   size_t distance_samples = 200000;  // for target searches and per-level stats

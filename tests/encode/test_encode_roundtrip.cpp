@@ -56,3 +56,25 @@ TEST_CASE("target PSNR search reaches the target") {
   CHECK(r.psnr >= 60);
   CHECK(r.psnr < 66);  // and not far beyond it: the search minimizes size
 }
+
+TEST_CASE("on a real CAD mesh, PSNR rises with quality and low quality stays sane") {
+  PreparedInput in;
+  std::string err;
+  REQUIRE(prepare_input(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj", PrepareOptions{}, &in, &err));
+  double prev_psnr = 0;
+  size_t prev_bytes = 0;
+  for (double q : {5.0, 25.0, 45.0}) {
+    CAPTURE(q);
+    EncodeOptions opt;
+    opt.quality = q;
+    opt.level_errors = true;
+    EncodeResult r;
+    REQUIRE(encode_mesh(in, opt, &r, &err));
+    CHECK(r.psnr > 38);  // a broken stream or remesh lands far below (a few % Hausdorff)
+    CHECK(r.psnr > prev_psnr - 0.3);
+    CHECK(r.bytes.size() > prev_bytes);
+    for (const Vec3& p : r.remesh.levels.back().positions) REQUIRE(is_finite(p));
+    prev_psnr = r.psnr;
+    prev_bytes = r.bytes.size();
+  }
+}
