@@ -21,7 +21,7 @@ inline std::string json_string(const std::string& s) {
 inline std::string json_number(double x) {
   if (!std::isfinite(x)) return "null";
   char b[32];
-  std::snprintf(b, sizeof b, "%.9g", x);
+  std::snprintf(b, sizeof b, "%.17g", x);
   return b;
 }
 

@@ -25,11 +25,14 @@
 #include "codec/baseline/svg_plot.h"
 #include "codec/encode/encoder.h"
 #include "codec/geometry/distance.h"
+#include "common/cli.h"
 #include "common/json.h"
 #include "common/mesh_io.h"
 #include "format/nmsh_decoder.h"
 
 using namespace nmsh;
+using cli::fail;
+using cli::number;
 namespace fs = std::filesystem;
 
 namespace {
@@ -76,18 +79,6 @@ void usage() {
       "  --quiet            no progress on stderr (progress is on by default: runs are long)\n"
       "  -h, --help         this help\n",
       kDefaultQualities, kDefaultLevels, kDefaultDracoBits, kDefaultDracoLevels, kDefaultRuns, kDefaultSamples);
-}
-
-[[noreturn]] void fail(const std::string& msg) {
-  std::fprintf(stderr, "nmbench: error: %s\n", msg.c_str());
-  std::exit(1);
-}
-
-double number(const std::string& opt, const std::string& v) {
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end || !std::isfinite(x)) fail(opt + " needs a number, got '" + v + "'");
-  return x;
 }
 
 std::vector<std::string> split(const std::string& s) {
@@ -716,6 +707,7 @@ bool write_text(const fs::path& p, const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::program_name() = "nmbench";
   Config c;
   std::string qualities = kDefaultQualities, levels = kDefaultLevels, bits = kDefaultDracoBits,
               cls = kDefaultDracoLevels, out_dir = "nmbench-out";

@@ -11,15 +11,12 @@
 #include "codec/geometry/distance.h"
 #include "common/mesh_io.h"
 #include "format/nmsh_decoder.h"
+#include "common/cli.h"
 
 using namespace nmsh;
+using cli::fail;
 
 namespace {
-
-[[noreturn]] void fail(const std::string& msg) {
-  std::fprintf(stderr, "nmdemo: error: %s\n", msg.c_str());
-  std::exit(1);
-}
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -35,6 +32,7 @@ std::string stem(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::program_name() = "nmdemo";
   std::string input = "corpus/fandisk.obj", out_dir = "out";
   EncodeOptions opt;
   opt.quality = 60;

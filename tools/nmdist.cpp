@@ -11,6 +11,7 @@
 #include "codec/geometry/distance.h"
 #include "codec/mesh/validate.h"
 #include "common/mesh_io.h"
+#include "common/json.h"
 
 using namespace nmsh;
 
@@ -53,31 +54,6 @@ bool parse_u64(const char* s, uint64_t& out) {
   if (errno || *end) return false;
   out = v;
   return true;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
-}
-
-// JSON has no infinity: non-finite numbers are printed as null.
-std::string json_number(double x) {
-  if (!std::isfinite(x)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
 }
 
 std::string json_directed(const DirectedDistance& d) {

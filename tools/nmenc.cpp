@@ -7,9 +7,12 @@
 #include <unistd.h>
 
 #include "codec/encode/encoder.h"
+#include "common/cli.h"
 #include "common/json.h"
 
 using namespace nmsh;
+using cli::fail;
+using cli::number;
 
 namespace {
 
@@ -37,21 +40,10 @@ void usage() {
       kDefaultQuality);
 }
 
-[[noreturn]] void fail(const std::string& msg) {
-  std::fprintf(stderr, "nmenc: error: %s\n", msg.c_str());
-  std::exit(1);
-}
-
-double number(const std::string& opt, const std::string& v) {
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end) fail(opt + " needs a number, got '" + v + "'");
-  return x;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::program_name() = "nmenc";
   std::string input, output, stats_path;
   EncodeOptions opt;
   opt.quality = kDefaultQuality;

@@ -10,10 +10,12 @@
 #include "codec/encode/pipeline.h"
 #include "codec/geometry/distance.h"
 #include "codec/remesh/remesher.h"
+#include "common/cli.h"
 #include "common/json.h"
 #include "common/mesh_io.h"
 
 using namespace nmsh;
+using cli::fail;
 
 namespace {
 
@@ -36,11 +38,6 @@ void usage() {
       "  -h, --help         this help\n");
 }
 
-[[noreturn]] void fail(const std::string& msg) {
-  std::fprintf(stderr, "nmremesh: error: %s\n", msg.c_str());
-  std::exit(1);
-}
-
 std::string level_path(const std::string& out, int level) {
   const size_t dot = out.rfind('.');
   const std::string stem = dot == std::string::npos ? out : out.substr(0, dot);
@@ -51,6 +48,7 @@ std::string level_path(const std::string& out, int level) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::program_name() = "nmremesh";
   std::string input, output, stats_path;
   RemeshOptions ropt;
   PrepareOptions popt;

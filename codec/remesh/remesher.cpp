@@ -125,7 +125,11 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
                                 opt.max_quadrature_side);
     SolveStats ss;
     std::vector<uint8_t> coded_normal(E, 0);  // odd vertices coded as a scalar
-    if (opt.method == RemeshMethod::VVM) {
+    // VNM may be limited to the finest levels (interpolating below them).
+    const RemeshMethod method =
+        opt.method == RemeshMethod::VNM && opt.vnm_levels > 0 && level <= L - opt.vnm_levels ? RemeshMethod::INM
+                                                                                            : opt.method;
+    if (method == RemeshMethod::VVM) {
       q.params.even = EvenUpdate::Vector;
       q.params.odd = OddCoding::AllVector;
       std::vector<Vec3> origin(FV), c(FV, Vec3{});
@@ -158,7 +162,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
         origin[V + e] = pr.normal[e] ? pred.point[e] : pr.point[e];
         c[V + e] = pr.normal[e] ? pr.t[e] : 0.0;
       }
-      if (opt.method == RemeshMethod::VNM) {
+      if (method == RemeshMethod::VNM) {
         q.params.even = EvenUpdate::Scalar;
         solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss);
         q.even_scalar.resize(V);
@@ -200,7 +204,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     out->levels.push_back(Mesh{geom.positions, topo.triangles});
     st.vertices = FV;
     st.triangles = topo.triangles.size();
-    if (opt.method == RemeshMethod::VVM) st.non_normal = E;
+    if (method == RemeshMethod::VVM) st.non_normal = E;
     st.seconds = now_seconds() - t0;
     if (opt.verbose)
       std::fprintf(stderr, "level %d: %zu vertices, %zu non-normal, %zu no-chart, %zu skipped, cg %d, %.2fs\n", level,
