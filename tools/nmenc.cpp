@@ -30,6 +30,8 @@ void usage() {
       "  --method M          inm | vnm | vvm (default vnm)\n"
       "  --levels N          refinement levels (default 0 = automatic)\n"
       "  --aperture A        pierce aperture, fraction of the edge (default 0.2)\n"
+      "  --vnm-levels N      vnm: variational on the finest N levels, interpolating below\n"
+      "                      (default 1; 0 = every level, as in the paper)\n"
       "  --base-size N       target base-mesh vertices (default 0 = automatic)\n"
       "  --step S            expert: quantization step in model units (overrides -q)\n"
       "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
@@ -64,6 +66,7 @@ int main(int argc, char** argv) {
     else if (a == "--method") { if (!parse_method(value(), &opt.remesh.method)) fail("--method must be inm, vnm or vvm"); }
     else if (a == "--levels") opt.remesh.levels = static_cast<int>(number(a, value()));
     else if (a == "--aperture") opt.remesh.aperture = number(a, value());
+    else if (a == "--vnm-levels") opt.vnm_levels = static_cast<int>(number(a, value()));
     else if (a == "--base-size") popt.param.target_base_vertices = static_cast<int>(number(a, value()));
     else if (a == "--step") { opt.remesh.step = number(a, value()); opt.explicit_steps = true; }
     else if (a == "--stats") stats_path = value();
@@ -77,6 +80,7 @@ int main(int argc, char** argv) {
   if (output.empty()) fail("no output: give -o OUT.nmsh (or -o - for stdout)");
   if (opt.quality < 0 || opt.quality > 100) fail("-q must be in 0..100");
   if (opt.remesh.levels < 0 || opt.remesh.levels > 10) fail("--levels must be 0..10");
+  if (opt.vnm_levels < 0) fail("--vnm-levels must be >= 0");
   if (!(opt.remesh.aperture > 0 && opt.remesh.aperture <= 1)) fail("--aperture must be in (0, 1]");
   if (opt.explicit_steps && !(opt.remesh.step > 0)) fail("--step must be positive");
   if (opt.target_psnr < 0 || (opt.target_psnr > 0 && opt.target_size > 0))

@@ -25,6 +25,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, EncodeResult* out,
                std::string* error) {
   RemeshOptions ro = opt.remesh;
+  ro.vnm_levels = opt.vnm_levels;
   if (!opt.explicit_steps) {
     // Level l of L gets step * ratio^(L-l): the few coarse coefficients are worth a finer
     // step, since every finer level is predicted from them (bunny, INM, 70 dB: 1.0 ->

@@ -17,6 +17,9 @@ struct EncodeOptions {
   bool explicit_steps = false;  // explicit_steps (remesh.step / level_steps used as given)
   double quality = 75;        // 0..100
   double coarse_step_ratio = 0.8;  // step of level l = finest step * ratio^(L - l)
+  // VNM on the finest N levels only, INM below (0: every level, as in the paper).
+  // Horse, 70 / 78 dB: every level 1.17 / 2.60 bits per vertex, finest only 1.11 / 2.28.
+  int vnm_levels = 1;
   double target_psnr = 0;     // > 0: search the step that reaches this PSNR (dB)
   uint64_t target_size = 0;   // > 0: search the finest quality within this many bytes
   size_t distance_samples = 200000;  // for target searches and per-level stats

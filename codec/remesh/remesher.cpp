@@ -51,6 +51,57 @@ IVec3 quantize_in_frame(const Vec3& v, const Vec3& n, const Vec3& t, double step
   return {quantize(dot(v, n), step), quantize(dot(v, t), tstep), quantize(dot(v, u), tstep)};
 }
 
+// The base mesh as the stream codes it best: triangles in breadth-first order over edge
+// adjacency (each component from its first triangle), vertices numbered by first use,
+// so the base connectivity coder mostly sees recently used vertices. The pyramid never
+// refers to the parameterization's face numbers, only to parameter points.
+Mesh base_in_coding_order(const Mesh& base, std::vector<uint32_t>* order) {
+  const size_t F = base.triangles.size(), V = base.positions.size();
+  LevelTopology topo;
+  std::string err;
+  std::vector<uint32_t> tri_order;
+  if (build_base_topology(base.triangles, static_cast<uint32_t>(V), &topo, &err)) {
+    std::vector<uint8_t> seen(F, 0);
+    for (uint32_t start = 0; start < F; ++start) {
+      if (seen[start]) continue;
+      seen[start] = 1;
+      size_t head = tri_order.size();
+      tri_order.push_back(start);
+      while (head < tri_order.size()) {
+        const uint32_t t = tri_order[head++];
+        for (int k = 0; k < 3; ++k) {
+          const auto ef = topo.edge_faces[topo.face_edges[t][k]];
+          const uint32_t g = ef[0] == t ? ef[1] : ef[0];
+          if (g != kNoFace && !seen[g]) {
+            seen[g] = 1;
+            tri_order.push_back(g);
+          }
+        }
+      }
+    }
+  } else {
+    for (uint32_t t = 0; t < F; ++t) tri_order.push_back(t);  // the caller reports the error
+  }
+  std::vector<uint32_t> new_of(V, UINT32_MAX);
+  order->clear();
+  Mesh out;
+  for (uint32_t t : tri_order) {
+    Tri tri = base.triangles[t];
+    for (uint32_t& v : tri) {
+      if (new_of[v] == UINT32_MAX) {
+        new_of[v] = static_cast<uint32_t>(order->size());
+        order->push_back(v);
+      }
+      v = new_of[v];
+    }
+    out.triangles.push_back(tri);
+  }
+  for (uint32_t v = 0; v < V; ++v)
+    if (new_of[v] == UINT32_MAX) order->push_back(v);  // unused vertex: keep it, last
+  for (uint32_t v : *order) out.positions.push_back(base.positions[v]);
+  return out;
+}
+
 double now_seconds() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
@@ -63,19 +114,20 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
   const double t_start = now_seconds();
   g_rounding_offset = opt.rounding_offset;
   const Mesh& input = param.input();
-  const Mesh& base = param.base();
   const double diag = bounding_box(input.positions).diagonal();
   if (!(diag > 0)) {
     *error = "input has an empty bounding box";
     return false;
   }
-  const int L = opt.levels > 0 ? opt.levels : auto_levels(base.triangles.size(), input.triangles.size());
+  const int L = opt.levels > 0 ? opt.levels : auto_levels(param.base().triangles.size(), input.triangles.size());
   auto step_of = [&](int level) {  // level >= 1
     if (!opt.level_steps.empty()) return opt.level_steps[std::min<size_t>(level - 1, opt.level_steps.size() - 1)];
     return opt.step > 0 ? opt.step : 1e-7 * diag;
   };
 
-  // Level 0: the base mesh, quantized on a grid.
+  // Level 0: the base mesh in coding order, quantized on a grid.
+  std::vector<uint32_t> base_order;  // new base vertex -> parameterization's base vertex
+  const Mesh base = base_in_coding_order(param.base(), &base_order);
   QuantizedPyramid& P = out->pyramid;
   P = QuantizedPyramid{};
   P.base.step = opt.base_step > 0 ? opt.base_step : step_of(1);
@@ -90,7 +142,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
   LevelGeometry geom;
   reconstruct_base(P.base, topo, &geom);
   std::vector<ParamPoint> U(base.positions.size());
-  for (size_t i = 0; i < U.size(); ++i) U[i] = param.vertex_params()[param.base_vertex_origin()[i]];
+  for (size_t i = 0; i < U.size(); ++i) U[i] = param.vertex_params()[param.base_vertex_origin()[base_order[i]]];
 
   out->levels.assign(1, Mesh{geom.positions, topo.triangles});
   out->vertex_kind.assign(1, std::vector<uint8_t>(geom.positions.size(), 0));
