@@ -7,6 +7,7 @@
 #include <string>
 #include <sys/stat.h>
 
+#include "codec/baseline/draco_codec.h"
 #include "codec/encode/encoder.h"
 #include "codec/geometry/distance.h"
 #include "common/mesh_io.h"
@@ -128,5 +129,20 @@ int main(int argc, char** argv) {
   }
   std::printf("decode time, all levels: %.1f ms; levels written to %s/%s.L*.ply\n", 1000 * decode_seconds,
               out_dir.c_str(), stem(input).c_str());
+
+  // The baseline, measured the same way: Draco 1.5.5, positions only, -cl 10.
+  std::printf("\nDraco (positions only, -cl 10), same distance:\n");
+  std::printf("   qp      bytes  bits/vertex    RMS %%  Hausdorff %%  PSNR dB  decode ms\n");
+  for (int qp : {7, 8, 10, 12}) {
+    std::vector<uint8_t> drc;
+    Mesh back;
+    double enc_s = 0, dec_s = 0;
+    if (!draco_encode(R, DracoSettings{qp, 10}, &drc, &enc_s, &err) ||
+        !draco_decode(drc.data(), drc.size(), &back, &dec_s, &err))
+      fail("draco: " + err);
+    const DistanceReport d = reference.measure(back);
+    std::printf("%5d %10zu %12.3f %9.4f %12.4f %8.2f %10.2f\n", qp, drc.size(), 8.0 * drc.size() / R.positions.size(),
+                100 * d.rms, 100 * d.hausdorff, d.psnr, 1000 * dec_s);
+  }
   return 0;
 }
