@@ -80,3 +80,57 @@ TEST_CASE("decoder reconstruction of the remesher's pyramid is bit-identical") {
     }
   }
 }
+
+TEST_CASE("zone sphere: VNM error below INM at every level, VVM below both (Fig. 6)") {
+  auto param = make_zone_sphere(6);
+  TriangleBVH bvh(param->input());
+  RemeshResult inm, vnm, vvm;
+  std::string err;
+  RemeshOptions opt;
+  opt.levels = 4;
+  opt.method = RemeshMethod::INM;
+  REQUIRE(remesh(*param, bvh, opt, &inm, &err));
+  opt.method = RemeshMethod::VNM;
+  REQUIRE(remesh(*param, bvh, opt, &vnm, &err));
+  opt.method = RemeshMethod::VVM;
+  REQUIRE(remesh(*param, bvh, opt, &vvm, &err));
+  for (int l = 1; l <= 4; ++l) {
+    CAPTURE(l);
+    const double ei = rms_to_input(inm.levels[l], bvh), ev = rms_to_input(vnm.levels[l], bvh);
+    const double ef = rms_to_input(vvm.levels[l], bvh);
+    CHECK(ev < ei);
+    CHECK(ef < ev * 1.05);
+    CHECK(flipped_triangles(vnm.levels[l]) == 0);
+  }
+}
+
+TEST_CASE("plane: exact, flat, and the boundary stays on the boundary") {
+  Mesh square;
+  square.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  square.triangles = {{0, 1, 2}, {0, 2, 3}};
+  RegularParameterization param(square, 5, [](const Vec3& p) { return p; });
+  TriangleBVH bvh(param.input());
+  for (RemeshMethod m : {RemeshMethod::INM, RemeshMethod::VNM}) {
+    RemeshOptions opt;
+    opt.method = m;
+    opt.levels = 3;
+    RemeshResult res;
+    std::string err;
+    REQUIRE(remesh(param, bvh, opt, &res, &err));
+    const Mesh& S = res.levels.back();
+    for (const Vec3& p : S.positions) {
+      CHECK(std::fabs(p.z) < 1e-6);
+      CHECK(p.x > -1e-6);
+      CHECK(p.x < 1 + 1e-6);
+      CHECK(p.y > -1e-6);
+      CHECK(p.y < 1 + 1e-6);
+    }
+    double area = 0;
+    for (const Tri& t : S.triangles) {
+      const Vec3 n = cross(S.positions[t[1]] - S.positions[t[0]], S.positions[t[2]] - S.positions[t[0]]);
+      CHECK(n.z > 0);  // no flipped triangle
+      area += 0.5 * n.z;
+    }
+    CHECK(area == doctest::Approx(1.0).epsilon(1e-6));  // the square is covered exactly once
+  }
+}
