@@ -2,6 +2,8 @@
 // what the encoder reconstructed, level by level, for every method.
 #include <doctest/doctest.h>
 
+#include <cstdio>
+
 #include "codec/encode/encoder.h"
 #include "format/nmsh_decoder.h"
 
@@ -76,5 +78,44 @@ TEST_CASE("on a real CAD mesh, PSNR rises with quality and low quality stays san
     for (const Vec3& p : r.remesh.levels.back().positions) REQUIRE(is_finite(p));
     prev_psnr = r.psnr;
     prev_bytes = r.bytes.size();
+  }
+}
+
+TEST_CASE("every corpus mesh: the decoder rebuilds the encoder's levels bit for bit") {
+  std::vector<std::string> paths = {std::string(NMSH_CORPUS_DIR) + "/fandisk.obj",
+                                    std::string(NMSH_CORPUS_DIR) + "/spot.obj",
+                                    std::string(NMSH_CORPUS_DIR) + "/fertility.off"};
+  // Larger real meshes when the shared corpus is there (skipped cleanly otherwise).
+  for (const char* name : {"rocker-arm.obj", "camelhead.off", "bunny70k.ply"}) {
+    const std::string p = std::string(NMSH_SHARED_CORPUS_DIR) + "/" + name;
+    if (FILE* f = std::fopen(p.c_str(), "rb")) {
+      std::fclose(f);
+      paths.push_back(p);
+    } else {
+      MESSAGE("skipping " << p << " (shared corpus not present)");
+    }
+  }
+  for (const std::string& path : paths) {
+    CAPTURE(path);
+    PreparedInput in;
+    std::string err;
+    REQUIRE(prepare_input(path, PrepareOptions{}, &in, &err));
+    EncodeOptions opt;
+    opt.quality = 55;
+    EncodeResult res;
+    REQUIRE(encode_mesh(in, opt, &res, &err));
+    NmshStreamDecoder dec;
+    NmshResult r = dec.append(res.bytes.data(), res.bytes.size());
+    int levels_seen = 0;
+    for (; r.status != NmshStatus::Finished; r = dec.append(nullptr, 0)) {
+      REQUIRE(r.status != NmshStatus::Error);
+      REQUIRE(r.status != NmshStatus::NeedMoreData);
+      if (r.status != NmshStatus::LevelReady) continue;
+      const Mesh& want = res.remesh.levels[r.level];
+      CHECK(dec.triangles() == want.triangles);
+      CHECK(dec.positions() == want.positions);
+      ++levels_seen;
+    }
+    CHECK(levels_seen == static_cast<int>(res.remesh.levels.size()));
   }
 }
