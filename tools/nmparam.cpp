@@ -28,12 +28,17 @@ const char* kUsage =
     "  --json               print one JSON object on stdout: folds, unmapped_vertices,\n"
     "                       base_vertices, base_faces, seconds, distortion (median, p95, max,\n"
     "                       before/after smoothing; sigma_max/sigma_min per input triangle),\n"
-    "                       euler characteristics, boundary loops, peak_rss_mb, ...\n"
+    "                       stretch and area distortion in face units (stretch_l2, stretch_linf_*,\n"
+    "                       area_*, *_before), euler characteristics, boundary loops, peak_rss_mb, ...\n"
     "  --base-out FILE      write the base mesh (format from the extension)\n"
     "  --patches-out FILE   write the input as PLY with per-vertex colours by base face\n"
     "  --base-size N        stop simplifying at N base vertices (default 0: automatic, stop\n"
     "                       where the guards stop)\n"
     "  --smooth-iterations N  relaxation sweeps after simplification (default 10; 0: none)\n"
+    "  --stretch-rounds N   rounds of stretch-minimizing relaxation after the smoothing\n"
+    "                       (default 4; 0: none)\n"
+    "  --max-area-ratio R   no base face larger than R x the mean base face area when it is\n"
+    "                       created (default 3; 0: no limit)\n"
     "  --feature-angle DEG  dihedral angle above which an edge is a feature kept on base\n"
     "                       edges (default 60; 0: no features)\n"
     "  -v                   progress of the simplification on stderr\n"
@@ -128,6 +133,14 @@ int main(int argc, char** argv) {
         return fail("--smooth-iterations needs an integer in [0, 100000]");
       opt.smooth_iterations = int(n);
       opt.smooth = n > 0;
+    } else if (a == "--stretch-rounds") {
+      long n;
+      if (!parse_int(value("--stretch-rounds"), 0, 1000, n)) return fail("--stretch-rounds needs an integer in [0, 1000]");
+      opt.stretch_rounds = int(n);
+    } else if (a == "--max-area-ratio") {
+      double d;
+      if (!parse_double(value("--max-area-ratio"), d) || d < 0) return fail("--max-area-ratio needs a number >= 0");
+      opt.max_base_area_ratio = d;
     } else if (a == "--feature-angle") {
       double d;
       if (!parse_double(value("--feature-angle"), d) || d < 0 || d > 180)
@@ -196,6 +209,24 @@ int main(int argc, char** argv) {
     add("distortion_median", num(st.distortion_median));
     add("distortion_p95", num(st.distortion_p95));
     add("distortion_max", num(st.distortion_max));
+    add("stretch_measure", quoted("face units (every base face the same area); per input triangle singular values "
+                                  "G >= g of parameter -> surface, area = G*g; quantiles weighted by 3D area"));
+    add("stretch_l2_before", num(st.stretch_l2_before));
+    add("stretch_linf_p99_before", num(st.stretch_linf_p99_before));
+    add("area_p99_before", num(st.area_p99_before));
+    add("area_over4_before", num(st.area_over4_before));
+    add("stretch_l2", num(st.stretch_l2));
+    add("stretch_linf_median", num(st.stretch_linf_median));
+    add("stretch_linf_p99", num(st.stretch_linf_p99));
+    add("stretch_linf_max", num(st.stretch_linf_max));
+    add("area_median", num(st.area_median));
+    add("area_p99", num(st.area_p99));
+    add("area_max", num(st.area_max));
+    add("area_over4", num(st.area_over4));
+    add("stretch_seconds", num(st.stretch_seconds));
+    add("area_guard_fallback", st.area_guard_fallback ? "true" : "false");
+    add("area_ratio_used", num(st.area_ratio_used));
+    add("area_guard_off_lines", st.area_guard_off_lines ? "true" : "false");
     add("euler_input", std::to_string(chi_in));
     add("euler_base", base_ok ? std::to_string(brep.euler_characteristic) : "null");
     add("boundary_loops_input", std::to_string(vrep.boundary_loops));
@@ -211,6 +242,11 @@ int main(int argc, char** argv) {
                 "median %.3f p95 %.3f max %.3g after\n",
                 st.distortion_median_before, st.distortion_p95_before, st.distortion_max_before, st.distortion_median,
                 st.distortion_p95, st.distortion_max);
+    std::printf("stretch (face units): L2 %.3f, Linf median %.2f p99 %.2f max %.3g, area median %.2f p99 %.2f, "
+                "area > 4 on %.2f%% of the surface; before relaxation: L2 %.3f, Linf p99 %.2f, area p99 %.2f, > 4 %.2f%%\n",
+                st.stretch_l2, st.stretch_linf_median, st.stretch_linf_p99, st.stretch_linf_max, st.area_median,
+                st.area_p99, 100 * st.area_over4, st.stretch_l2_before, st.stretch_linf_p99_before, st.area_p99_before,
+                100 * st.area_over4_before);
     std::printf("euler characteristic input %ld base %d, boundary loops input %zu base %zu, peak RSS %.0f MB\n", chi_in,
                 brep.euler_characteristic, vrep.boundary_loops, brep.boundary_loops, rss_mb);
   }

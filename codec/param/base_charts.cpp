@@ -771,10 +771,14 @@ bool triangle_chart_image(const BaseCharts& charts, const ParamPoint pts[3], uin
   // A corner at a base vertex w: the fan around w, opening CCW from the next vertex's face
   // to the previous one's, as the triangle does (a hinge chart could reach the other
   // vertices around the wrong side of w).
+  // With corners at two or three base vertices, the first whose fan gives a positive
+  // image wins (another corner's fan can run around the wrong side of a thin triangle
+  // along a base edge); if none does, the first fan found, as before.
   bool found = false;
   int corner = -1;
   uint32_t corner_vertex = BaseCharts::kNone;
-  for (int i = 0; i < 3 && !found; ++i) {
+  Chart first_fan;
+  for (int i = 0; i < 3; ++i) {
     const ParamPoint& p = pts[i];
     int nz = 0, nzi = 0;
     for (int k = 0; k < 3; ++k) {
@@ -785,9 +789,19 @@ bool triangle_chart_image(const BaseCharts& charts, const ParamPoint pts[3], uin
     }
     if (nz != 2) continue;
     const ParamPoint rest[2] = {pts[(i + 1) % 3], pts[(i + 2) % 3]};
-    found = charts.fan_chart(charts.tri(p.face)[nzi], rest, 2, ch, true);
     if (corner < 0) corner = i, corner_vertex = charts.tri(p.face)[nzi];
+    if (!charts.fan_chart(charts.tri(p.face)[nzi], rest, 2, ch, true)) continue;
+    std::array<Vec2, 3> y;
+    bool all = true;
+    for (int k = 0; k < 3 && all; ++k) all = chart_position(charts, *ch, pts[k], &y[k]);
+    if (all && orient2(y[0], y[1], y[2]) > 0) {
+      *center = BaseCharts::kNone;
+      *x = y;
+      return true;
+    }
+    if (!found) first_fan = *ch, found = true;
   }
+  if (found) *ch = first_fan;
   // The other vertices reach beyond the star of the corner: its fan plus one ring.
   if (!found && corner >= 0) found = charts.fan_ring_chart(corner_vertex, pts[(corner + 1) % 3], pts, 3, ch);
   *center = BaseCharts::kNone;

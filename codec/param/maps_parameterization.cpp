@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "codec/param/param_smoothing.h"
+#include "codec/param/param_stretch.h"
 
 namespace nmsh {
 namespace {
@@ -61,6 +62,24 @@ bool MapsParameterization::triangle_image(uint32_t t, uint32_t* center, std::arr
   return triangle_chart_image(charts_, pts, center, x, fan);
 }
 
+size_t MapsParameterization::count_folds(bool fixed_only) const {
+  size_t folds = 0;
+  Chart scratch;
+  std::vector<uint8_t> fixed;
+  if (fixed_only) {
+    fixed = constrained_;
+    for (uint32_t o : origin_) fixed[o] = 1;
+  }
+  for (uint32_t t = 0; t < input_.triangles.size(); ++t) {
+    const Tri& tr = input_.triangles[t];
+    if (fixed_only && !(fixed[tr[0]] && fixed[tr[1]] && fixed[tr[2]])) continue;
+    uint32_t c;
+    std::array<Vec2, 3> x;
+    if (triangle_image(t, &c, &x, &scratch) && !(orient2(x[0], x[1], x[2]) > 0)) ++folds;
+  }
+  return folds;
+}
+
 void MapsParameterization::measure_distortion(double* median, double* p95, double* max) const {
   std::vector<double> r;
   r.reserve(input_.triangles.size());
@@ -86,19 +105,29 @@ void MapsParameterization::measure_distortion(double* median, double* p95, doubl
 
 void MapsParameterization::finish(const ParamOptions& opt) {
   measure_distortion(&stats_.distortion_median_before, &stats_.distortion_p95_before, &stats_.distortion_max_before);
+  {
+    const StretchStats s = measure_stretch(input_, charts_, params_);
+    stats_.stretch_l2_before = s.l2, stats_.stretch_linf_p99_before = s.linf_p99;
+    stats_.area_p99_before = s.area_p99, stats_.area_over4_before = s.area_over4_fraction;
+  }
   const auto t0 = Clock::now();
+  std::vector<uint8_t> fixed = constrained_;
+  for (uint32_t o : origin_) fixed[o] = 1;
   if (opt.smooth && opt.smooth_iterations > 0) {
-    std::vector<uint8_t> fixed = constrained_;
-    for (uint32_t o : origin_) fixed[o] = 1;
     const SmoothingReport rep = smooth_parameterization(input_, charts_, fixed, opt.smooth_iterations, params_);
     if (opt.verbose) std::fprintf(stderr, "maps: smoothing %d sweeps, %zu moves\n", rep.sweeps, rep.moves);
   }
   stats_.smooth_seconds = seconds_since(t0);
+  const auto ts = Clock::now();
+  if (opt.smooth && opt.stretch_rounds > 0) {
+    constexpr int kSweepsPerRound = 2;
+    const SmoothingReport rep = minimize_stretch(input_, charts_, fixed, opt.stretch_rounds, kSweepsPerRound, params_);
+    if (opt.verbose) std::fprintf(stderr, "maps: stretch relaxation %d sweeps, %zu moves\n", rep.sweeps, rep.moves);
+  }
+  stats_.stretch_seconds = seconds_since(ts);
   // A free vertex exactly on a base edge (or corner) has one position per side in charts
   // that hold only one of the faces; move it a hair into its face so every chart agrees.
   {
-    std::vector<uint8_t> fixed = constrained_;
-    for (uint32_t o : origin_) fixed[o] = 1;
     for (size_t i = 0; i < params_.size(); ++i) {
       if (fixed[i] || params_[i].face >= base_.triangles.size()) continue;
       auto& b = params_[i].b;
@@ -109,6 +138,12 @@ void MapsParameterization::finish(const ParamOptions& opt) {
     }
   }
   measure_distortion(&stats_.distortion_median, &stats_.distortion_p95, &stats_.distortion_max);
+  {
+    const StretchStats s = measure_stretch(input_, charts_, params_);
+    stats_.stretch_l2 = s.l2, stats_.stretch_linf_median = s.linf_median, stats_.stretch_linf_p99 = s.linf_p99;
+    stats_.stretch_linf_max = s.linf_max, stats_.area_median = s.area_median, stats_.area_p99 = s.area_p99;
+    stats_.area_max = s.area_max, stats_.area_over4 = s.area_over4_fraction;
+  }
   const auto t1 = Clock::now();
   build_index();
   stats_.index_seconds = seconds_since(t1);
@@ -302,13 +337,42 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
   SimplifyOptions so;
   so.target_vertices = opt.target_base_vertices;
   so.feature_angle_deg = opt.feature_angle_deg;
+  so.max_area_ratio = opt.max_base_area_ratio;
   so.verbose = opt.verbose;
-  SimplifyResult sr;
-  if (!maps_simplify(input, so, sr, error)) return nullptr;
-  const double simplify_seconds = seconds_since(t0);
-  auto p = std::make_unique<MapsParameterization>(input, std::move(sr));
+  // The area guard changes the base mesh; on some inputs (horse) the simplifier's fold
+  // guards then miss a fold along a feature line between vertices that no relaxation may
+  // move (line and base vertices). Such a base is rejected: again with the guard only on
+  // stars clear of lines, then without it. A fold left after the relaxation also drops it.
+  std::unique_ptr<MapsParameterization> p;
+  bool fallback = false;
+  for (int attempt = 0; !p; ++attempt) {
+    if (attempt == 1) so.area_guard_off_lines = true;
+    if (attempt == 2) so.max_area_ratio = 0;
+    SimplifyResult sr;
+    if (!maps_simplify(input, so, sr, error)) return nullptr;
+    p = std::make_unique<MapsParameterization>(input, std::move(sr));
+    if (so.max_area_ratio > 0 && p->count_folds(/*fixed_only=*/true) > 0) {
+      if (opt.verbose) std::fprintf(stderr, "maps: fold on fixed vertices with the area guard (attempt %d)\n", attempt);
+      fallback = true;
+      p.reset();
+    }
+  }
   p->finish(opt);
+  if (so.max_area_ratio > 0 && (p->stats().folds > 0 || p->stats().no_chart_triangles > 0)) {
+    if (opt.verbose) std::fprintf(stderr, "maps: folds with the area guard; simplifying again without it\n");
+    so.max_area_ratio = 0;
+    SimplifyResult again;
+    if (!maps_simplify(input, so, again, error)) return nullptr;
+    p = std::make_unique<MapsParameterization>(input, std::move(again));
+    p->finish(opt);
+    fallback = true;
+  }
+  const double simplify_seconds = seconds_since(t0) - p->stats().smooth_seconds - p->stats().stretch_seconds -
+                                  p->stats().index_seconds;
   ParamStats& st = p->mutable_stats();
+  st.area_guard_fallback = fallback;
+  st.area_ratio_used = so.max_area_ratio;
+  st.area_guard_off_lines = so.area_guard_off_lines;
   st.simplify_seconds = simplify_seconds;
   st.seconds = seconds_since(t0);
   return p;

@@ -38,6 +38,9 @@ class MapsParameterization final : public Parameterization {
   // Image of input triangle t: in a hinge chart (its centre in *center), or, when no hinge
   // chart holds its vertices, in a fan chart around a base vertex (*center = kNone, the
   // chart in *fan if given). False if neither exists.
+  // Input triangles whose image is folded (as build_index counts them); with fixed_only,
+  // only those whose three vertices the relaxation may not move.
+  size_t count_folds(bool fixed_only = false) const;
   bool triangle_image(uint32_t t, uint32_t* center, std::array<Vec2, 3>* x, Chart* fan = nullptr) const;
 
  private:

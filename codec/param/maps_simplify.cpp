@@ -87,6 +87,7 @@ class Simplifier {
   std::vector<std::array<double, 3>> probe_bary_;    // ... and barycentrics there
   uint32_t probe_ = 0;
   size_t alive_count_ = 0;
+  double max_face_area_ = INFINITY;  // area guard of this round (max_area_ratio x mean)
   uint32_t round_ = 0;
   mutable std::vector<uint32_t> scratch_;
   mutable std::vector<uint32_t> nb_mark_;
@@ -485,6 +486,11 @@ bool Simplifier::try_remove(uint32_t u) {
     old_quality = std::min(old_quality, tri_quality(pos(u), pos(r.n[j]), pos(r.n[(j + 1) % m])));
   }
   const double q_needed = std::min(opt_.min_triangle_quality, old_quality);
+  // With area_guard_off_lines, the area guard only where the star is clear of boundary
+  // and feature lines: near them a changed removal order can leave a line triangle folded.
+  bool star_free = free_normal_[u] != 0;
+  for (size_t j = 0; j < m && star_free && opt_.area_guard_off_lines; ++j) star_free = free_normal_[r.n[j]] != 0;
+  const double max_area = star_free || !opt_.area_guard_off_lines ? max_face_area_ : INFINITY;
   const double cos_max = std::cos(opt_.max_normal_change_deg * kPi / 180);
 
   // Candidate targets: any neighbour of a free vertex, only the line neighbours otherwise.
@@ -521,6 +527,7 @@ bool Simplifier::try_remove(uint32_t u) {
       if (!(ln > 0) || !(lo > 0) || dot(nn, old_normal[j]) < cos_max * ln * lo) ok = false;
       const double q = tri_quality(pos(v), pos(r.n[j]), pos(r.n[j1]));
       if (q < q_needed) ok = false;
+      if (0.5 * ln > max_area) ok = false;
       qmin = std::min(qmin, q);
     }
     if (!ok) continue;
@@ -818,6 +825,13 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
   std::vector<double> area(nv), curv(nv);
   for (round_ = 0; alive_count_ > target; ++round_) {
     order.clear();
+    if (opt_.max_area_ratio > 0) {
+      double total = 0;
+      size_t nalive = 0;
+      for (uint32_t f = 0; f < faces_.size(); ++f)
+        if (face_alive_[f]) total += 0.5 * norm(face_normal(faces_[f][0], faces_[f][1], faces_[f][2])), ++nalive;
+      max_face_area_ = nalive ? opt_.max_area_ratio * total / double(nalive) : INFINITY;
+    }
     double amax = 0, cmax = 0;
     std::vector<uint32_t> cands;
     for (uint32_t w = 0; w < nv; ++w) {

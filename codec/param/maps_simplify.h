@@ -25,6 +25,11 @@ struct SimplifyOptions {
   double min_triangle_quality = 0.15;    // 4*sqrt(3)*area / sum of squared edges, of new faces
   double min_constraint_angle_deg = 120; // boundary/feature vertex kept if its lines turn more
   double max_surface_deviation_deg = 70; // input vertex normal vs. the base face it maps to
+  // A new base face may not exceed this multiple of the mean face area of the current
+  // mesh (MAPS keeps base triangles of similar area: the remesher refines every face
+  // alike, so one large face is undersampled); <= 0: no limit.
+  double max_area_ratio = 3;
+  bool area_guard_off_lines = false;     // area guard only on stars clear of lines
   bool verbose = false;
 };
 

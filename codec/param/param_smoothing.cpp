@@ -3,14 +3,29 @@
 #include <algorithm>
 #include <cmath>
 
+#include "codec/param/param_stretch.h"
+
 namespace nmsh {
 
-SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                        int sweeps, std::vector<ParamPoint>& params) {
-  SmoothingReport rep;
+namespace {
+
+// Vertex -> incident triangles and vertex -> neighbours with mean value weights (CSR).
+struct Rings {
+  std::vector<uint32_t> tstart, tlist, nstart, nlist;
+  std::vector<double> nweight;
+};
+
+Rings build_rings(const Mesh& input) {
+  Rings r;
   const size_t nv = input.positions.size(), nt = input.triangles.size();
+  auto& tstart = r.tstart;
+  auto& tlist = r.tlist;
+  auto& nstart = r.nstart;
+  auto& nlist = r.nlist;
+  auto& nweight = r.nweight;
+  tstart.assign(nv + 1, 0);
+  tlist.resize(nt * 3);
   // Vertex -> incident triangles (CSR).
-  std::vector<uint32_t> tstart(nv + 1, 0), tlist(nt * 3);
   for (const Tri& t : input.triangles)
     for (uint32_t w : t) ++tstart[w + 1];
   for (size_t i = 0; i < nv; ++i) tstart[i + 1] += tstart[i];
@@ -20,8 +35,7 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
       for (uint32_t w : input.triangles[f]) tlist[fill[w]++] = f;
   }
   // Vertex -> neighbours with mean value weights tan(a/2)/|e| summed over both sides.
-  std::vector<uint32_t> nstart(nv + 1, 0), nlist;
-  std::vector<double> nweight;
+  nstart.assign(nv + 1, 0);
   nlist.reserve(nt * 3);
   nweight.reserve(nt * 3);
   for (uint32_t i = 0; i < nv; ++i) {
@@ -51,11 +65,38 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
   }
   nstart[nv] = uint32_t(nlist.size());
 
+  return r;
+}
+
+enum class Accept {
+  kConformal,  // no new fold, worst sigma_max/sigma_min at most max(before, 2)
+  kEnergy,     // no new fold, lower Sander L2 stretch energy of the incident triangles
+};
+
+// Gauss-Seidel sweeps moving each free vertex toward the weighted average of its
+// neighbours (weights: mean value weights times nscale of the neighbour, if given).
+SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed, const Rings& R,
+                      const std::vector<double>& nscale, const std::vector<double>& face_scale2, Accept mode, int sweeps,
+                      std::vector<ParamPoint>& params);
+
+}  // namespace
+
+namespace {
+
+SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed, const Rings& R,
+                      const std::vector<double>& nscale, const std::vector<double>& face_scale2, Accept mode, int sweeps,
+                      std::vector<ParamPoint>& params) {
+  SmoothingReport rep;
   std::vector<ParamPoint> pts;
   std::vector<Vec2> P;
   Chart chart, scratch;
   // A move may raise the worst stretch of its triangles up to this, not beyond.
   constexpr double kAcceptableStretch = 2.0;
+  const auto& tstart = R.tstart;
+  const auto& tlist = R.tlist;
+  const auto& nstart = R.nstart;
+  const auto& nlist = R.nlist;
+  const size_t nv = input.positions.size();
   for (int s = 0; s < sweeps; ++s) {
     size_t moved = 0;
     for (uint32_t i = 0; i < nv; ++i) {
@@ -85,7 +126,7 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
       Vec2 target{0, 0};
       double wsum = 0, scale2 = 0;
       for (uint32_t j = n0; j < n1; ++j) {
-        const double w = nweight[j];
+        const double w = nscale.empty() ? R.nweight[j] : R.nweight[j] * nscale[nlist[j]];
         const Vec2& q = P[1 + j - n0];
         target.x += w * q.x;
         target.y += w * q.y;
@@ -95,14 +136,18 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
       if (!(wsum > 0)) continue;
       target.x /= wsum;
       target.y /= wsum;
-      // Converged here (the move would be under 0.1% of the ring size): skip the checks.
+      // Converged here (the move would be under 0.1% of the ring size, 1% for the stretch
+      // relaxation, which is a refinement): skip the checks.
       const double dx = target.x - P[0].x, dy = target.y - P[0].y;
-      if (dx * dx + dy * dy < 1e-6 * scale2) continue;
+      if (dx * dx + dy * dy < (mode == Accept::kEnergy ? 1e-4 : 1e-6) * scale2) continue;
       // Judge a move by the canonical images of the incident triangles (the same ones
       // the fold count and evaluate use): folded count and worst stretch.
+      // Judge a move by the canonical images of the incident triangles (the same ones
+      // the fold count and evaluate use): folded count and worst stretch (kConformal) or
+      // the stretch energy (kEnergy).
       auto assess = [&](int* bad, double* worst) {
         *bad = 0;
-        *worst = 1;
+        *worst = mode == Accept::kConformal ? 1 : 0;
         for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) {
           const Tri& t = input.triangles[tlist[k]];
           const ParamPoint tp[3] = {params[t[0]], params[t[1]], params[t[2]]};
@@ -112,8 +157,18 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
             ++*bad;
             continue;
           }
-          const double s = stretch_ratio(input.positions[t[0]], input.positions[t[1]], input.positions[t[2]], x);
-          *worst = std::max(*worst, s);
+          const Vec3 &p0 = input.positions[t[0]], &p1 = input.positions[t[1]], &p2 = input.positions[t[2]];
+          if (mode == Accept::kConformal) {
+            *worst = std::max(*worst, stretch_ratio(p0, p1, p2, x));
+          } else {
+            double G, g;
+            if (!sander_singular_values(p0, p1, p2, x, &G, &g)) {
+              ++*bad;
+              continue;
+            }
+            const uint32_t home = image_home_face(charts, c, scratch, x, tp[0].face);
+            *worst += 0.5 * norm(cross(p1 - p0, p2 - p0)) * (G * G + g * g) * face_scale2[home];
+          }
         }
       };
       int bad_before;
@@ -135,8 +190,10 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
         int bad_after;
         double worst_after;
         assess(&bad_after, &worst_after);
-        if (bad_after < bad_before ||
-            (bad_after == 0 && (worst_after <= worst_before || worst_after <= kAcceptableStretch))) {
+        const bool better = mode == Accept::kConformal
+                                ? worst_after <= worst_before || worst_after <= kAcceptableStretch
+                                : worst_after < worst_before;
+        if (bad_after < bad_before || (bad_after == 0 && better)) {
           ++moved;
           break;
         }
@@ -146,6 +203,76 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
     rep.moves += moved;
     ++rep.sweeps;
     if (moved == 0) break;
+  }
+  return rep;
+}
+
+// Squared face-unit scale of every base face: area / (input surface area / faces).
+std::vector<double> face_unit_scale2(const Mesh& input, const BaseCharts& charts) {
+  double surface = 0;
+  for (const Tri& t : input.triangles) {
+    const Vec3 &a = input.positions[t[0]], &b = input.positions[t[1]], &c = input.positions[t[2]];
+    surface += 0.5 * norm(cross(b - a, c - a));
+  }
+  const double unit = surface / double(std::max<size_t>(1, charts.num_faces()));
+  std::vector<double> s2(charts.num_faces(), 1);
+  for (uint32_t f = 0; f < charts.num_faces(); ++f) {
+    const auto& L = charts.layout(f);
+    const double a = 0.5 * std::fabs(orient2(L[0], L[1], L[2]));
+    s2[f] = unit > 0 && a > 0 ? a / unit : 1;
+  }
+  return s2;
+}
+
+}  // namespace
+
+SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
+                                        int sweeps, std::vector<ParamPoint>& params) {
+  const Rings R = build_rings(input);
+  return relax(input, charts, fixed, R, {}, {}, Accept::kConformal, sweeps, params);
+}
+
+SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
+                                 int rounds, int sweeps, std::vector<ParamPoint>& params) {
+  SmoothingReport rep;
+  if (rounds <= 0 || input.triangles.empty()) return rep;
+  const Rings R = build_rings(input);
+  const std::vector<double> s2 = face_unit_scale2(input, charts);
+  const size_t nv = input.positions.size();
+  std::vector<double> scale(nv, 1.0), num(nv), den(nv);
+  Chart scratch;
+  for (int r = 0; r < rounds; ++r) {
+    // Vertex stretch sigma(v) = sqrt(sum A (G^2 + g^2)/2 / sum A) over its triangles.
+    std::fill(num.begin(), num.end(), 0.0);
+    std::fill(den.begin(), den.end(), 0.0);
+    for (const Tri& t : input.triangles) {
+      const ParamPoint tp[3] = {params[t[0]], params[t[1]], params[t[2]]};
+      if (tp[0].face >= charts.num_faces() || tp[1].face >= charts.num_faces() || tp[2].face >= charts.num_faces())
+        continue;
+      uint32_t c;
+      std::array<Vec2, 3> x;
+      double G, g;
+      const Vec3 &p0 = input.positions[t[0]], &p1 = input.positions[t[1]], &p2 = input.positions[t[2]];
+      if (!triangle_chart_image(charts, tp, &c, &x, &scratch) || !sander_singular_values(p0, p1, p2, x, &G, &g))
+        continue;
+      const double a = 0.5 * norm(cross(p1 - p0, p2 - p0));
+      const double e = 0.5 * (G * G + g * g) * s2[image_home_face(charts, c, scratch, x, tp[0].face)];
+      for (uint32_t w : t) num[w] += a * e, den[w] += a;
+    }
+    // Yoshizawa et al.: w_ij <- w_ij / sigma(j): vertices move away from compressed
+    // neighbours (high stretch), which spreads those regions out in the parameter domain.
+    for (size_t v = 0; v < nv; ++v) {
+      const double sigma = den[v] > 0 && num[v] > 0 ? std::sqrt(num[v] / den[v]) : 1;
+      scale[v] /= sigma;
+    }
+    double mx = 0;
+    for (double x : scale) mx = std::max(mx, x);
+    if (mx > 0)
+      for (double& x : scale) x /= mx;  // only ratios matter; keep them in range
+    const SmoothingReport one = relax(input, charts, fixed, R, scale, s2, Accept::kEnergy, sweeps, params);
+    rep.moves += one.moves;
+    rep.sweeps += one.sweeps;
+    if (one.moves == 0) break;
   }
   return rep;
 }

@@ -20,4 +20,12 @@ struct SmoothingReport {
 SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
                                         int sweeps, std::vector<ParamPoint>& params);
 
+// Stretch-minimizing relaxation (Yoshizawa, Belyaev, Seidel 2004) measured in face units
+// (param_stretch.h): `rounds` times, divide each neighbour's weight by its vertex's L2
+// stretch, then `sweeps` Gauss-Seidel sweeps toward the reweighted average, a move (halved
+// up to 3 times) kept only if no incident triangle folds and the Sander L2 energy of the
+// incident triangles drops. Spreads out regions the simplification compressed.
+SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
+                                 int rounds, int sweeps, std::vector<ParamPoint>& params);
+
 }  // namespace nmsh

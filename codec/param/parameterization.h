@@ -45,6 +45,13 @@ struct ParamOptions {
   bool verbose = false;
   int smooth_iterations = 10;     // Gauss-Seidel sweeps of the fold-safe relaxation
   double feature_angle_deg = 60;  // dihedral angle that makes an input edge a feature; <= 0: none
+  // Rounds of stretch-minimizing relaxation after the smoothing (Yoshizawa et al. 2004:
+  // neighbour weights divided by their vertex stretch, moves kept only when they lower
+  // Sander's L2 stretch energy without folding); 0: none.
+  int stretch_rounds = 4;
+  // No base face larger than this multiple of the mean base face area at the time it is
+  // created (simplification guard; MAPS keeps base faces of similar area); <= 0: no limit.
+  double max_base_area_ratio = 3;
 };
 
 struct ParamStats {
@@ -62,6 +69,19 @@ struct ParamStats {
   size_t feature_edges = 0;       // input edges treated as features (kept on base edges)
   int rounds = 0;                 // simplification rounds
   double simplify_seconds = 0, smooth_seconds = 0, index_seconds = 0;
+  // Stretch as the remesher sees it (param_stretch.h: parameter domain in face units, every
+  // base face the same area). l2: Sander's L2 stretch; linf: per-triangle largest singular
+  // value of parameter -> surface (remesh edge length relative to the average), median /
+  // p99 by surface area and max; area: 3D area / parameter area (area-weighted median /
+  // p99, max over rho and 1/rho); area_over4: fraction of the surface with area > 4.
+  // "_before": right after simplification.
+  double stretch_l2 = 0, stretch_linf_median = 0, stretch_linf_p99 = 0, stretch_linf_max = 0;
+  double area_median = 0, area_p99 = 0, area_max = 0, area_over4 = 0;
+  double stretch_l2_before = 0, stretch_linf_p99_before = 0, area_p99_before = 0, area_over4_before = 0;
+  double stretch_seconds = 0;
+  bool area_guard_fallback = false;  // the area guard gave folds: loosened or dropped
+  double area_ratio_used = 0;        // the area guard of the final base (0: none)
+  bool area_guard_off_lines = false; // ... applied only to stars clear of lines
 };
 
 class Parameterization {

@@ -21,13 +21,18 @@ if "$tool" "$mesh" --json --base-out "$tmp/base.obj" --patches-out "$tmp/patches
 import json, sys
 r = json.load(open(sys.argv[1]))
 for k in ("folds", "unmapped_vertices", "base_vertices", "base_faces", "seconds", "distortion_median",
-          "distortion_max", "distortion_median_before", "euler_input", "euler_base", "peak_rss_mb"):
+          "distortion_max", "distortion_median_before", "euler_input", "euler_base", "peak_rss_mb",
+          "stretch_l2", "stretch_l2_before", "stretch_linf_p99", "stretch_linf_max", "area_median", "area_p99",
+          "area_max", "area_over4", "area_guard_fallback", "area_ratio_used"):
     assert k in r, "missing key " + k
 assert r["folds"] == 0 and r["unmapped_vertices"] == 0, r
 assert r["euler_input"] == r["euler_base"] == -6, r  # fertility has genus 4
 assert 4 <= r["base_vertices"] < r["vertices"], r
 assert r["base_faces"] == 2 * r["base_vertices"] + 12, r  # closed genus 4: F = 2V - 2chi
 assert 1 <= r["distortion_median"] <= r["distortion_median_before"], r
+assert 0.999 <= r["stretch_l2"] <= r["stretch_l2_before"], r  # Sander L2 in face units is >= 1
+assert r["area_median"] > 0 and r["area_p99"] >= r["area_median"] and r["area_max"] >= r["area_p99"], r
+assert 0 <= r["area_over4"] <= 1, r
 PY
 else
   fail "fertility run exited non-zero: $(cat "$tmp/a.err")"
@@ -61,6 +66,18 @@ for r in (a, b):
 assert a == b, (a, b)
 PY
 
+# 3b. The stretch relaxation lowers the L2 stretch on the same base; 0 rounds switch it off.
+if "$tool" "$mesh" --json --stretch-rounds 0 >"$tmp/s0.json" 2>/dev/null; then
+  python3 - "$tmp/a.json" "$tmp/s0.json" <<'PY' || fail "--stretch-rounds 0 comparison"
+import json, sys
+a, b = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert a["base_vertices"] == b["base_vertices"], (a["base_vertices"], b["base_vertices"])
+assert a["stretch_l2"] < b["stretch_l2"], (a["stretch_l2"], b["stretch_l2"])
+PY
+else
+  fail "--stretch-rounds 0 run failed"
+fi
+
 # 4. --base-size is honoured.
 "$tool" "$mesh" --json --base-size 300 >"$tmp/c.json" 2>/dev/null || fail "--base-size run failed"
 python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["base_vertices"] == 300, r' "$tmp/c.json" ||
@@ -68,7 +85,8 @@ python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["base_vert
 
 # 5. Help on stdout, exit 0, lists every option.
 help=$("$tool" --help) || fail "--help exit status"
-for opt in --json --base-out --patches-out --base-size --smooth-iterations --feature-angle -v --quiet; do
+for opt in --json --base-out --patches-out --base-size --smooth-iterations --stretch-rounds --max-area-ratio \
+  --feature-angle -v --quiet; do
   echo "$help" | grep -q -- "$opt" || fail "--help does not list $opt"
 done
 
