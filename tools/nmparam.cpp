@@ -36,7 +36,7 @@ const char* kUsage =
     "                       where the guards stop)\n"
     "  --smooth-iterations N  relaxation sweeps after simplification (default 10; 0: none)\n"
     "  --stretch-rounds N   rounds of stretch-minimizing relaxation after the smoothing\n"
-    "                       (default 4; 0: none)\n"
+    "                       (default 0: off; lowers the L2 stretch, not the remesh error)\n"
     "  --max-area-ratio R   no base face larger than R x the mean base face area when it is\n"
     "                       created (default 3; 0: no limit)\n"
     "  --feature-angle DEG  dihedral angle above which an edge is a feature kept on base\n"

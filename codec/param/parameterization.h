@@ -47,8 +47,10 @@ struct ParamOptions {
   double feature_angle_deg = 60;  // dihedral angle that makes an input edge a feature; <= 0: none
   // Rounds of stretch-minimizing relaxation after the smoothing (Yoshizawa et al. 2004:
   // neighbour weights divided by their vertex stretch, moves kept only when they lower
-  // Sander's L2 stretch energy without folding); 0: none.
-  int stretch_rounds = 4;
+  // Sander's L2 stretch energy without folding); 0: none. Off by default: it lowers the
+  // L2 stretch but not the remesher's error, and it raises its non-normal count (it trades
+  // conformality for area; measured in README.md).
+  int stretch_rounds = 0;
   // No base face larger than this multiple of the mean base face area at the time it is
   // created (simplification guard; MAPS keeps base faces of similar area); <= 0: no limit.
   double max_base_area_ratio = 3;

@@ -66,16 +66,17 @@ for r in (a, b):
 assert a == b, (a, b)
 PY
 
-# 3b. The stretch relaxation lowers the L2 stretch on the same base; 0 rounds switch it off.
-if "$tool" "$mesh" --json --stretch-rounds 0 >"$tmp/s0.json" 2>/dev/null; then
-  python3 - "$tmp/a.json" "$tmp/s0.json" <<'PY' || fail "--stretch-rounds 0 comparison"
+# 3b. The stretch relaxation (off by default) lowers the L2 stretch on the same base.
+if "$tool" "$mesh" --json --stretch-rounds 4 >"$tmp/s4.json" 2>/dev/null &&
+  "$tool" "$mesh" --json --stretch-rounds 0 >"$tmp/s0.json" 2>/dev/null; then
+  python3 - "$tmp/s4.json" "$tmp/s0.json" <<'PY' || fail "--stretch-rounds comparison"
 import json, sys
 a, b = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
 assert a["base_vertices"] == b["base_vertices"], (a["base_vertices"], b["base_vertices"])
 assert a["stretch_l2"] < b["stretch_l2"], (a["stretch_l2"], b["stretch_l2"])
 PY
 else
-  fail "--stretch-rounds 0 run failed"
+  fail "--stretch-rounds run failed"
 fi
 
 # 4. --base-size is honoured.
