@@ -1,3 +1,4 @@
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 
@@ -13,7 +14,7 @@ bool write_colored_ply(const std::string& path, const Mesh& m, const std::vector
   }
   FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) {
-    error = path + ": cannot open for writing";
+    error = path + ": cannot open for writing: " + std::strerror(errno);
     return false;
   }
   std::fprintf(f,

@@ -12,9 +12,6 @@ namespace nmsh {
 // A distinct, deterministic colour per base face (golden-ratio hue walk).
 std::array<uint8_t, 3> patch_color(uint32_t base_face);
 
-// Binary little-endian PLY: float x y z, uchar red green blue, faces as uchar/int lists.
-bool write_ply_with_colors(const std::string& path, const Mesh& m, const std::vector<std::array<uint8_t, 3>>& rgb,
-                           std::string& error);
 
 // The input of `param`, each vertex coloured by the base face it maps into.
 bool write_patch_ply(const std::string& path, const Parameterization& param, std::string& error);
