@@ -55,6 +55,15 @@ void integrate(const Parameterization& param, const LevelTopology& topo, const s
         skip_count[t] = 1;
         continue;
       }
+      // A triangle whose parameter image is folded or degenerate (the pierced
+      // parameterization p folds there) tells nothing about R: its samples land on the
+      // wrong side of a base vertex (a cube corner: residuals of half an edge, corners
+      // pulled 70 quantization steps off the surface).
+      const double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
+      if (!(orient > 0)) {
+        skip_count[t] = 1;
+        continue;
+      }
       const double area = 0.5 * norm(cross(X[f[1]] - X[f[0]], X[f[2]] - X[f[0]]));
       const double A = area / pattern.size();
       // Samples of R farther from the remesh triangle than twice its longest edge come
