@@ -5,6 +5,8 @@
 #include <cstdio>
 
 #include "codec/encode/encoder.h"
+#include "codec/mesh/generators.h"
+#include "common/mesh_io.h"
 #include "format/nmsh_decoder.h"
 
 using namespace nmsh;
@@ -118,4 +120,26 @@ TEST_CASE("every corpus mesh: the decoder rebuilds the encoder's levels bit for 
     }
     CHECK(levels_seen == static_cast<int>(res.remesh.levels.size()));
   }
+}
+
+TEST_CASE("a cube that cannot be simplified keeps its quality under VNM (folded parameter images skipped)") {
+  // The base is the input itself, so quantizing the base perturbs every vertex; the
+  // variational solve used to pull two corners 5 % of the edge off the surface.
+  const std::string path = "encode_cube.ply";
+  std::string err;
+  REQUIRE(write_mesh(path, cube(1.0, 1), err));
+  PreparedInput in;
+  REQUIRE(prepare_input(path, PrepareOptions{}, &in, &err));
+  double psnr[2];
+  for (int i = 0; i < 2; ++i) {
+    EncodeOptions opt;
+    opt.quality = 60;
+    opt.level_errors = true;
+    if (i == 1) opt.remesh.method = RemeshMethod::INM;
+    EncodeResult r;
+    REQUIRE(encode_mesh(in, opt, &r, &err));
+    psnr[i] = r.psnr;
+  }
+  CHECK(psnr[1] > 70);              // INM: quantization noise only
+  CHECK(psnr[0] > psnr[1] - 3.0);   // VNM no worse than a few dB below it
 }
