@@ -157,6 +157,29 @@ int conjugate_gradient(MeshMatrix& K, const std::vector<double>& b, std::vector<
   return it;
 }
 
+// Normal equations from the per-triangle moments: K_ij = sum M_ij (times n_i . n_j when
+// the unknowns are positions along lines `dir`), rhs_i = sum (m_i - sum_k M_ik o_k).
+void assemble(const LevelTopology& topo, const std::vector<TriMoments>& tm, const std::vector<Vec3>& origin,
+              const std::vector<Vec3>* dir, MeshMatrix* K, std::vector<Vec3>* rhs) {
+  K->diag.assign(topo.vertex_count, 0.0);
+  K->edge.assign(topo.edge_count(), 0.0);
+  K->topo = &topo;
+  rhs->assign(topo.vertex_count, Vec3{});
+  for (size_t t = 0; t < topo.triangles.size(); ++t) {
+    if (!tm[t].valid) continue;
+    const Tri& f = topo.triangles[t];
+    for (int j = 0; j < 3; ++j) {
+      Vec3 r = tm[t].m[j];
+      for (int k = 0; k < 3; ++k) r -= origin[f[k]] * tm[t].M[j][k];
+      (*rhs)[f[j]] += r;
+      K->diag[f[j]] += tm[t].M[j][j];
+      const int k = (j + 1) % 3;
+      const double w = dir ? dot((*dir)[f[j]], (*dir)[f[k]]) : 1.0;
+      K->edge[topo.face_edges[t][j]] += tm[t].M[j][k] * w;
+    }
+  }
+}
+
 }  // namespace
 
 void solve_normal_lines(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
@@ -168,21 +191,12 @@ void solve_normal_lines(const Parameterization& param, const LevelTopology& topo
   std::vector<TriMoments> tm;
   integrate(param, topo, U, X, quad_side, threads, &tm, &stats->skipped_triangles);
 
-  MeshMatrix K{std::vector<double>(V, 0.0), std::vector<double>(topo.edge_count(), 0.0), &topo};
-  std::vector<double> b(V, 0.0);
-  for (size_t t = 0; t < topo.triangles.size(); ++t) {
-    if (!tm[t].valid) continue;
-    const Tri& f = topo.triangles[t];
-    for (int j = 0; j < 3; ++j) {
-      // b_j = n_j . (m_j - sum_k M_jk o_k)
-      Vec3 rhs = tm[t].m[j];
-      for (int k = 0; k < 3; ++k) rhs -= origin[f[k]] * tm[t].M[j][k];
-      b[f[j]] += dot(dir[f[j]], rhs);
-      K.diag[f[j]] += tm[t].M[j][j];
-      const int k = (j + 1) % 3;
-      K.edge[topo.face_edges[t][j]] += tm[t].M[j][k] * dot(dir[f[j]], dir[f[k]]);
-    }
-  }
+  MeshMatrix K;
+  std::vector<Vec3> rhs;
+  assemble(topo, tm, origin, &dir, &K, &rhs);
+  // b_i = n_i . (m_i - sum_k M_ik o_k)
+  std::vector<double> b(V);
+  for (size_t i = 0; i < V; ++i) b[i] = dot(dir[i], rhs[i]);
   const std::vector<double> c0 = *c;
   stats->iterations = conjugate_gradient(K, b, *c);
   // The variational step is a correction along the line; a move beyond half the
@@ -210,19 +224,9 @@ void solve_free(const Parameterization& param, const LevelTopology& topo, const 
   std::vector<TriMoments> tm;
   integrate(param, topo, U, X, quad_side, threads, &tm, &stats->skipped_triangles);
 
-  MeshMatrix K{std::vector<double>(V, 0.0), std::vector<double>(topo.edge_count(), 0.0), &topo};
-  std::vector<Vec3> b(V, Vec3{});
-  for (size_t t = 0; t < topo.triangles.size(); ++t) {
-    if (!tm[t].valid) continue;
-    const Tri& f = topo.triangles[t];
-    for (int j = 0; j < 3; ++j) {
-      Vec3 rhs = tm[t].m[j];
-      for (int k = 0; k < 3; ++k) rhs -= origin[f[k]] * tm[t].M[j][k];
-      b[f[j]] += rhs;
-      K.diag[f[j]] += tm[t].M[j][j];
-      K.edge[topo.face_edges[t][j]] += tm[t].M[j][(j + 1) % 3];
-    }
-  }
+  MeshMatrix K;
+  std::vector<Vec3> b;
+  assemble(topo, tm, origin, nullptr, &K, &b);
   // The three coordinates share the matrix.
   stats->iterations = 0;
   for (int axis = 0; axis < 3; ++axis) {

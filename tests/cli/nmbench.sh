@@ -5,15 +5,8 @@
 set -u
 build=$1
 src=$2
-tool="$build/nmbench"
-mesh="$src/corpus/fandisk.obj"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-[ -x "$tool" ] || { echo "FAIL: $tool not built"; exit 1; }
-[ -f "$mesh" ] || { echo "FAIL: $mesh missing"; exit 1; }
+source "$(dirname "$0")/lib/common.sh"
+cli_setup nmbench fandisk.obj
 
 # 1. Smoke run: 2 qualities x 1 level count, Draco qp 8 and 11 at cl 10.
 if "$tool" "$mesh" --quick --rates 30,60 --draco-qp 8,11 --samples 20000 --out "$tmp/out" \

@@ -4,15 +4,8 @@
 set -u
 build=$1
 src=$2
-tool="$build/nmdist"
-mesh="$src/corpus/fandisk.obj"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-[ -x "$tool" ] || { echo "FAIL: $tool not built"; exit 1; }
-[ -f "$mesh" ] || { echo "FAIL: $mesh missing"; exit 1; }
+source "$(dirname "$0")/lib/common.sh"
+cli_setup nmdist fandisk.obj
 
 # 1. A mesh against itself: JSON with every documented key, zero distances, psnr null.
 if "$tool" "$mesh" "$mesh" --json --samples 100000 >"$tmp/self.json" 2>"$tmp/self.err"; then

@@ -4,15 +4,8 @@
 set -u
 build=$1
 src=$2
-tool="$build/nmparam"
-mesh="$src/corpus/fertility.off"
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-[ -x "$tool" ] || { echo "FAIL: $tool not built"; exit 1; }
-[ -f "$mesh" ] || { echo "FAIL: $mesh missing"; exit 1; }
+source "$(dirname "$0")/lib/common.sh"
+cli_setup nmparam fertility.off
 
 # 1. JSON: one object with the documented keys; no folds, all mapped, topology kept.
 if "$tool" "$mesh" --json --base-out "$tmp/base.obj" --patches-out "$tmp/patches.ply" >"$tmp/a.json" 2>"$tmp/a.err"; then
