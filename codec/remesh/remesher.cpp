@@ -216,7 +216,14 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
       }
       if (method == RemeshMethod::VNM) {
         q.params.even = EvenUpdate::Scalar;
-        solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss);
+        // Boundary vertices stay where they are, on the input's boundary: moving them along
+        // lines normal to the surface would pull the boundary off the input's and turn the
+        // next level's boundary vertices non-normal.
+        std::vector<uint8_t> on_boundary(FV, 0);
+        for (uint32_t e = 0; e < fine.edge_count(); ++e)
+          if (fine.edge_faces[e][1] == kNoFace)
+            on_boundary[fine.edge_vertices[e][0]] = on_boundary[fine.edge_vertices[e][1]] = 1;
+        solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss, &on_boundary);
         q.even_scalar.resize(V);
         for (uint32_t i = 0; i < V; ++i) q.even_scalar[i] = quantize(c[i], s);
       }

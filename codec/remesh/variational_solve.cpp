@@ -184,7 +184,7 @@ void assemble(const LevelTopology& topo, const std::vector<TriMoments>& tm, cons
 
 void solve_normal_lines(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
                         const std::vector<Vec3>& origin, const std::vector<Vec3>& dir, int quad_side, int threads,
-                        std::vector<double>* c, SolveStats* stats) {
+                        std::vector<double>* c, SolveStats* stats, const std::vector<uint8_t>* fixed) {
   const size_t V = topo.vertex_count;
   std::vector<Vec3> X(V);
   for (size_t i = 0; i < V; ++i) X[i] = origin[i] + dir[i] * (*c)[i];
@@ -198,6 +198,20 @@ void solve_normal_lines(const Parameterization& param, const LevelTopology& topo
   std::vector<double> b(V);
   for (size_t i = 0; i < V; ++i) b[i] = dot(dir[i], rhs[i]);
   const std::vector<double> c0 = *c;
+  if (fixed) {
+    // Dirichlet rows: K_ii = 1, b_i = c_i; a fixed neighbour's term moves to the right side.
+    for (uint32_t e = 0; e < topo.edge_count(); ++e) {
+      const uint32_t a = topo.edge_vertices[e][0], bb = topo.edge_vertices[e][1];
+      if ((*fixed)[a] && !(*fixed)[bb]) b[bb] -= K.edge[e] * c0[a];
+      if ((*fixed)[bb] && !(*fixed)[a]) b[a] -= K.edge[e] * c0[bb];
+      if ((*fixed)[a] || (*fixed)[bb]) K.edge[e] = 0;
+    }
+    for (size_t i = 0; i < V; ++i)
+      if ((*fixed)[i]) {
+        K.diag[i] = 1;
+        b[i] = c0[i];
+      }
+  }
   stats->iterations = conjugate_gradient(K, b, *c);
   // The variational step is a correction along the line; a move beyond half the
   // longest incident edge means the quadrature saw a bad chart, not the surface.

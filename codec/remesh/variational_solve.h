@@ -20,10 +20,12 @@ struct SolveStats {
 };
 
 // VNM. `c` holds the initial coefficients on entry (also the weak regularization
-// target for vertices the quadrature does not see) and the solution on exit.
+// target for vertices the quadrature does not see) and the solution on exit. Vertices
+// with fixed[i] != 0 (when `fixed` is given) keep their c: the others are solved with
+// them as boundary conditions.
 void solve_normal_lines(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
                         const std::vector<Vec3>& origin, const std::vector<Vec3>& dir, int quad_side, int threads,
-                        std::vector<double>* c, SolveStats* stats);
+                        std::vector<double>* c, SolveStats* stats, const std::vector<uint8_t>* fixed = nullptr);
 
 // VVM: free 3-vector offsets `c` from `origin` (initial values on entry).
 void solve_free(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,

@@ -134,3 +134,42 @@ TEST_CASE("plane: exact, flat, and the boundary stays on the boundary") {
     CHECK(area == doctest::Approx(1.0).epsilon(1e-6));  // the square is covered exactly once
   }
 }
+
+TEST_CASE("curved patch: VNM keeps every boundary vertex on the input's boundary") {
+  // A bump over the unit square, flat (z = 0) along its edges but sloped across them,
+  // so lines normal to the surface at the boundary lean out of the square.
+  Mesh square;
+  square.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  square.triangles = {{0, 1, 2}, {0, 2, 3}};
+  const double kPi = 3.14159265358979323846;
+  RegularParameterization param(square, 6, [&](const Vec3& p) {
+    return Vec3{p.x, p.y, 0.3 * std::sin(kPi * p.x) * std::sin(kPi * p.y)};
+  });
+  TriangleBVH bvh(param.input());
+  RemeshOptions opt;
+  opt.method = RemeshMethod::VNM;
+  opt.levels = 4;
+  RemeshResult res;
+  std::string err;
+  REQUIRE(remesh(param, bvh, opt, &res, &err));
+  for (size_t l = 1; l < res.levels.size(); ++l) {
+    const Mesh& S = res.levels[l];
+    LevelTopology topo;
+    REQUIRE(build_base_topology(S.triangles, static_cast<uint32_t>(S.positions.size()), &topo, &err));
+    size_t boundary_vertices = 0, boundary_non_normal = 0;
+    for (uint32_t e = 0; e < topo.edge_count(); ++e) {
+      if (topo.edge_faces[e][1] != kNoFace) continue;
+      for (uint32_t v : topo.edge_vertices[e]) {
+        const Vec3& p = S.positions[v];
+        const double to_side = std::min({std::fabs(p.x), std::fabs(1 - p.x), std::fabs(p.y), std::fabs(1 - p.y)});
+        CHECK(to_side < 1e-6);
+        CHECK(std::fabs(p.z) < 1e-6);
+        ++boundary_vertices;
+        boundary_non_normal += res.vertex_kind[l][v] == 2;
+      }
+    }
+    CHECK(boundary_vertices > 0);
+    // Straight input boundary, boundary vertices on it: the midpoint rule lands on it too.
+    CHECK(boundary_non_normal == 0);
+  }
+}
