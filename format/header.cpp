@@ -146,9 +146,12 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
     if (!std::isfinite(lp.step) || !std::isfinite(lp.tangent_step) || lp.step < 0 || lp.tangent_step < 0)
       return malformed(which + "quantization steps must be finite and non-negative");
     if ((modes & 3) == 3) return malformed(which + "invalid even-update mode 3");
-    if (modes & 0xF8) return malformed(which + "reserved mode bits set (Modes = " + std::to_string(modes) + ")");
+    // Bit 3 (the butterfly predictor) exists from version 2 on.
+    const uint8_t reserved = info->version >= 2 ? 0xF0 : 0xF8;
+    if (modes & reserved) return malformed(which + "reserved mode bits set (Modes = " + std::to_string(modes) + ")");
     lp.even = static_cast<EvenUpdate>(modes & 3);
     lp.odd = static_cast<OddCoding>((modes >> 2) & 1);
+    lp.predictor = static_cast<OddPredictor>((modes >> 3) & 1);
   }
   if (r.pos != size) return malformed(std::to_string(size - r.pos) + " unexpected bytes at the end of the payload");
   return NmshError::None;
@@ -168,7 +171,7 @@ void write_header_payload(const NmshInfo& info, std::vector<uint8_t>* out) {
     const LevelParams& lp = info.levels[l].params;
     put_f64(lp.step, out);
     put_f64(lp.tangent_step, out);
-    out->push_back(uint8_t(uint8_t(lp.even) | uint8_t(lp.odd) << 2));
+    out->push_back(uint8_t(uint8_t(lp.even) | uint8_t(lp.odd) << 2 | uint8_t(lp.predictor) << 3));
   }
 }
 

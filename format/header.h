@@ -12,7 +12,8 @@
 namespace nmsh::wire {
 
 inline constexpr uint8_t kMagic[4] = {'N', 'M', 'S', 'H'};
-inline constexpr uint8_t kVersion = 1;
+inline constexpr uint8_t kVersion = 2;         // what the writer writes
+inline constexpr uint8_t kOldestVersion = 1;   // the oldest version the decoder reads
 inline constexpr size_t kPreambleBytes = 5;  // magic + version
 
 enum ChunkType : uint8_t { kHeaderChunk = 'H', kBaseChunk = 'B', kLevelChunk = 'L', kEndChunk = 'E' };

@@ -16,12 +16,17 @@ enum class EvenUpdate : uint8_t { None = 0, Scalar = 1, Vector = 2 };
 // How the odd (new) vertices are coded: a flag per vertex choosing a scalar along the
 // normal line or a 3-vector in the edge frame (INM, VNM), or always a 3-vector (VVM).
 enum class OddCoding : uint8_t { Flagged = 0, AllVector = 1 };
+// Where an odd vertex's normal offset is counted from: the edge midpoint, or the normal
+// component of the butterfly point (format version 2), which is much closer to the
+// surface wherever it is smooth, so the coded offsets are smaller.
+enum class OddPredictor : uint8_t { Midpoint = 0, Butterfly = 1 };
 
 struct LevelParams {
   double step = 0;          // quantization step of normal components (model units)
   double tangent_step = 0;  // quantization step of tangential components
   EvenUpdate even = EvenUpdate::None;
   OddCoding odd = OddCoding::Flagged;
+  OddPredictor predictor = OddPredictor::Midpoint;
 };
 
 using IVec3 = std::array<int32_t, 3>;

@@ -28,7 +28,46 @@ void reconstruct_base(const QuantizedBase& base, const LevelTopology& topo, Leve
   for (size_t i = 0; i < V; ++i) geom->normals[i] = normalized_or(sum[i], kZAxis);
 }
 
-void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& P, OddPrediction* pred) {
+namespace {
+// The third corner of the triangle across `edge` from triangle f; kNoFace on a boundary.
+uint32_t corner_across(const LevelTopology& topo, uint32_t f, uint32_t edge) {
+  const auto ef = topo.edge_faces[edge];
+  const uint32_t g = ef[0] == f ? ef[1] : ef[0];
+  if (g == kNoFace) return kNoFace;
+  const Tri& t = topo.triangles[g];
+  const auto ev = topo.edge_vertices[edge];
+  for (int k = 0; k < 3; ++k)
+    if (t[k] != ev[0] && t[k] != ev[1]) return t[k];
+  return kNoFace;
+}
+
+// Normal component of the butterfly stencil's correction to the midpoint of edge e:
+// (c + d) / 8 - (w0 + w1 + w2 + w3) / 16, with c, d the corners opposite e and w the
+// corners across the other edges of its two triangles; 0 where one is missing.
+double butterfly_offset(const LevelTopology& topo, const std::vector<Vec3>& P, uint32_t e, const Vec3& n) {
+  const uint32_t faces[2] = {topo.edge_faces[e][0], topo.edge_faces[e][1]};
+  if (faces[1] == kNoFace) return 0;
+  uint32_t opposite[2] = {0, 0}, wing[4] = {0, 0, 0, 0};
+  for (int s = 0; s < 2; ++s) {
+    const Tri& t = topo.triangles[faces[s]];
+    int j = 0;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t edge = topo.face_edges[faces[s]][k];
+      if (edge == e) {
+        opposite[s] = t[(k + 2) % 3];
+        continue;
+      }
+      const uint32_t w = corner_across(topo, faces[s], edge);
+      if (w == kNoFace) return 0;
+      wing[2 * s + j++] = w;
+    }
+  }
+  const Vec3 c = (P[opposite[0]] + P[opposite[1]]) * 0.125 - (P[wing[0]] + P[wing[1]] + P[wing[2]] + P[wing[3]]) * 0.0625;
+  return dot(c, n);
+}
+}  // namespace
+
+void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& P, OddPredictor predictor, OddPrediction* pred) {
   const uint32_t E = topo.edge_count();
   pred->point.resize(E);
   pred->normal.resize(E);
@@ -46,6 +85,9 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& P, OddPredi
     const Vec3 d = b - a;
     pred->tangent[e] = normalized_or(d - n * dot(d, n), even_tangent(n));
   }
+  pred->offset.assign(E, 0.0);
+  if (predictor == OddPredictor::Butterfly)
+    for (uint32_t e = 0; e < E; ++e) pred->offset[e] = butterfly_offset(topo, P, e, pred->normal[e]);
 }
 
 Vec3 even_tangent(const Vec3& n) {
@@ -87,12 +129,12 @@ void apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const Odd
       const IVec3& c = q.odd_vector[e];
       const Vec3& t = pred.tangent[e];
       const Vec3 u = cross(n, t);
-      const double dn = static_cast<double>(c[0]) * s;
+      const double dn = pred.offset[e] + static_cast<double>(c[0]) * s;
       const double dt = static_cast<double>(c[1]) * ts;
       const double du = static_cast<double>(c[2]) * ts;
       p = p + n * dn + t * dt + u * du;
     } else {
-      const double d = static_cast<double>(q.odd_scalar[e]) * s;
+      const double d = pred.offset[e] + static_cast<double>(q.odd_scalar[e]) * s;
       p = p + n * d;
     }
     fine->positions[V + e] = p;
@@ -116,7 +158,7 @@ bool reconstruct_pyramid(const QuantizedPyramid& p, std::vector<Mesh>* levels, s
       return false;
     }
     OddPrediction pred;
-    predict_odd(topo, geom.positions, &pred);
+    predict_odd(topo, geom.positions, q.params.predictor, &pred);
     LevelGeometry fine_geom;
     apply_level(topo, geom, pred, q, &fine_geom);
     LevelTopology fine_topo;

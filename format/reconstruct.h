@@ -23,13 +23,15 @@ struct LevelGeometry {
 // triangles, and the unit tangent along the edge (orthogonal to the normal).
 struct OddPrediction {
   std::vector<Vec3> point, normal, tangent;
+  std::vector<double> offset;  // predicted normal offset, added to the coded one (0: midpoint)
 };
 
 // Base positions (origin + grid * step, per component) and base vertex normals
 // (normalized sum of incident triangles' cross products, in triangle order).
 void reconstruct_base(const QuantizedBase& base, const LevelTopology& topo, LevelGeometry* geom);
 
-void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, OddPrediction* pred);
+void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, OddPredictor predictor,
+                 OddPrediction* pred);
 
 // Frames: the edge frame of an odd vertex is (n, t, n x t); the even frame of a vertex
 // with normal-line direction n is (n, t, n x t) with t = unit(n x axis), axis the

@@ -177,9 +177,9 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
       for (size_t i = 0; i < std::min<size_t>(avail, 4); ++i)
         if (p[i] != wire::kMagic[i]) return done(fail(NmshError::BadMagic, "stream: bad magic number"));
       if (avail < wire::kPreambleBytes) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
-      if (p[4] != wire::kVersion)
-        return done(fail(NmshError::UnsupportedVersion,
-                         "stream: format version " + std::to_string(p[4]) + " (this decoder reads version 1)"));
+      if (p[4] < wire::kOldestVersion || p[4] > wire::kVersion)
+        return done(fail(NmshError::UnsupportedVersion, "stream: format version " + std::to_string(p[4]) +
+                                                            " (this decoder reads versions 1 and 2)"));
       info_.version = p[4];
       pos += wire::kPreambleBytes;
       S.expect = Expect::HeaderChunk;
@@ -303,7 +303,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
-        predict_odd(S.topo, S.geom.positions, &S.pred);
+        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred);
         apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom);
         if (k == info_.level_count || k == stop_after_level_) {
           // No level follows: only the triangles of the fine level are needed.

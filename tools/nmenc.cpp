@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "codec/encode/encoder.h"
+#include "format/coefficient_coding.h"
 #include "common/cli.h"
 #include "common/json.h"
 
@@ -115,10 +116,15 @@ int main(int argc, char** argv) {
   if (!stats_path.empty()) {
     std::vector<std::string> rows;
     for (const EncodeLevelStats& s : res.levels) {
-      JsonObject o;
+      JsonObject o, bits;
+      if (size_t(s.level) < res.stream.levels.size())
+        for (int k = 0; k < coding::kStreamCount; ++k)
+          if (res.stream.levels[s.level].symbols[k] > 0)
+            bits.num(coding::stream_name(coding::Stream(k)), res.stream.levels[s.level].coded_bits[k]);
       o.integer("level", s.level).integer("vertices", s.vertices).integer("faces", s.triangles);
       o.integer("non_normal", s.non_normal).integer("bytes", s.bytes).integer("cumulative_bytes", s.cumulative_bytes);
       o.num("rms", s.rms).num("hausdorff", s.hausdorff).num("psnr", s.psnr).num("seconds", s.seconds);
+      o.add("coded_bits", bits.str());  // per stream, range-coder cost
       rows.push_back(o.str());
     }
     JsonObject top;

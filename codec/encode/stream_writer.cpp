@@ -55,7 +55,8 @@ bool check_level(const QuantizedLevel& q, uint64_t V, uint64_t E, int k, std::st
   const std::string which = "level " + std::to_string(k) + ": ";
   if (!valid_step(q.params.step) || !valid_step(q.params.tangent_step))
     return fail(error, which + "quantization steps must be finite and non-negative");
-  if (uint8_t(q.params.even) > 2 || uint8_t(q.params.odd) > 1) return fail(error, which + "invalid mode");
+  if (uint8_t(q.params.even) > 2 || uint8_t(q.params.odd) > 1 || uint8_t(q.params.predictor) > 1)
+    return fail(error, which + "invalid mode");
   if (q.non_normal.size() != E || q.odd_scalar.size() != E || q.odd_vector.size() != E)
     return fail(error, which + "odd coefficient arrays must have " + std::to_string(E) + " entries");
   if (q.params.even == EvenUpdate::Scalar && q.even_scalar.size() != V)

@@ -153,7 +153,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     RemeshLevelStats st;
     st.level = level;
     OddPrediction pred;
-    predict_odd(topo, geom.positions, &pred);
+    predict_odd(topo, geom.positions, opt.predictor, &pred);
     PierceResult pr;
     pierce_level(param, bvh, topo, U, pred, opt.aperture, opt.threads, &pr);
     st.no_chart = pr.no_chart;
@@ -166,6 +166,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
 
     QuantizedLevel q;
     q.params.step = step_of(level);
+    q.params.predictor = opt.predictor;
     q.params.tangent_step = q.params.step * opt.tangent_step_factor;
     const double s = q.params.step, ts = q.params.tangent_step;
     q.non_normal.assign(E, 0);
@@ -198,7 +199,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
       }
       for (uint32_t e = 0; e < E; ++e) {
         q.non_normal[e] = 1;
-        q.odd_vector[e] = quantize_in_frame(c[V + e], pred.normal[e], pred.tangent[e], s, ts);
+        q.odd_vector[e] = quantize_in_frame(c[V + e] - pred.normal[e] * pred.offset[e], pred.normal[e], pred.tangent[e], s, ts);
       }
     } else {
       // Normal lines: even vertices keep theirs; a normal odd vertex's line is the
@@ -230,10 +231,11 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
       for (uint32_t e = 0; e < E; ++e) {
         if (pr.normal[e]) {
           coded_normal[e] = 1;
-          q.odd_scalar[e] = quantize(c[V + e], s);
+          q.odd_scalar[e] = quantize(c[V + e] - pred.offset[e], s);
         } else {
           const Vec3 target = origin[V + e] + dir[V + e] * c[V + e];
-          const IVec3 v = quantize_in_frame(target - pred.point[e], pred.normal[e], pred.tangent[e], s, ts);
+          const IVec3 v = quantize_in_frame(target - pred.point[e] - pred.normal[e] * pred.offset[e], pred.normal[e],
+                                            pred.tangent[e], s, ts);
           if (v[1] == 0 && v[2] == 0) {
             // Its tangential part is below the quantizer's resolution: a scalar says the
             // same, and a rare flag costs more than the vector saves.

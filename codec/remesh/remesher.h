@@ -31,6 +31,7 @@ struct RemeshOptions {
   double tangent_step_factor = 1.0;  // tangential step = factor x normal step
   double rounding_offset = 0.5;      // quantizer dead zone: 0.5 plain rounding
   int vnm_levels = 0;                // VNM only on the finest N levels, INM below (0: all)
+  OddPredictor predictor = OddPredictor::Butterfly;  // what coded normal offsets count from
   double base_step = 0;              // base grid step; <= 0: same as the level-1 step
   int max_quadrature_side = 12;      // quadrature: m x m sub-triangles per triangle,
   int min_quadrature_side = 2;       // m from the input/remesh triangle-count ratio

@@ -24,11 +24,14 @@ const std::string kGolden = std::string(NMSH_CORPUS_DIR) + "/golden";
 struct GoldenSpec {
   const char* name;
   PyramidSpec spec;
+  uint8_t version;  // 1: written as version 1 (no version-2 feature used, only the version byte differs)
 };
 
 std::vector<GoldenSpec> golden_specs() {
-  auto make = [](BaseShape shape, int levels, EvenUpdate even, OddCoding odd, bool random, uint32_t seed) {
+  auto make = [](BaseShape shape, int levels, EvenUpdate even, OddCoding odd, bool random, uint32_t seed,
+                 OddPredictor predictor = OddPredictor::Midpoint) {
     PyramidSpec s;
+    s.predictor = predictor;
     s.shape = shape;
     s.levels = levels;
     s.even = even;
@@ -38,10 +41,14 @@ std::vector<GoldenSpec> golden_specs() {
     return s;
   };
   return {
-      {"octahedron-inm-3", make(BaseShape::Octahedron, 3, EvenUpdate::None, OddCoding::Flagged, false, 11)},
-      {"icosahedron-vnm-3", make(BaseShape::Icosahedron, 3, EvenUpdate::Scalar, OddCoding::Flagged, false, 12)},
-      {"square-vvm-3", make(BaseShape::OpenSquare, 3, EvenUpdate::Vector, OddCoding::AllVector, true, 13)},
-      {"two-components-vnm-2", make(BaseShape::TwoOctahedra, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 14)},
+      {"octahedron-inm-3", make(BaseShape::Octahedron, 3, EvenUpdate::None, OddCoding::Flagged, false, 11), 1},
+      {"icosahedron-vnm-3", make(BaseShape::Icosahedron, 3, EvenUpdate::Scalar, OddCoding::Flagged, false, 12), 1},
+      {"square-vvm-3", make(BaseShape::OpenSquare, 3, EvenUpdate::Vector, OddCoding::AllVector, true, 13), 1},
+      {"two-components-vnm-2", make(BaseShape::TwoOctahedra, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 14), 1},
+      {"icosahedron-vnm-3-butterfly-v2",
+       make(BaseShape::Icosahedron, 3, EvenUpdate::Scalar, OddCoding::Flagged, false, 15, OddPredictor::Butterfly), 2},
+      {"square-inm-3-butterfly-v2",
+       make(BaseShape::OpenSquare, 3, EvenUpdate::None, OddCoding::Flagged, true, 16, OddPredictor::Butterfly), 2},
   };
 }
 
@@ -97,8 +104,14 @@ std::vector<std::pair<std::string, std::vector<uint8_t>>> invalid_variants(const
   }
   {
     auto b = good;
-    b[4] = 2;
-    add("version-2.nmsh", b, "UnsupportedVersion");
+    b[4] = 3;
+    add("version-3.nmsh", b, "UnsupportedVersion");
+  }
+  {
+    auto b = good;  // version 1: the butterfly bit of Modes is reserved
+    b[H.offset + 5 + H.length - 1] |= 0x08;
+    fix_crc(b, H);
+    add("header-v1-butterfly-bit.nmsh", b, "MalformedField");
   }
   {
     auto b = good;
@@ -239,6 +252,7 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
   for (const GoldenSpec& g : golden_specs()) {
     std::vector<uint8_t> bytes;
     REQUIRE(write_nmsh(make_pyramid(g.spec), StreamMetadata{}, &bytes));
+    bytes[4] = g.version;
     if (first.empty()) first = bytes;
     record(std::string(g.name) + ".nmsh", bytes, g.spec.levels);
   }

@@ -21,6 +21,7 @@ struct PyramidSpec {
   int levels = 3;
   EvenUpdate even = EvenUpdate::None;
   OddCoding odd = OddCoding::Flagged;
+  OddPredictor predictor = OddPredictor::Midpoint;
   bool random = false;          // random coefficients instead of a surface fit
   double step = 1.0 / 1024;     // normal step of every level
   double non_normal = 0.05;     // fraction of flagged odd vertices made non-normal
@@ -90,8 +91,9 @@ inline QuantizedPyramid make_pyramid(const PyramidSpec& spec) {
     q.params.tangent_step = spec.step * 4;
     q.params.even = spec.even;
     q.params.odd = spec.odd;
+    q.params.predictor = spec.predictor;
     OddPrediction pred;
-    predict_odd(topo, geom.positions, &pred);
+    predict_odd(topo, geom.positions, q.params.predictor, &pred);
     q.non_normal.assign(E, spec.odd == OddCoding::AllVector ? 1 : 0);
     q.odd_scalar.assign(E, 0);
     q.odd_vector.assign(E, IVec3{0, 0, 0});
@@ -108,7 +110,7 @@ inline QuantizedPyramid make_pyramid(const PyramidSpec& spec) {
           const Vec3 d = x / r;
           t += (target_radius(d) - r) / std::fmax(0.2, dot(d, pred.normal[e]));
         }
-        s = int32_t(std::lround(t / spec.step));
+        s = int32_t(std::lround((t - pred.offset[e]) / spec.step));
       }
       if (spec.odd == OddCoding::Flagged && unif(rng) < spec.non_normal) q.non_normal[e] = 1;
       if (q.non_normal[e]) q.odd_vector[e] = {s, laplace(2), laplace(2)};

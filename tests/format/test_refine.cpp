@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 
+#include "format/reconstruct.h"
 #include "format/refine.h"
 
 using namespace nmsh;
@@ -103,4 +104,52 @@ TEST_CASE("base topology rejects malformed triangles") {
 TEST_CASE("level counts saturate instead of overflowing") {
   const LevelCounts c = level_counts(1u << 30, 3u << 30, 2u << 30, 40);
   CHECK(c.vertices == UINT64_MAX);
+}
+
+TEST_CASE("butterfly prediction: midpoint + n * (n . ((c+d)/8 - (w0+w1+w2+w3)/16)) by a geometric search") {
+  // An irregular closed mesh: a octahedron with one vertex pulled out, refined once.
+  std::vector<Vec3> P = {{1, 0, 0}, {-1, 0, 0}, {0, 1.3, 0}, {0, -1, 0.2}, {0, 0, 1}, {0.1, 0, -0.8}};
+  const std::vector<Tri> T = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  LevelTopology topo;
+  std::string err;
+  REQUIRE(build_base_topology(T, 6, &topo, &err));
+  OddPrediction mid, bf;
+  predict_odd(topo, P, OddPredictor::Midpoint, &mid);
+  predict_odd(topo, P, OddPredictor::Butterfly, &bf);
+  // Triangles holding both a and b, and the third corner of the triangle across (x, y)
+  // from the one holding z, found by scanning the triangle list.
+  auto third = [&](uint32_t x, uint32_t y, uint32_t not_z) -> uint32_t {
+    for (const Tri& t : T) {
+      int hx = -1, hy = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (t[k] == x) hx = k;
+        if (t[k] == y) hy = k;
+      }
+      if (hx < 0 || hy < 0) continue;
+      const uint32_t z = t[3 - hx - hy];
+      if (z != not_z) return z;
+    }
+    return 0xFFFFFFFFu;
+  };
+  for (uint32_t e = 0; e < topo.edge_count(); ++e) {
+    CAPTURE(e);
+    CHECK(mid.offset[e] == 0.0);
+    const uint32_t a = topo.edge_vertices[e][0], b = topo.edge_vertices[e][1];
+    uint32_t cd[2], n = 0;
+    for (const Tri& t : T) {
+      int ha = -1, hb = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (t[k] == a) ha = k;
+        if (t[k] == b) hb = k;
+      }
+      if (ha >= 0 && hb >= 0) cd[n++] = t[3 - ha - hb];
+    }
+    REQUIRE(n == 2);
+    const uint32_t w[4] = {third(a, cd[0], b), third(b, cd[0], a), third(a, cd[1], b), third(b, cd[1], a)};
+    Vec3 c = (P[cd[0]] + P[cd[1]]) * 0.125;
+    for (uint32_t v : w) c -= P[v] * 0.0625;
+    CHECK(bf.offset[e] == doctest::Approx(dot(c, bf.normal[e])).epsilon(1e-12));
+    CHECK(bf.offset[e] != 0.0);
+    CHECK(norm(bf.point[e] - mid.point[e]) == 0.0);
+  }
 }

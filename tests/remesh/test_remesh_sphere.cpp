@@ -173,3 +173,35 @@ TEST_CASE("curved patch: VNM keeps every boundary vertex on the input's boundary
     CHECK(boundary_non_normal == 0);
   }
 }
+
+TEST_CASE("butterfly predictor: same remesh, much smaller coded offsets on a smooth surface") {
+  auto param = make_sphere(6);
+  TriangleBVH bvh(param->input());
+  RemeshResult res[2];
+  for (int k = 0; k < 2; ++k) {
+    RemeshOptions opt;
+    opt.method = RemeshMethod::INM;
+    opt.levels = 4;
+    opt.step = 1e-5;
+    opt.predictor = k ? OddPredictor::Butterfly : OddPredictor::Midpoint;
+    std::string err;
+    REQUIRE(remesh(*param, bvh, opt, &res[k], &err));
+  }
+  for (int l = 2; l <= 4; ++l) {
+    CAPTURE(l);
+    // The lines and pierce points do not depend on the predictor: the meshes agree to
+    // the quantizer's resolution.
+    const Mesh& a = res[0].levels[l];
+    const Mesh& b = res[1].levels[l];
+    REQUIRE(a.positions.size() == b.positions.size());
+    double worst = 0;
+    for (size_t i = 0; i < a.positions.size(); ++i) worst = std::max(worst, norm(a.positions[i] - b.positions[i]));
+    CHECK(worst < 1e-4);
+    // Midpoint offsets are the sagitta (~ L^2 curvature / 8); butterfly's residuals are
+    // of higher order.
+    double sum[2] = {0, 0};
+    for (int k = 0; k < 2; ++k)
+      for (int32_t s : res[k].pyramid.levels[l - 1].odd_scalar) sum[k] += std::abs(s);
+    CHECK(sum[1] < 0.25 * sum[0]);
+  }
+}
