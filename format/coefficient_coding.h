@@ -74,6 +74,10 @@ struct ChunkModels {
   BitModel flag[kFlagContexts];
   BitModel cache_hit[3];     // per corner
   BitModel cache_pos[3][8];  // per corner, 3-level bit tree (nodes 1..7)
+  // Version-2 base traversal (format/base_coding.h).
+  BitModel seed_new[3];      // per seed corner
+  BitModel has_triangle;     // a triangle across the gate
+  BitModel apex_new[3], apex_via_a[3], apex_via_b[3];  // per previous apex class
 };
 
 inline int sign_context(int64_t v) { return v == 0 ? 0 : (v > 0 ? 1 : 2); }

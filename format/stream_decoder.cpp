@@ -9,6 +9,8 @@
 #include "format/coefficient_coding.h"
 #include "format/header.h"
 #include "format/nmsh_decoder.h"
+
+#include "format/base_coding.h"
 #include "format/range_decoder.h"
 #include "format/reconstruct.h"
 #include "format/refine.h"
@@ -22,6 +24,7 @@ enum class Expect { Magic, HeaderChunk, BaseChunk, LevelChunk, EndChunk, Done };
 
 // The decoder side of the coder interface in format/coefficient_coding.h.
 struct DecodingCoder {
+  static constexpr bool kEncoding = false;
   RangeDecoder& rc;
   int bit(BitModel& m, int) { return rc.bit(m); }
   uint32_t direct(uint32_t, int n) { return rc.direct_bits(n); }
@@ -247,7 +250,11 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
-        if (!coding::code_base(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid))
+        std::vector<uint32_t> order;
+        const bool base_ok =
+            info_.version == 1 ? coding::code_base(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid)
+                               : coding::code_base_v2(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid, &order);
+        if (!base_ok)
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));

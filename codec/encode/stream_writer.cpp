@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "codec/encode/range_encoder.h"
+#include "format/base_coding.h"
 #include "format/header.h"
 #include "format/nmsh_decoder.h"
 #include "format/refine.h"
@@ -14,6 +15,7 @@ namespace {
 // The encoder side of the coder interface in format/coefficient_coding.h; charges
 // every bit's cost to the stream being coded.
 struct EncodingCoder {
+  static constexpr bool kEncoding = true;
   RangeEncoder& enc;
   ChunkStats* stats;
   bool collect;
@@ -104,8 +106,15 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
       if (!used[v]) return fail(error, "base vertex " + std::to_string(v) + " is in no triangle");
   }
 
+  const int version = meta.format_version;
+  if (version < wire::kOldestVersion || version > wire::kVersion)
+    return fail(error, "format version " + std::to_string(version) + " cannot be written (1 or 2)");
+  if (version == 1)
+    for (const QuantizedLevel& q : P.levels)
+      if (q.params.predictor != OddPredictor::Midpoint)
+        return fail(error, "format version 1 has no butterfly predictor");
   NmshInfo info;
-  info.version = wire::kVersion;
+  info.version = uint8_t(version);
   info.level_count = L;
   info.levels.resize(size_t(L) + 1);
   info.source_vertices = meta.source_vertices;
@@ -138,7 +147,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
   ChunkStats scratch;
   out->clear();
   out->insert(out->end(), wire::kMagic, wire::kMagic + 4);
-  out->push_back(wire::kVersion);
+  out->push_back(uint8_t(version));
   std::vector<uint8_t> payload;
   wire::write_header_payload(info, &payload);
   wire::append_chunk(wire::kHeaderChunk, payload.data(), payload.size(), out);
@@ -157,7 +166,17 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     EncodingCoder c{enc, cs, stats && options.collect_symbols};
     std::vector<Tri> tris = B.triangles;
     std::vector<IVec3> grid = B.grid;
-    coding::code_base(c, models, V, tris, grid);
+    if (version == 1) {
+      coding::code_base(c, models, V, tris, grid);
+    } else {
+      std::vector<uint32_t> order;
+      if (!coding::code_base_v2(c, models, V, tris, grid, &order))
+        return fail(error, "base mesh: not an oriented manifold with every vertex in a triangle");
+      bool same = tris == B.triangles;
+      for (uint32_t v = 0; same && v < V; ++v) same = order[v] == v;
+      if (!same)
+        return fail(error, "base mesh is not in traversal order (put it there with coding::base_traversal_order)");
+    }
     enc.flush();
     c.charge();
     const size_t before = out->size();

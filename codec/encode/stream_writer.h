@@ -16,6 +16,9 @@ namespace nmsh {
 struct StreamMetadata {
   uint32_t source_vertices = 0, source_triangles = 0;
   Vec3 source_bbox_min{0, 0, 0}, source_bbox_max{0, 0, 0};
+  // 2 (current) or 1: for old decoders; version 1 has no butterfly predictor and codes
+  // the base with the move-to-front cache instead of the traversal.
+  int format_version = 2;
 };
 
 struct StreamStatsOptions {

@@ -6,6 +6,7 @@
 
 #include "codec/remesh/pierce.h"
 #include "codec/remesh/variational_solve.h"
+#include "format/base_coding.h"
 #include "format/reconstruct.h"
 
 namespace nmsh {
@@ -51,53 +52,17 @@ IVec3 quantize_in_frame(const Vec3& v, const Vec3& n, const Vec3& t, double step
   return {quantize(dot(v, n), step), quantize(dot(v, t), tstep), quantize(dot(v, u), tstep)};
 }
 
-// The base mesh as the stream codes it best: triangles in breadth-first order over edge
-// adjacency (each component from its first triangle), vertices numbered by first use,
-// so the base connectivity coder mostly sees recently used vertices. The pyramid never
-// refers to the parameterization's face numbers, only to parameter points.
+// The base mesh in the stream's traversal order (format/base_coding.h): the writer
+// codes it as it stands. The pyramid never refers to the parameterization's face
+// numbers, only to parameter points, so renumbering is free.
 Mesh base_in_coding_order(const Mesh& base, std::vector<uint32_t>* order) {
-  const size_t F = base.triangles.size(), V = base.positions.size();
-  LevelTopology topo;
-  std::string err;
-  std::vector<uint32_t> tri_order;
-  if (build_base_topology(base.triangles, static_cast<uint32_t>(V), &topo, &err)) {
-    std::vector<uint8_t> seen(F, 0);
-    for (uint32_t start = 0; start < F; ++start) {
-      if (seen[start]) continue;
-      seen[start] = 1;
-      size_t head = tri_order.size();
-      tri_order.push_back(start);
-      while (head < tri_order.size()) {
-        const uint32_t t = tri_order[head++];
-        for (int k = 0; k < 3; ++k) {
-          const auto ef = topo.edge_faces[topo.face_edges[t][k]];
-          const uint32_t g = ef[0] == t ? ef[1] : ef[0];
-          if (g != kNoFace && !seen[g]) {
-            seen[g] = 1;
-            tri_order.push_back(g);
-          }
-        }
-      }
-    }
-  } else {
-    for (uint32_t t = 0; t < F; ++t) tri_order.push_back(t);  // the caller reports the error
-  }
-  std::vector<uint32_t> new_of(V, UINT32_MAX);
-  order->clear();
   Mesh out;
-  for (uint32_t t : tri_order) {
-    Tri tri = base.triangles[t];
-    for (uint32_t& v : tri) {
-      if (new_of[v] == UINT32_MAX) {
-        new_of[v] = static_cast<uint32_t>(order->size());
-        order->push_back(v);
-      }
-      v = new_of[v];
-    }
-    out.triangles.push_back(tri);
+  const uint32_t V = static_cast<uint32_t>(base.positions.size());
+  if (!coding::base_traversal_order(base.triangles, V, &out.triangles, order)) {
+    out.triangles = base.triangles;  // build_base_topology reports what is wrong
+    order->resize(V);
+    for (uint32_t v = 0; v < V; ++v) (*order)[v] = v;
   }
-  for (uint32_t v = 0; v < V; ++v)
-    if (new_of[v] == UINT32_MAX) order->push_back(v);  // unused vertex: keep it, last
   for (uint32_t v : *order) out.positions.push_back(base.positions[v]);
   return out;
 }

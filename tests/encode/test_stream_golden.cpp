@@ -32,6 +32,7 @@ std::vector<GoldenSpec> golden_specs() {
                  OddPredictor predictor = OddPredictor::Midpoint) {
     PyramidSpec s;
     s.predictor = predictor;
+    s.version = predictor == OddPredictor::Midpoint ? 1 : 2;
     s.shape = shape;
     s.levels = levels;
     s.even = even;
@@ -251,8 +252,9 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
   };
   for (const GoldenSpec& g : golden_specs()) {
     std::vector<uint8_t> bytes;
-    REQUIRE(write_nmsh(make_pyramid(g.spec), StreamMetadata{}, &bytes));
-    bytes[4] = g.version;
+    StreamMetadata meta;
+    meta.format_version = g.version;
+    REQUIRE(write_nmsh(make_pyramid(g.spec), meta, &bytes));
     if (first.empty()) first = bytes;
     record(std::string(g.name) + ".nmsh", bytes, g.spec.levels);
   }
@@ -285,7 +287,10 @@ TEST_CASE("reencodingGoldenCoefficientsDecodesToTheSameMeshes") {
     QuantizedPyramid p;
     REQUIRE(decode_nmsh_pyramid(bytes.data(), bytes.size(), &p) == NmshError::None);
     std::vector<uint8_t> again;
-    REQUIRE(write_nmsh(p, StreamMetadata{}, &again));
+    StreamMetadata meta;
+    meta.format_version = bytes[4];  // version 1 files stay version 1
+    REQUIRE(write_nmsh(p, meta, &again));
+    if (name.find("unknown-chunks") == std::string::npos) CHECK(again == bytes);  // the writer is deterministic
     for (int k = 0; k < levels; ++k) {
       Mesh a, b;
       REQUIRE(decode_nmsh(bytes.data(), bytes.size(), k, &a) == NmshError::None);

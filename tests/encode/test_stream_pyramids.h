@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "format/base_coding.h"
 #include "format/pyramid.h"
 #include "format/reconstruct.h"
 #include "format/refine.h"
@@ -22,6 +23,7 @@ struct PyramidSpec {
   EvenUpdate even = EvenUpdate::None;
   OddCoding odd = OddCoding::Flagged;
   OddPredictor predictor = OddPredictor::Midpoint;
+  int version = 2;  // 2: base put into the version-2 traversal order
   bool random = false;          // random coefficients instead of a surface fit
   double step = 1.0 / 1024;     // normal step of every level
   double non_normal = 0.05;     // fraction of flagged odd vertices made non-normal
@@ -74,6 +76,15 @@ inline QuantizedPyramid make_pyramid(const PyramidSpec& spec) {
   QuantizedPyramid P;
   std::vector<Vec3> pos;
   base_shape(spec.shape, &pos, &P.base.triangles);
+  if (spec.version >= 2) {
+    std::vector<Tri> ordered;
+    std::vector<uint32_t> order;
+    coding::base_traversal_order(P.base.triangles, uint32_t(pos.size()), &ordered, &order);
+    std::vector<Vec3> moved;
+    for (uint32_t v : order) moved.push_back(pos[v]);
+    P.base.triangles = ordered;
+    pos = moved;
+  }
   P.base.origin = {-2, -2, -2};
   P.base.step = 1.0 / 256;
   for (const Vec3& p : pos)

@@ -1,0 +1,130 @@
+// Version-2 base connectivity (format/base_coding.h): the traversal order is a fixed
+// point, the writer codes any manifold base in that order and the decoder gives back
+// the same triangles and positions, in a few bits per triangle; a base in another
+// order, or a version-1 stream with version-2 features, is refused by the writer.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "codec/encode/stream_writer.h"
+#include "codec/mesh/generators.h"
+#include "format/base_coding.h"
+#include "format/nmsh_decoder.h"
+
+using namespace nmsh;
+
+namespace {
+
+// Several components, a boundary, irregular valences, shuffled triangles and vertices.
+std::vector<std::pair<std::string, Mesh>> bases() {
+  std::vector<std::pair<std::string, Mesh>> out;
+  out.push_back({"icosphere-2", icosphere(2)});
+  out.push_back({"torus", torus(2, 0.5, 12, 7)});
+  out.push_back({"grid", grid(6, 4)});
+  out.push_back({"cube", cube(1.0, 3)});
+  Mesh two = icosphere(1);
+  const Mesh t = torus(3, 1, 8, 5);
+  const uint32_t off = uint32_t(two.positions.size());
+  for (const Vec3& p : t.positions) two.positions.push_back(p + Vec3{5, 0, 0});
+  for (const Tri& f : t.triangles) two.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  out.push_back({"two-components", two});
+  std::mt19937 rng(7);
+  for (auto& [name, m] : std::vector<std::pair<std::string, Mesh>>(out)) {
+    Mesh s = m;
+    std::vector<uint32_t> perm(s.positions.size());
+    for (uint32_t i = 0; i < perm.size(); ++i) perm[i] = i;
+    std::shuffle(perm.begin(), perm.end(), rng);
+    std::vector<Vec3> p(s.positions.size());
+    for (uint32_t i = 0; i < perm.size(); ++i) p[perm[i]] = s.positions[i];
+    s.positions = p;
+    for (Tri& f : s.triangles) {
+      for (uint32_t& v : f) v = perm[v];
+      std::rotate(f.begin(), f.begin() + (rng() % 3), f.end());
+    }
+    std::shuffle(s.triangles.begin(), s.triangles.end(), rng);
+    out.push_back({name + "-shuffled", s});
+  }
+  return out;
+}
+
+QuantizedPyramid base_only(const Mesh& m) {
+  QuantizedPyramid P;
+  P.base.origin = {-10, -10, -10};
+  P.base.step = 1.0 / 1024;
+  P.base.triangles = m.triangles;
+  for (const Vec3& p : m.positions)
+    P.base.grid.push_back({int32_t((p.x + 10) * 1024), int32_t((p.y + 10) * 1024), int32_t((p.z + 10) * 1024)});
+  return P;
+}
+
+}  // namespace
+
+TEST_CASE("traversal order: a fixed point, and the decoder reproduces it bit for bit") {
+  for (auto& [name, mesh] : bases()) {
+    CAPTURE(name);
+    std::vector<Tri> ordered;
+    std::vector<uint32_t> order;
+    REQUIRE(coding::base_traversal_order(mesh.triangles, uint32_t(mesh.positions.size()), &ordered, &order));
+    REQUIRE(ordered.size() == mesh.triangles.size());
+    // A renumbering of the same triangles (same corner cycles).
+    std::vector<std::array<uint32_t, 3>> a, b;
+    auto canon = [](Tri t) {
+      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+      return std::array<uint32_t, 3>{t[0], t[1], t[2]};
+    };
+    for (const Tri& t : mesh.triangles) a.push_back(canon(t));
+    for (const Tri& t : ordered) b.push_back(canon(Tri{order[t[0]], order[t[1]], order[t[2]]}));
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    CHECK(a == b);
+    std::vector<Tri> again;
+    std::vector<uint32_t> order2;
+    REQUIRE(coding::base_traversal_order(ordered, uint32_t(order.size()), &again, &order2));
+    CHECK(again == ordered);
+    for (uint32_t v = 0; v < order2.size(); ++v) CHECK(order2[v] == v);
+
+    Mesh m;
+    m.triangles = ordered;
+    for (uint32_t v : order) m.positions.push_back(mesh.positions[v]);
+    const QuantizedPyramid P = base_only(m);
+    std::vector<uint8_t> bytes;
+    StreamStats stats;
+    std::string err;
+    REQUIRE(write_nmsh(P, StreamMetadata{}, &bytes, &stats, &err));
+    QuantizedPyramid D;
+    REQUIRE(decode_nmsh_pyramid(bytes.data(), bytes.size(), &D) == NmshError::None);
+    CHECK(D.base.triangles == P.base.triangles);
+    CHECK(D.base.grid == P.base.grid);
+    // Edgebreaker-like cost: about 2 bits per triangle (version 1 needed ~14).
+    const double bits = stats.levels[0].coded_bits[int(coding::Stream::BaseConnectivity)];
+    CHECK(bits / double(m.triangles.size()) < 4.0);
+  }
+}
+
+TEST_CASE("the writer refuses a base out of traversal order, and version 2 features in version 1") {
+  const Mesh m = torus(2, 0.5, 10, 6);
+  std::vector<Tri> ordered;
+  std::vector<uint32_t> order;
+  REQUIRE(coding::base_traversal_order(m.triangles, uint32_t(m.positions.size()), &ordered, &order));
+  Mesh moved;
+  moved.triangles = ordered;
+  for (uint32_t v : order) moved.positions.push_back(m.positions[v]);
+  QuantizedPyramid P = base_only(moved);
+  std::swap(P.base.triangles[3], P.base.triangles[7]);
+  std::vector<uint8_t> bytes;
+  std::string err;
+  CHECK_FALSE(write_nmsh(P, StreamMetadata{}, &bytes, nullptr, &err));
+  CHECK(err.find("traversal order") != std::string::npos);
+  // The same base in version 1 (move-to-front cache) codes in any order.
+  StreamMetadata v1;
+  v1.format_version = 1;
+  REQUIRE(write_nmsh(P, v1, &bytes, nullptr, &err));
+  QuantizedPyramid D;
+  REQUIRE(decode_nmsh_pyramid(bytes.data(), bytes.size(), &D) == NmshError::None);
+  CHECK(D.base.triangles == P.base.triangles);
+  CHECK(bytes[4] == 1);
+  StreamMetadata v3;
+  v3.format_version = 3;
+  CHECK_FALSE(write_nmsh(P, v3, &bytes, nullptr, &err));
+}
