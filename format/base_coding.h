@@ -217,11 +217,9 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
   for (uint32_t t = 0; t < tris.size(); ++t)
     for (int k = 0; k < 3; ++k)
       if (seed_of[tris[t][k]] == kNoVertex) seed_of[tris[t][k]] = 3 * t + k;
-  bool bad = false;
   for (uint32_t v = 0; v < grid.size(); ++v) {
     const VertexBirth& bv = births[v];
     int64_t pred[3] = {0, 0, 0};
-    int cls = 0;
     for (int d = 0; d < 3; ++d) {
       if (bv.across) {
         // Half-way between the midpoint of a, b and the parallelogram a + b - x: a base
@@ -236,17 +234,7 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
         else if (v > 0) pred[d] = grid[v - 1][d];
       }
     }
-    cls = bv.across ? 3 : bv.seed_corners;
-    int64_t prev_residual = 0;
-    for (int d = 0; d < 3; ++d) {
-      const int64_t r = code_int(c, mg, cls, d == 0 ? 0 : magnitude(prev_residual), 0, int64_t(grid[v][d]) - pred[d],
-                                 kMaxOrderBase, &bad);
-      const int64_t x = pred[d] + r;
-      if (bad || x < -kMaxBaseGrid || x > kMaxBaseGrid) return false;
-      grid[v][d] = int32_t(x);
-      prev_residual = r;
-    }
-    if (!c.ok()) return false;
+    if (!code_grid_point(c, mg, bv.across ? 3 : bv.seed_corners, pred, grid[v]) || !c.ok()) return false;
   }
   return true;
 }

@@ -113,6 +113,23 @@ inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign
 
 // ---- Base chunk ---------------------------------------------------------------
 
+// One base grid point as residuals against `pred`, component by component (activity:
+// the previous component's residual). False on an invalid value.
+template <class C>
+bool code_grid_point(C& c, IntModels& mg, int cls, const int64_t pred[3], IVec3& g) {
+  bool bad = false;
+  int64_t prev_residual = 0;
+  for (int d = 0; d < 3; ++d) {
+    const int64_t r = code_int(c, mg, cls, d == 0 ? 0 : magnitude(prev_residual), 0, int64_t(g[d]) - pred[d],
+                               kMaxOrderBase, &bad);
+    const int64_t x = pred[d] + r;
+    if (bad || x < -kMaxBaseGrid || x > kMaxBaseGrid) return false;
+    g[d] = int32_t(x);
+    prev_residual = r;
+  }
+  return true;
+}
+
 // Connectivity then grid positions (spec "Base chunk"). The decoder passes triangles
 // and grid sized and zeroed; false when a decoded field is invalid (index out of
 // range, grid value out of range, order too large) or the decoder ran out of data.
@@ -177,16 +194,7 @@ bool code_base(C& c, ChunkModels& M, uint32_t vertex_count, std::vector<Tri>& tr
       else if (candidates == 1) pred[d] = grid[cand[0]][d];
       else if (v > 0) pred[d] = grid[v - 1][d];
     }
-    int64_t prev_residual = 0;
-    for (int d = 0; d < 3; ++d) {
-      const int64_t r = code_int(c, mg, candidates, d == 0 ? 0 : magnitude(prev_residual), 0,
-                                 int64_t(grid[v][d]) - pred[d], kMaxOrderBase, &bad);
-      const int64_t g = pred[d] + r;
-      if (bad || g < -kMaxBaseGrid || g > kMaxBaseGrid) return false;
-      grid[v][d] = int32_t(g);
-      prev_residual = r;
-    }
-    if (!c.ok()) return false;
+    if (!code_grid_point(c, mg, candidates, pred, grid[v]) || !c.ok()) return false;
   }
   return true;
 }
