@@ -23,14 +23,17 @@ if not meshes:
     meshes.append("zone-sphere:6")
 
 tool = os.path.join(a.build, "nmremesh")
+METHODS = ("inm", "vnm", "vvm", "vnm1")
 rows, per_level = [], []
 tmp = tempfile.mkdtemp()
 for m in meshes:
     name = os.path.basename(m)
     res = {}
-    for method in ("inm", "vnm", "vvm"):
+    for method in METHODS:
         stats = os.path.join(tmp, f"{name}.{method}.json")
-        cmd = [tool, m, "--method", method, "--stats", stats, "--quiet", "--samples", str(a.samples)]
+        cmd = [tool, m, "--method", method.rstrip("1"), "--stats", stats, "--quiet", "--samples", str(a.samples)]
+        if method == "vnm1":  # nmenc's configuration: VNM on the finest level, INM below
+            cmd += ["--vnm-levels", "1"]
         if a.levels:
             cmd += ["--levels", str(a.levels)]
         p = subprocess.run(cmd, capture_output=True, text=True)
@@ -50,7 +53,7 @@ print("| mesh | V in | base | L | method | V out | non-normal | % | RMS % | Haus
 print("|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|")
 ratios_inm, ratios_vvm, nn_pct, vol_ratio = [], [], [], []
 for name, res in rows:
-    for method in ("inm", "vnm", "vvm"):
+    for method in METHODS:
         if method not in res:
             continue
         d = res[method]
@@ -75,6 +78,11 @@ if ratios_vvm:
     print(f"VNM/VVM finest-level RMS: median {statistics.median(ratios_vvm):.3f} (target <= 1.15)")
 if nn_pct:
     print("VNM non-normal % at the finest level: " + ", ".join(f"{n} {p:.2f}" for n, p in nn_pct))
+nn1 = [(name, 100 * r["vnm1"]["levels"][-1]["non_normal"] / r["vnm1"]["levels"][-1]["vertices"],
+        r["vnm1"]["levels"][-1]["rms"] / r["inm"]["levels"][-1]["rms"]) for name, r in rows if "vnm1" in r and "inm" in r]
+if nn1:
+    print("vnm1 (VNM on the finest level only, nmenc's default) non-normal % and RMS / INM's: " +
+          ", ".join(f"{n} {p:.2f} ({q:.2f})" for n, p, q in nn1))
 if vol_ratio:
     print("VNM/INM volume error ratio (closed meshes; target <= 0.5): " + ", ".join(f"{n} {r:.2f}" for n, r in vol_ratio))
 

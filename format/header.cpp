@@ -138,8 +138,8 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
   }
   for (int l = 1; l <= L; ++l) {
     LevelParams& lp = info->levels[l].params;
-    lp.step = r.f64();
-    lp.tangent_step = r.f64();
+    lp.step = info->version >= 2 ? r.f32() : r.f64();
+    lp.tangent_step = info->version >= 2 ? r.f32() : r.f64();
     const uint8_t modes = r.u8();
     if (r.short_read) return malformed("payload too short for " + std::to_string(L) + " levels");
     const std::string which = "level " + std::to_string(l) + ": ";
@@ -169,8 +169,13 @@ void write_header_payload(const NmshInfo& info, std::vector<uint8_t>* out) {
   for (int k = 0; k < 3; ++k) put_f32(info.source_bbox_max[k], out);
   for (int l = 1; l <= info.level_count; ++l) {
     const LevelParams& lp = info.levels[l].params;
-    put_f64(lp.step, out);
-    put_f64(lp.tangent_step, out);
+    if (info.version >= 2) {
+      put_f32(float(lp.step), out);
+      put_f32(float(lp.tangent_step), out);
+    } else {
+      put_f64(lp.step, out);
+      put_f64(lp.tangent_step, out);
+    }
     out->push_back(uint8_t(uint8_t(lp.even) | uint8_t(lp.odd) << 2 | uint8_t(lp.predictor) << 3));
   }
 }

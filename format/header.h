@@ -21,8 +21,18 @@ inline constexpr size_t kChunkHeadBytes = 5;  // Chunk_Type u8, Chunk_Length u32
 inline constexpr size_t kChunkTailBytes = 4;  // Chunk_CRC u32
 inline constexpr uint32_t kMaxChunkLength = 1u << 30;
 inline constexpr int kFormatMaxLevels = 30;
-// Base chunk fixed part: Origin (3 x f64), Grid_Step (f64).
-inline constexpr size_t kBaseFixedBytes = 32;
+// Base chunk fixed part: Origin (3 reals), Grid_Step (a real); reals are f64 in
+// version 1, f32 from version 2 on (as are the header's level steps).
+inline constexpr size_t base_fixed_bytes(int version) { return version >= 2 ? 16 : 32; }
+// v rounded to binary32 and back. Through a volatile: GCC 12 at -O3 vectorized
+// `{double(float(x)), double(float(y)), double(float(z))}` into a copy that skipped
+// the conversions of x and y (seen in the remesher's base origin).
+inline double round_to_f32(double v) {
+  volatile float f = static_cast<float>(v);
+  return f;
+}
+// Whether a value survives the f32 fields of version 2 unchanged.
+inline bool exact_in_f32(double v) { return round_to_f32(v) == v; }
 
 inline uint32_t load_u32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;

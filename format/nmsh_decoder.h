@@ -46,7 +46,7 @@ namespace nmsh {
 enum class NmshError : uint8_t {
   None = 0,
   BadMagic,            // the first 4 bytes are not "NMSH"
-  UnsupportedVersion,  // the version byte is not one this decoder implements (1)
+  UnsupportedVersion,  // the version byte is not one this decoder implements (1, 2)
   ChecksumMismatch,    // a chunk's CRC-32 does not match its bytes
   MalformedField,      // a field has an invalid value, a reserved bit is set, chunks are
                        // out of order, or range-coded data does not decode to a valid level

@@ -232,21 +232,26 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
       }
       case Expect::BaseChunk: {
         const NmshLevelInfo& L0 = info_.levels[0];
-        if (length < wire::kBaseFixedBytes)
-          return done(fail(NmshError::MalformedField, name + ": payload too short"));
+        const size_t fixed = wire::base_fixed_bytes(info_.version);
+        if (length < fixed) return done(fail(NmshError::MalformedField, name + ": payload too short"));
         QuantizedBase& B = S.base;
-        B.origin = {wire::load_f64(payload), wire::load_f64(payload + 8), wire::load_f64(payload + 16)};
-        B.step = wire::load_f64(payload + 24);
+        if (info_.version == 1) {
+          B.origin = {wire::load_f64(payload), wire::load_f64(payload + 8), wire::load_f64(payload + 16)};
+          B.step = wire::load_f64(payload + 24);
+        } else {
+          B.origin = {wire::load_f32(payload), wire::load_f32(payload + 4), wire::load_f32(payload + 8)};
+          B.step = wire::load_f32(payload + 12);
+        }
         if (!is_finite(B.origin) || !std::isfinite(B.step) || B.step < 0)
           return done(fail(NmshError::MalformedField, name + ": origin and grid step must be finite, step >= 0"));
-        const size_t coded = length - wire::kBaseFixedBytes;
+        const size_t coded = length - fixed;
         if (L0.vertices + L0.triangles > max_elements_for_payload(coded))
           return done(fail(NmshError::MalformedField, name + ": " + std::to_string(coded) +
                                                           " coded bytes cannot hold the header's base counts"));
         B.triangles.assign(L0.triangles, Tri{0, 0, 0});
         B.grid.assign(L0.vertices, IVec3{0, 0, 0});
         RangeDecoder rc;
-        if (!rc.init(payload + wire::kBaseFixedBytes, coded))
+        if (!rc.init(payload + fixed, coded))
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};

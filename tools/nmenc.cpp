@@ -34,6 +34,9 @@ void usage() {
       "  --vnm-levels N      vnm: variational on the finest N levels, interpolating below\n"
       "                      (default 1; 0 = every level, as in the paper)\n"
       "  --base-size N       target base-mesh vertices (default 0 = automatic)\n"
+      "  --predictor P       odd offsets from: auto (butterfly or midpoint per level,\n"
+      "                      whichever is cheaper), butterfly, midpoint (default auto)\n"
+      "  --format-version V  2, or 1 for old decoders (midpoint predictor only; default 2)\n"
       "  --step S            expert: quantization step in model units (overrides -q)\n"
       "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
       "                      Hausdorff vs the input, time (measuring errors takes time)\n"
@@ -68,6 +71,16 @@ int main(int argc, char** argv) {
     else if (a == "--levels") opt.remesh.levels = static_cast<int>(number(a, value()));
     else if (a == "--aperture") opt.remesh.aperture = number(a, value());
     else if (a == "--vnm-levels") opt.vnm_levels = static_cast<int>(number(a, value()));
+    else if (a == "--predictor") {
+      const std::string p = value();
+      if (p == "auto") { opt.remesh.predictor = OddPredictor::Butterfly; opt.remesh.adaptive_predictor = true; }
+      else if (p == "butterfly") { opt.remesh.predictor = OddPredictor::Butterfly; opt.remesh.adaptive_predictor = false; }
+      else if (p == "midpoint") opt.remesh.predictor = OddPredictor::Midpoint;
+      else fail("--predictor must be auto, butterfly or midpoint");
+    } else if (a == "--format-version") {
+      opt.format_version = static_cast<int>(number(a, value()));
+      if (opt.format_version != 1 && opt.format_version != 2) fail("--format-version must be 1 or 2");
+    }
     else if (a == "--base-size") popt.param.target_base_vertices = static_cast<int>(number(a, value()));
     else if (a == "--step") { opt.remesh.step = number(a, value()); opt.explicit_steps = true; }
     else if (a == "--stats") stats_path = value();

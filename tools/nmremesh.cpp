@@ -16,6 +16,7 @@
 
 using namespace nmsh;
 using cli::fail;
+using cli::number;
 
 namespace {
 
@@ -28,6 +29,8 @@ void usage() {
       "  --method M         inm | vnm | vvm (default vnm)\n"
       "  --levels N         refinement levels (default 0 = automatic)\n"
       "  --aperture A       pierce aperture, fraction of the edge (default 0.2)\n"
+      "  --vnm-levels N     vnm: variational on the finest N levels, interpolating below\n"
+      "                     (default 0 = every level, as in the paper; nmenc uses 1)\n"
       "  --base-size N      target base-mesh vertices (default 0 = automatic)\n"
       "  --all-levels       also write OUT.L0.ply ... OUT.Lk.ply\n"
       "  --colors           write vertex colours: base blue, normal grey, non-normal red\n"
@@ -63,9 +66,10 @@ int main(int argc, char** argv) {
     if (a == "-h" || a == "--help") { usage(); return 0; }
     else if (a == "-o") output = value();
     else if (a == "--method") { if (!parse_method(value(), &ropt.method)) fail("--method must be inm, vnm or vvm"); }
-    else if (a == "--levels") ropt.levels = std::atoi(value().c_str());
-    else if (a == "--aperture") ropt.aperture = std::atof(value().c_str());
-    else if (a == "--base-size") popt.param.target_base_vertices = std::atoi(value().c_str());
+    else if (a == "--levels") ropt.levels = static_cast<int>(number(a, value()));
+    else if (a == "--aperture") ropt.aperture = number(a, value());
+    else if (a == "--vnm-levels") ropt.vnm_levels = static_cast<int>(number(a, value()));
+    else if (a == "--base-size") popt.param.target_base_vertices = static_cast<int>(number(a, value()));
     else if (a == "--all-levels") all_levels = true;
     else if (a == "--colors") colors = true;
     else if (a == "--stats") stats_path = value();
@@ -80,6 +84,7 @@ int main(int argc, char** argv) {
   if (output.empty() && stats_path.empty()) fail("nothing to do: give -o OUT or --stats FILE");
   if (ropt.levels < 0 || ropt.levels > 10) fail("--levels must be 0..10");
   if (!(ropt.aperture > 0 && ropt.aperture <= 1)) fail("--aperture must be in (0, 1]");
+  if (ropt.vnm_levels < 0) fail("--vnm-levels must be >= 0");
 
   PreparedInput in;
   std::string err;

@@ -26,6 +26,7 @@ bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, E
                std::string* error) {
   RemeshOptions ro = opt.remesh;
   ro.vnm_levels = opt.vnm_levels;
+  if (opt.format_version == 1) ro.predictor = OddPredictor::Midpoint;
   if (!opt.explicit_steps) {
     // Level l of L gets step * ratio^(L-l): the few coarse coefficients are worth a finer
     // step, since every finer level is predicted from them (bunny, INM, 70 dB: 1.0 ->
@@ -47,6 +48,7 @@ bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, E
   meta.source_triangles = static_cast<uint32_t>(in.mesh.triangles.size());
   meta.source_bbox_min = bb.lo;
   meta.source_bbox_max = bb.hi;
+  meta.format_version = opt.format_version;
   if (!write_nmsh(out->remesh.pyramid, meta, &out->bytes, &out->stream, error)) return false;
   out->step = out->remesh.pyramid.levels.empty() ? 0 : out->remesh.pyramid.levels.back().params.step;
   return true;

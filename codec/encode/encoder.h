@@ -24,6 +24,7 @@ struct EncodeOptions {
   uint64_t target_size = 0;   // > 0: search the finest quality within this many bytes
   size_t distance_samples = 200000;  // for target searches and per-level stats
   bool level_errors = false;  // measure every level against the input (stats)
+  int format_version = 2;     // 1: for old decoders (forces the midpoint predictor)
   bool verbose = false;
 };
 

@@ -53,10 +53,12 @@ bool fail(std::string* error, const std::string& msg) {
 
 bool valid_step(double s) { return std::isfinite(s) && s >= 0; }
 
-bool check_level(const QuantizedLevel& q, uint64_t V, uint64_t E, int k, std::string* error) {
+bool check_level(const QuantizedLevel& q, uint64_t V, uint64_t E, int k, int version, std::string* error) {
   const std::string which = "level " + std::to_string(k) + ": ";
   if (!valid_step(q.params.step) || !valid_step(q.params.tangent_step))
     return fail(error, which + "quantization steps must be finite and non-negative");
+  if (version >= 2 && !(wire::exact_in_f32(q.params.step) && wire::exact_in_f32(q.params.tangent_step)))
+    return fail(error, which + "quantization steps must be binary32 values in format version 2");
   if (uint8_t(q.params.even) > 2 || uint8_t(q.params.odd) > 1 || uint8_t(q.params.predictor) > 1)
     return fail(error, which + "invalid mode");
   if (q.non_normal.size() != E || q.odd_scalar.size() != E || q.odd_vector.size() != E)
@@ -87,11 +89,18 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
                 StreamStats* stats, std::string* error, const StreamStatsOptions& options) {
   const QuantizedBase& B = P.base;
   const int L = static_cast<int>(P.levels.size());
+  const int version = meta.format_version;
+  if (version < wire::kOldestVersion || version > wire::kVersion)
+    return fail(error, "format version " + std::to_string(version) + " cannot be written (1 or 2)");
+
   if (L > wire::kFormatMaxLevels) return fail(error, "too many levels (" + std::to_string(L) + ", at most 30)");
   const uint32_t V = static_cast<uint32_t>(B.grid.size());
   if (B.grid.size() >= (uint64_t(1) << 31) || B.triangles.empty() || V < 3)
     return fail(error, "base mesh needs at least 3 vertices and 1 triangle");
   if (!is_finite(B.origin) || !valid_step(B.step)) return fail(error, "base origin and step must be finite, step >= 0");
+  if (version >= 2 && !(wire::exact_in_f32(B.origin.x) && wire::exact_in_f32(B.origin.y) &&
+                        wire::exact_in_f32(B.origin.z) && wire::exact_in_f32(B.step)))
+    return fail(error, "base origin and step must be binary32 values in format version 2 (round them before coding)");
   for (const IVec3& g : B.grid)
     for (int d = 0; d < 3; ++d)
       if (g[d] < -coding::kMaxBaseGrid || g[d] > coding::kMaxBaseGrid)
@@ -106,9 +115,6 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
       if (!used[v]) return fail(error, "base vertex " + std::to_string(v) + " is in no triangle");
   }
 
-  const int version = meta.format_version;
-  if (version < wire::kOldestVersion || version > wire::kVersion)
-    return fail(error, "format version " + std::to_string(version) + " cannot be written (1 or 2)");
   if (version == 1)
     for (const QuantizedLevel& q : P.levels)
       if (q.params.predictor != OddPredictor::Midpoint)
@@ -134,7 +140,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     info.levels[l].edges = c.edges;
     info.levels[l].triangles = c.triangles;
     if (l >= 1) {
-      if (!check_level(P.levels[l - 1], info.levels[l - 1].vertices, info.levels[l - 1].edges, l, error))
+      if (!check_level(P.levels[l - 1], info.levels[l - 1].vertices, info.levels[l - 1].edges, l, version, error))
         return false;
       info.levels[l].params = P.levels[l - 1].params;
     }
@@ -157,10 +163,10 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
   coding::ChunkModels models;
   {
     payload.clear();
-    wire::put_f64(B.origin.x, &payload);
-    wire::put_f64(B.origin.y, &payload);
-    wire::put_f64(B.origin.z, &payload);
-    wire::put_f64(B.step, &payload);
+    for (double v : {B.origin.x, B.origin.y, B.origin.z, B.step}) {
+      if (version == 1) wire::put_f64(v, &payload);
+      else wire::put_f32(float(v), &payload);
+    }
     RangeEncoder enc(&payload);
     ChunkStats* cs = stats ? &stats->levels[0] : &scratch;
     EncodingCoder c{enc, cs, stats && options.collect_symbols};

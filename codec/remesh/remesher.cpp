@@ -1,5 +1,6 @@
 #include "codec/remesh/remesher.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include "codec/remesh/pierce.h"
 #include "codec/remesh/variational_solve.h"
 #include "format/base_coding.h"
+#include "format/header.h"
 #include "format/reconstruct.h"
 
 namespace nmsh {
@@ -47,6 +49,12 @@ int32_t quantize(double x, double step) {
   return static_cast<int32_t>(std::fmax(-lim, std::fmin(lim, q)));
 }
 
+// Bits of an Exp-Golomb-like code of q: a rough stand-in for the entropy coder's cost.
+double coefficient_bits(int32_t q) {
+  if (q == 0) return 1;
+  return 2.0 * std::floor(std::log2(std::fabs(double(q)))) + 3;
+}
+
 IVec3 quantize_in_frame(const Vec3& v, const Vec3& n, const Vec3& t, double step, double tstep) {
   const Vec3 u = cross(n, t);
   return {quantize(dot(v, n), step), quantize(dot(v, t), tstep), quantize(dot(v, u), tstep)};
@@ -85,9 +93,12 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     return false;
   }
   const int L = opt.levels > 0 ? opt.levels : auto_levels(param.base().triangles.size(), input.triangles.size());
+  // Steps and the base origin are binary32 values: the stream stores them as such.
+  auto f32 = [](double x) { return wire::round_to_f32(x); };
   auto step_of = [&](int level) {  // level >= 1
-    if (!opt.level_steps.empty()) return opt.level_steps[std::min<size_t>(level - 1, opt.level_steps.size() - 1)];
-    return opt.step > 0 ? opt.step : 1e-7 * diag;
+    if (!opt.level_steps.empty())
+      return f32(opt.level_steps[std::min<size_t>(level - 1, opt.level_steps.size() - 1)]);
+    return f32(opt.step > 0 ? opt.step : 1e-7 * diag);
   };
 
   // Level 0: the base mesh in coding order, quantized on a grid.
@@ -95,8 +106,9 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
   const Mesh base = base_in_coding_order(param.base(), &base_order);
   QuantizedPyramid& P = out->pyramid;
   P = QuantizedPyramid{};
-  P.base.step = opt.base_step > 0 ? opt.base_step : step_of(1);
-  P.base.origin = bounding_box(base.positions).lo;
+  P.base.step = opt.base_step > 0 ? f32(opt.base_step) : step_of(1);
+  const Vec3 lo = bounding_box(base.positions).lo;
+  P.base.origin = {f32(lo.x), f32(lo.y), f32(lo.z)};
   P.base.triangles = base.triangles;
   for (const Vec3& p : base.positions) {
     const Vec3 d = (p - P.base.origin) / P.base.step;
@@ -132,7 +144,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     QuantizedLevel q;
     q.params.step = step_of(level);
     q.params.predictor = opt.predictor;
-    q.params.tangent_step = q.params.step * opt.tangent_step_factor;
+    q.params.tangent_step = f32(q.params.step * opt.tangent_step_factor);
     const double s = q.params.step, ts = q.params.tangent_step;
     q.non_normal.assign(E, 0);
     q.odd_scalar.assign(E, 0);
@@ -192,6 +204,22 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
         solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss, &on_boundary);
         q.even_scalar.resize(V);
         for (uint32_t i = 0; i < V; ++i) q.even_scalar[i] = quantize(c[i], s);
+      }
+      if (q.params.predictor == OddPredictor::Butterfly && opt.adaptive_predictor) {
+        // Butterfly offsets shrink the coefficients of smooth surfaces but overshoot at
+        // creases (fandisk at 70 dB: 43.6 % -> 63.0 % of Draco's bytes): the level keeps
+        // whichever predictor leaves the cheaper normal coefficients (the lines and the
+        // geometry are the same either way).
+        double bits[2] = {0, 0};
+        for (uint32_t e = 0; e < E; ++e)
+          if (pr.normal[e]) {
+            bits[0] += coefficient_bits(quantize(c[V + e], s));
+            bits[1] += coefficient_bits(quantize(c[V + e] - pred.offset[e], s));
+          }
+        if (bits[0] <= bits[1]) {
+          q.params.predictor = OddPredictor::Midpoint;
+          std::fill(pred.offset.begin(), pred.offset.end(), 0.0);
+        }
       }
       for (uint32_t e = 0; e < E; ++e) {
         if (pr.normal[e]) {

@@ -128,3 +128,25 @@ TEST_CASE("the writer refuses a base out of traversal order, and version 2 featu
   v3.format_version = 3;
   CHECK_FALSE(write_nmsh(P, v3, &bytes, nullptr, &err));
 }
+
+TEST_CASE("version 2 stores steps and origin as binary32: the writer refuses values that would change") {
+  const Mesh m = icosphere(1);
+  std::vector<Tri> ordered;
+  std::vector<uint32_t> order;
+  REQUIRE(coding::base_traversal_order(m.triangles, uint32_t(m.positions.size()), &ordered, &order));
+  Mesh moved;
+  moved.triangles = ordered;
+  for (uint32_t v : order) moved.positions.push_back(m.positions[v]);
+  QuantizedPyramid P = base_only(moved);
+  P.base.origin.x = 0.1;  // not a binary32 value
+  std::vector<uint8_t> bytes;
+  std::string err;
+  CHECK_FALSE(write_nmsh(P, StreamMetadata{}, &bytes, nullptr, &err));
+  CHECK(err.find("binary32") != std::string::npos);
+  P.base.origin.x = double(0.1f);
+  REQUIRE(write_nmsh(P, StreamMetadata{}, &bytes, nullptr, &err));
+  QuantizedPyramid D;
+  REQUIRE(decode_nmsh_pyramid(bytes.data(), bytes.size(), &D) == NmshError::None);
+  CHECK(D.base.origin.x == P.base.origin.x);
+  CHECK(D.base.step == P.base.step);
+}

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "codec/encode/stream_writer.h"
+#include "format/header.h"
 #include "format/nmsh_decoder.h"
 #include "tests/encode/test_stream_pyramids.h"
 
@@ -155,8 +156,8 @@ TEST_CASE("writerStatsAddUpToTheStream") {
     double bits = 0;
     for (double b : stats.levels[l].coded_bits) bits += b;
     // Range coder output = model cost + at most 5 flush bytes, plus the chunk frame
-    // (9 bytes) and, in the base chunk, origin and step (32 bytes).
-    const double frame = 9 + (l == 0 ? 32 : 0);
+    // (9 bytes) and, in the base chunk, origin and step (4 binary32 values in version 2).
+    const double frame = 9 + (l == 0 ? double(wire::base_fixed_bytes(wire::kVersion)) : 0);
     CHECK(double(stats.levels[l].bytes) <= frame + bits / 8 + 6);
     CHECK(double(stats.levels[l].bytes) >= frame + bits / 8);
   }
