@@ -99,16 +99,6 @@ else
 fi
 
 # 3. Errors: one line on stderr starting with "nmbench: error:", exit 1.
-check_error() {  # description, expected substring, args...
-  local what=$1 needle=$2
-  shift 2
-  "$tool" "$@" >"$tmp/eout" 2>"$tmp/err"
-  local rc=$?
-  [ $rc -eq 1 ] || fail "$what: exit $rc, want 1"
-  [ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "$what: stderr is not one line: $(cat "$tmp/err")"
-  grep -q '^nmbench: error: ' "$tmp/err" || fail "$what: no 'nmbench: error:' prefix: $(cat "$tmp/err")"
-  grep -qF -- "$needle" "$tmp/err" || fail "$what: message does not mention '$needle': $(cat "$tmp/err")"
-}
 check_error "missing input" "no_such.ply" "$tmp/no_such.ply" --out "$tmp/o3"
 check_error "bad quality" "--rates" "$mesh" --rates 30,200 --out "$tmp/o3"
 check_error "bad level" "--levels" "$mesh" --levels autox --out "$tmp/o3"

@@ -51,17 +51,6 @@ echo "$out" | grep -q '^symmetric' || fail "table has no symmetric row"
 echo "$out" | grep -q '^PSNR [0-9.]* dB' || fail "table has no PSNR line"
 
 # 4. Errors: one line on stderr starting with "nmdist: error:", exit 1, nothing on stdout.
-check_error() {  # description, expected substring, args...
-  local what=$1 needle=$2
-  shift 2
-  "$tool" "$@" >"$tmp/out" 2>"$tmp/err"
-  local rc=$?
-  [ $rc -eq 1 ] || fail "$what: exit $rc, want 1"
-  [ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "$what: stderr is not one line: $(cat "$tmp/err")"
-  grep -q '^nmdist: error: ' "$tmp/err" || fail "$what: no 'nmdist: error:' prefix: $(cat "$tmp/err")"
-  grep -qF -- "$needle" "$tmp/err" || fail "$what: message does not mention '$needle': $(cat "$tmp/err")"
-  [ ! -s "$tmp/out" ] || fail "$what: printed to stdout"
-}
 check_error "missing file" "no_such_mesh.ply" "$mesh" "$tmp/no_such_mesh.ply"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n' >"$tmp/broken.ply"
 check_error "broken file" "broken.ply" "$tmp/broken.ply" "$mesh"

@@ -85,25 +85,14 @@ for opt in --json --base-out --patches-out --base-size --smooth-iterations --str
 done
 
 # 6. Errors: one line on stderr starting with "nmparam: error:", exit 1, nothing on stdout.
-check_error() {
-  local what=$1
-  shift
-  if "$tool" "$@" >"$tmp/out" 2>"$tmp/err"; then
-    fail "$what: exit 0"
-    return
-  fi
-  [ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "$what: stderr is not one line: $(cat "$tmp/err")"
-  grep -q '^nmparam: error: ' "$tmp/err" || fail "$what: message: $(cat "$tmp/err")"
-  [ -s "$tmp/out" ] && fail "$what: printed on stdout"
-}
-check_error "missing file" "$tmp/nope.obj"
-check_error "no input"
-check_error "unknown option" "$mesh" --frobnicate
-check_error "bad base size" "$mesh" --base-size -3
+check_error "missing file" "" "$tmp/nope.obj"
+check_error "no input" ""
+check_error "unknown option" "" "$mesh" --frobnicate
+check_error "bad base size" "" "$mesh" --base-size -3
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 2 5\n' >"$tmp/bad.obj"
-check_error "out-of-range index" "$tmp/bad.obj"
+check_error "out-of-range index" "" "$tmp/bad.obj"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n' >"$tmp/nonmanifold.obj"
-check_error "non-manifold edge" "$tmp/nonmanifold.obj"
+check_error "non-manifold edge" "" "$tmp/nonmanifold.obj"
 
 if [ "$failures" -ne 0 ]; then
   echo "$failures failure(s)"

@@ -56,24 +56,14 @@ for opt in -o --method --levels --aperture --vnm-levels --base-size --all-levels
   echo "$help" | grep -q -- "$opt" || fail "--help does not list $opt"
 done
 
-# 4. Errors: one line on stderr starting with "nmremesh: error:", non-zero exit, no output file.
-check_error() {
-  local what=$1
-  shift
-  if "$tool" "$@" >"$tmp/out" 2>"$tmp/err"; then
-    fail "$what: exit 0"
-    return
-  fi
-  [ "$(wc -l <"$tmp/err")" -eq 1 ] || fail "$what: stderr is not one line: $(cat "$tmp/err")"
-  grep -q '^nmremesh: error: ' "$tmp/err" || fail "$what: message: $(cat "$tmp/err")"
-}
-check_error "missing file" "$tmp/nope.obj" -o "$tmp/x.ply"
-check_error "no input"
-check_error "unknown option" "$mesh" -o "$tmp/x.ply" --frobnicate
-check_error "bad method" "$mesh" -o "$tmp/x.ply" --method nope
-check_error "bad aperture" "$mesh" -o "$tmp/x.ply" --aperture 0
-check_error "non-numeric levels" "$mesh" -o "$tmp/x.ply" --levels two
-check_error "negative vnm levels" "$mesh" -o "$tmp/x.ply" --vnm-levels -1
+# 4. Errors: one line on stderr starting with "nmremesh: error:" naming the problem, exit 1, no output file.
+check_error "missing file" "nope.obj" "$tmp/nope.obj" -o "$tmp/x.ply"
+check_error "no input" ""
+check_error "unknown option" "--frobnicate" "$mesh" -o "$tmp/x.ply" --frobnicate
+check_error "bad method" "--method" "$mesh" -o "$tmp/x.ply" --method nope
+check_error "bad aperture" "--aperture" "$mesh" -o "$tmp/x.ply" --aperture 0
+check_error "non-numeric levels" "--levels" "$mesh" -o "$tmp/x.ply" --levels two
+check_error "negative vnm levels" "--vnm-levels" "$mesh" -o "$tmp/x.ply" --vnm-levels -1
 [ -e "$tmp/x.ply" ] && fail "an output was written on error"
 
 if [ "$failures" -ne 0 ]; then

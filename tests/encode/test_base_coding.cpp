@@ -48,6 +48,15 @@ std::vector<std::pair<std::string, Mesh>> bases() {
   return out;
 }
 
+// The mesh renumbered into the version-2 traversal order.
+Mesh in_traversal_order(const Mesh& m) {
+  std::vector<uint32_t> order;
+  Mesh out;
+  REQUIRE(coding::base_traversal_order(m.triangles, uint32_t(m.positions.size()), &out.triangles, &order));
+  for (uint32_t v : order) out.positions.push_back(m.positions[v]);
+  return out;
+}
+
 QuantizedPyramid base_only(const Mesh& m) {
   QuantizedPyramid P;
   P.base.origin = {-10, -10, -10};
@@ -103,14 +112,7 @@ TEST_CASE("traversal order: a fixed point, and the decoder reproduces it bit for
 }
 
 TEST_CASE("the writer refuses a base out of traversal order, and version 2 features in version 1") {
-  const Mesh m = torus(2, 0.5, 10, 6);
-  std::vector<Tri> ordered;
-  std::vector<uint32_t> order;
-  REQUIRE(coding::base_traversal_order(m.triangles, uint32_t(m.positions.size()), &ordered, &order));
-  Mesh moved;
-  moved.triangles = ordered;
-  for (uint32_t v : order) moved.positions.push_back(m.positions[v]);
-  QuantizedPyramid P = base_only(moved);
+  QuantizedPyramid P = base_only(in_traversal_order(torus(2, 0.5, 10, 6)));
   std::swap(P.base.triangles[3], P.base.triangles[7]);
   std::vector<uint8_t> bytes;
   std::string err;
@@ -130,14 +132,7 @@ TEST_CASE("the writer refuses a base out of traversal order, and version 2 featu
 }
 
 TEST_CASE("version 2 stores steps and origin as binary32: the writer refuses values that would change") {
-  const Mesh m = icosphere(1);
-  std::vector<Tri> ordered;
-  std::vector<uint32_t> order;
-  REQUIRE(coding::base_traversal_order(m.triangles, uint32_t(m.positions.size()), &ordered, &order));
-  Mesh moved;
-  moved.triangles = ordered;
-  for (uint32_t v : order) moved.positions.push_back(m.positions[v]);
-  QuantizedPyramid P = base_only(moved);
+  QuantizedPyramid P = base_only(in_traversal_order(icosphere(1)));
   P.base.origin.x = 0.1;  // not a binary32 value
   std::vector<uint8_t> bytes;
   std::string err;
