@@ -1,5 +1,7 @@
 #include "format/coefficient_coding.h"
 
+#include <cmath>
+
 namespace nmsh::coding {
 
 const char* stream_name(Stream s) {
@@ -28,6 +30,16 @@ void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector
     (*coef)[V + e] = nn ? q.odd_vector[e][0] : q.odd_scalar[e];
     (*flag)[V + e] = nn ? 1 : 0;
   }
+}
+
+void offset_hints(const std::vector<double>& offset, double step, std::vector<uint32_t>* hint) {
+  hint->assign(offset.size(), 0);
+  if (!(step > 0)) return;
+  // 4x: the activity buckets are logarithmic, and a quarter-step offset already tells
+  // (q50, bytes without / with the hint at 1x, 4x: rocker-arm 5,223 / 5,191 / 5,106,
+  // bunny 7,585 / 7,561 / 7,496; 8x and 16x no better).
+  for (size_t e = 0; e < offset.size(); ++e)
+    (*hint)[e] = uint32_t(std::fmin(4.0 * std::fabs(offset[e]) / step, 65535.0));
 }
 
 }  // namespace nmsh::coding

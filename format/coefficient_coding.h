@@ -219,6 +219,11 @@ struct ParentView {
 void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector<int32_t>* coef,
                     std::vector<uint8_t>* flag);
 
+// Version 2 context hint of each odd coefficient: the predicted offset (pred.offset)
+// in quarter steps, floor(min(4 |offset| / step, 65535)); 0 with step 0. Where the
+// butterfly corrects a lot the surface bends, and the residuals are larger.
+void offset_hints(const std::vector<double>& offset, double step, std::vector<uint32_t>* hint);
+
 // One level's coefficients (spec "Level chunk"): for each coarse edge e in order its
 // flag (Flagged mode) and scalar or vector, then for each coarse vertex its even update.
 // `coarse` is the topology of the level being refined.
@@ -228,9 +233,10 @@ void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector
 // and an activity: 2 x the parent magnitude |c(e')| (halves) or the sum of the three
 // magnitudes of t's edges (interior), plus the magnitudes of the already-coded
 // same-level neighbours: the sibling 2e' (for 2e'+1) or the two halves sharing the
-// interior edge's corner triangle.
+// interior edge's corner triangle; plus hint[e] when given (version 2, offset_hints).
 template <class C>
-bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentView& P, QuantizedLevel& q) {
+bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentView& P, QuantizedLevel& q,
+                const uint32_t* hint = nullptr) {
   bool bad = false;
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
   const bool flagged = q.params.odd == OddCoding::Flagged;
@@ -265,6 +271,7 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
         fctx = 3 + std::min(flags, 2);
       }
     }
+    if (hint) act += hint[e];
   int nn = 1;
     if (flagged) {
       c.stream(Stream::Flags);

@@ -81,6 +81,7 @@ struct NmshStreamDecoder::State {
   LevelTopology topo, fine_topo;
   LevelGeometry geom, fine_geom;
   OddPrediction pred;
+  std::vector<uint32_t> hint;  // version 2 context hints of the level being decoded
   QuantizedBase base;
   QuantizedLevel q;
   coding::ChunkModels models;
@@ -311,11 +312,16 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
-        if (!coding::code_level(c, S.models, S.topo, S.parent, q))
+        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred);
+        const uint32_t* hint = nullptr;
+        if (info_.version >= 2) {
+          coding::offset_hints(S.pred.offset, q.params.step, &S.hint);
+          hint = S.hint.data();
+        }
+        if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint))
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
-        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred);
         apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom);
         if (k == info_.level_count || k == stop_after_level_) {
           // No level follows: only the triangles of the fine level are needed.

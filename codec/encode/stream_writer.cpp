@@ -6,6 +6,7 @@
 #include "format/base_coding.h"
 #include "format/header.h"
 #include "format/nmsh_decoder.h"
+#include "format/reconstruct.h"
 #include "format/refine.h"
 
 namespace nmsh {
@@ -190,7 +191,12 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     cs->bytes = out->size() - before;
   }
 
-  // Level chunks, each with the parent view of the level before.
+  // Level chunks, each with the parent view of the level before; version 2 contexts
+  // also need the predictions, so the writer reconstructs every level as the decoder does.
+  LevelGeometry geom, fine_geom;
+  reconstruct_base(B, topo, &geom);
+  OddPrediction pred;
+  std::vector<uint32_t> hint;
   coding::ParentView parent;
   std::vector<int32_t> coef;
   std::vector<uint8_t> flag;
@@ -202,7 +208,9 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     RangeEncoder enc(&payload);
     ChunkStats* cs = stats ? &stats->levels[l] : &scratch;
     EncodingCoder c{enc, cs, stats && options.collect_symbols, coding::Stream::Flags};
-    coding::code_level(c, models, topo, parent, q);
+    predict_odd(topo, geom.positions, q.params.predictor, &pred);
+    if (version >= 2) coding::offset_hints(pred.offset, q.params.step, &hint);
+    coding::code_level(c, models, topo, parent, q, version >= 2 ? hint.data() : nullptr);
     enc.flush();
     c.charge();
     const size_t before = out->size();
@@ -216,6 +224,8 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     parent.coef = coef.data();
     parent.flag = flag.data();
     if (l < L) {
+      apply_level(topo, geom, pred, q, &fine_geom);
+      std::swap(geom, fine_geom);
       LevelTopology fine;
       refine_topology(topo, &fine);
       topo = std::move(fine);
