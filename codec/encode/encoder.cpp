@@ -30,7 +30,10 @@ bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, E
   if (!opt.explicit_steps) {
     // Level l of L gets step * ratio^(L-l): the few coarse coefficients are worth a finer
     // step, since every finer level is predicted from them (bunny, INM, 70 dB: 1.0 ->
-    // 0.8 saves 10 % of the bits; 0.65 and 0.5 save less).
+    // 0.8 saves 10 % of the bits; 0.65 and 0.5 save less). With butterfly prediction
+    // coarse levels matter more: 0.8 -> 0.7 saves 3-4 % at 70 dB and 5 % at 60 dB on
+    // rocker-arm, bunny, armadillo, camelhead, costs up to 1 % at 80 dB; 0.6 is as
+    // good at 70 dB and worse at 80.
     const int L = ro.levels > 0 ? ro.levels
                                 : auto_levels(in.param->base().triangles.size(), in.input().triangles.size());
     ro.levels = L;

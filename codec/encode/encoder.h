@@ -16,7 +16,7 @@ struct EncodeOptions {
   RemeshOptions remesh;       // method, levels, aperture; steps are set from quality unless
   bool explicit_steps = false;  // explicit_steps (remesh.step / level_steps used as given)
   double quality = 75;        // 0..100
-  double coarse_step_ratio = 0.8;  // step of level l = finest step * ratio^(L - l)
+  double coarse_step_ratio = 0.7;  // step of level l = finest step * ratio^(L - l)
   // VNM on the finest N levels only, INM below (0: every level, as in the paper).
   // Horse, 70 / 78 dB: every level 1.17 / 2.60 bits per vertex, finest only 1.11 / 2.28.
   int vnm_levels = 1;
