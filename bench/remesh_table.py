@@ -83,6 +83,13 @@ nn1 = [(name, 100 * r["vnm1"]["levels"][-1]["non_normal"] / r["vnm1"]["levels"][
 if nn1:
     print("vnm1 (VNM on the finest level only, nmenc's default) non-normal % and RMS / INM's: " +
           ", ".join(f"{n} {p:.2f} ({q:.2f})" for n, p, q in nn1))
+    print(f"vnm1/INM finest-level RMS: median {statistics.median(q for _, _, q in nn1):.3f}; vnm1/VVM: median "
+          f"{statistics.median(r['vnm1']['levels'][-1]['rms'] / r['vvm']['levels'][-1]['rms'] for _, r in rows if 'vnm1' in r and 'vvm' in r):.3f}")
+    def vol_err(d):
+        return abs(d["levels"][-1]["volume_percent"] - 100)
+    print("vnm1/INM volume error ratio: " + ", ".join(
+        f"{name} {vol_err(r['vnm1']) / vol_err(r['inm']):.2f}" for name, r in rows
+        if "vnm1" in r and "inm" in r and vol_err(r["inm"]) > 0))
 if vol_ratio:
     print("VNM/INM volume error ratio (closed meshes; target <= 0.5): " + ", ".join(f"{n} {r:.2f}" for n, r in vol_ratio))
 
