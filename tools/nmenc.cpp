@@ -31,6 +31,9 @@ void usage() {
       "  --method M          inm | vnm | vvm (default vnm)\n"
       "  --levels N          refinement levels (default 0 = automatic)\n"
       "  --aperture A        pierce aperture, fraction of the edge (default 0.2)\n"
+      "  --foot-reach F      also accept hits in the aperture around the predicted point's\n"
+      "                      foot on the input, up to F apertures from the midpoint\n"
+      "                      (default 1.5; 0 = the paper's rule only)\n"
       "  --vnm-levels N      vnm: variational on the finest N levels, interpolating below\n"
       "                      (default 1; 0 = every level, as in the paper)\n"
       "  --base-size N       target base-mesh vertices (default 0 = automatic)\n"
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
     else if (a == "--method") { if (!parse_method(value(), &opt.remesh.method)) fail("--method must be inm, vnm or vvm"); }
     else if (a == "--levels") opt.remesh.levels = static_cast<int>(number(a, value()));
     else if (a == "--aperture") opt.remesh.aperture = number(a, value());
+    else if (a == "--foot-reach") opt.remesh.foot_reach = number(a, value());
     else if (a == "--vnm-levels") opt.vnm_levels = static_cast<int>(number(a, value()));
     else if (a == "--predictor") {
       const std::string p = value();
@@ -96,6 +100,7 @@ int main(int argc, char** argv) {
   if (opt.remesh.levels < 0 || opt.remesh.levels > 10) fail("--levels must be 0..10");
   if (opt.vnm_levels < 0) fail("--vnm-levels must be >= 0");
   if (!(opt.remesh.aperture > 0 && opt.remesh.aperture <= 1)) fail("--aperture must be in (0, 1]");
+  if (!(opt.remesh.foot_reach >= 0 && opt.remesh.foot_reach <= 2.5)) fail("--foot-reach must be in [0, 2.5]");
   if (opt.explicit_steps && !(opt.remesh.step > 0)) fail("--step must be positive");
   if (opt.target_psnr < 0 || (opt.target_psnr > 0 && opt.target_size > 0))
     fail("give at most one of --target-psnr and --target-size");

@@ -29,6 +29,9 @@ void usage() {
       "  --method M         inm | vnm | vvm (default vnm)\n"
       "  --levels N         refinement levels (default 0 = automatic)\n"
       "  --aperture A       pierce aperture, fraction of the edge (default 0.2)\n"
+      "  --foot-reach F     also accept hits in the aperture around the predicted point's\n"
+      "                     foot on the input, up to F apertures from the midpoint\n"
+      "                     (default 1.5; 0 = the paper's rule only)\n"
       "  --vnm-levels N     vnm: variational on the finest N levels, interpolating below\n"
       "                     (default 0 = every level, as in the paper; nmenc uses 1)\n"
       "  --base-size N      target base-mesh vertices (default 0 = automatic)\n"
@@ -68,6 +71,7 @@ int main(int argc, char** argv) {
     else if (a == "--method") { if (!parse_method(value(), &ropt.method)) fail("--method must be inm, vnm or vvm"); }
     else if (a == "--levels") ropt.levels = static_cast<int>(number(a, value()));
     else if (a == "--aperture") ropt.aperture = number(a, value());
+    else if (a == "--foot-reach") ropt.foot_reach = number(a, value());
     else if (a == "--vnm-levels") ropt.vnm_levels = static_cast<int>(number(a, value()));
     else if (a == "--base-size") popt.param.target_base_vertices = static_cast<int>(number(a, value()));
     else if (a == "--all-levels") all_levels = true;
@@ -84,6 +88,7 @@ int main(int argc, char** argv) {
   if (output.empty() && stats_path.empty()) fail("nothing to do: give -o OUT or --stats FILE");
   if (ropt.levels < 0 || ropt.levels > 10) fail("--levels must be 0..10");
   if (!(ropt.aperture > 0 && ropt.aperture <= 1)) fail("--aperture must be in (0, 1]");
+  if (!(ropt.foot_reach >= 0 && ropt.foot_reach <= 2.5)) fail("--foot-reach must be in [0, 2.5]");
   if (ropt.vnm_levels < 0) fail("--vnm-levels must be >= 0");
 
   PreparedInput in;
@@ -121,7 +126,7 @@ int main(int argc, char** argv) {
   }
   if (!stats_path.empty()) {
     JsonObject top;
-    top.str("input", input).str("method", method_name(ropt.method)).num("aperture", ropt.aperture);
+    top.str("input", input).str("method", method_name(ropt.method)).num("aperture", ropt.aperture).num("foot_reach", ropt.foot_reach);
     top.integer("input_vertices", R.positions.size()).integer("base_vertices", res.levels[0].positions.size());
     top.num("param_seconds", in.param_seconds).num("remesh_seconds", res.seconds).add("levels", json_array(rows));
     FILE* f = std::fopen(stats_path.c_str(), "w");

@@ -9,8 +9,8 @@ double dist2d(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
 }  // namespace
 
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
-                  const std::vector<ParamPoint>& U, const OddPrediction& pred, double aperture, int threads,
-                  PierceResult* out) {
+                  const std::vector<ParamPoint>& U, const OddPrediction& pred, double aperture, double foot_reach,
+                  int threads, PierceResult* out) {
   const uint32_t E = topo.edge_count();
   out->normal.assign(E, 0);
   out->param.assign(E, ParamPoint{});
@@ -27,7 +27,19 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
   };
   auto work = [&](size_t begin, size_t end, size_t* no_chart) {
     std::vector<TriangleBVH::LineHit> hits;
-    Chart chart, around;
+    Chart chart, around, at_foot;
+    // A hit outside the aperture around the midpoint is still taken when it lies within
+    // the aperture around the foot and within foot_reach apertures of the midpoint (the
+    // paper's fold-free region, the "red diamond", reaches half an edge along it).
+    auto near_foot = [&](bool have, const ParamPoint& f, const ParamPoint& hit, double to_mid, double radius) {
+      if (!have || to_mid > foot_reach * radius) return false;
+      const ParamPoint fp[2] = {f, hit};
+      Vec2 qf, qh;
+      if (!param.chart_for(fp, 2, &at_foot) || !param.to_plane(at_foot, fp[0], &qf) ||
+          !param.to_plane(at_foot, fp[1], &qh))
+        return false;
+      return dist2d(qf, qh) <= radius;
+    };
     for (size_t e = begin; e < end; ++e) {
       const ParamPoint ends[2] = {U[topo.edge_vertices[e][0]], U[topo.edge_vertices[e][1]]};
       const ParamPoint rev[2] = {ends[1], ends[0]};
@@ -60,6 +72,14 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       if (boundary) hits.clear();
       else bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
       bool accepted = false;
+      // The foot of the predicted point on R: where a line from a vertex pair that does
+      // not interpolate R (after a VNM solve) naturally lands.
+      ParamPoint foot;
+      bool have_foot = false;
+      if (foot_reach > 0 && !hits.empty()) {
+        const TriangleBVH::Closest cf = bvh.closest_point(pred.point[e]);
+        have_foot = param.invert(SurfacePoint{cf.face, {cf.b[0], cf.b[1], cf.b[2]}}, &foot);
+      }
       for (const auto& h : hits) {  // sorted by |t|: the first acceptable hit is the nearest
         // Judge each hit in a chart holding it and the midpoint: the aperture disk may
         // straddle base faces around a base vertex.
@@ -69,7 +89,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
             !param.chart_for(pair, 2, &around) || !param.to_plane(around, pair[0], &qm) ||
             !param.to_plane(around, pair[1], &q))
           continue;
-        if (dist2d(q, qm) > radius) continue;
+        if (dist2d(q, qm) > radius && !near_foot(have_foot, foot, pair[1], dist2d(q, qm), radius)) continue;
         out->normal[e] = 1;
         out->param[e] = pair[1];
         out->t[e] = h.t;

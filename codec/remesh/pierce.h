@@ -1,6 +1,8 @@
 // Piercing (paper §4): shoot each edge's normal line at the input surface and keep the
 // nearest hit whose parameter lies in the aperture around the edge's parametric
-// midpoint; otherwise place a non-normal vertex at R(parametric midpoint).
+// midpoint (or, with foot_reach > 0, in the aperture around the foot of the predicted
+// point on R and within foot_reach apertures of the midpoint); otherwise place a
+// non-normal vertex at R(parametric midpoint).
 #pragma once
 #include <vector>
 
@@ -21,6 +23,7 @@ struct PierceResult {
 
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
                   const std::vector<ParamPoint>& vertex_params, const OddPrediction& pred, double aperture,
+                  double foot_reach,
                   int threads, PierceResult* out);
 
 }  // namespace nmsh

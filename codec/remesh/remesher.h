@@ -24,6 +24,11 @@ struct RemeshOptions {
   int levels = 0;           // 0: automatic (finest level about as many triangles as the input)
   double aperture = 0.2;    // accepted pierce points lie within aperture x edge length
                             // (parametric) of the parametric midpoint
+  // ... or within the aperture around the foot of the predicted point on R, and within
+  // foot_reach x aperture of the midpoint (0: off). After a VNM solve the vertices no
+  // longer interpolate R and the lines land next to the midpoint's surface point (horse
+  // VNM: non-normals 1.15 % -> 0.93 %, RMS unchanged).
+  double foot_reach = 1.5;
   // Quantization steps in model units. step <= 0: 1e-7 of the bounding-box diagonal
   // (near lossless: for remeshing studies). level_steps overrides per level.
   double step = 0;

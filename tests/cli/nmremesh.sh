@@ -51,7 +51,7 @@ PY
 
 # 3. Help on stdout, exit 0, lists every option.
 help=$("$tool" --help) || fail "--help exit status"
-for opt in -o --method --levels --aperture --vnm-levels --base-size --all-levels --colors --stats --samples -v \
+for opt in -o --method --levels --aperture --foot-reach --vnm-levels --base-size --all-levels --colors --stats --samples -v \
   --quiet; do
   echo "$help" | grep -q -- "$opt" || fail "--help does not list $opt"
 done
@@ -64,6 +64,7 @@ check_error "bad method" "--method" "$mesh" -o "$tmp/x.ply" --method nope
 check_error "bad aperture" "--aperture" "$mesh" -o "$tmp/x.ply" --aperture 0
 check_error "non-numeric levels" "--levels" "$mesh" -o "$tmp/x.ply" --levels two
 check_error "negative vnm levels" "--vnm-levels" "$mesh" -o "$tmp/x.ply" --vnm-levels -1
+check_error "bad foot reach" "--foot-reach" "$mesh" -o "$tmp/x.ply" --foot-reach 9
 [ -e "$tmp/x.ply" ] && fail "an output was written on error"
 
 if [ "$failures" -ne 0 ]; then
