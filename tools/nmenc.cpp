@@ -10,6 +10,7 @@
 #include "format/coefficient_coding.h"
 #include "common/cli.h"
 #include "common/json.h"
+#include "tools/remesh_flags.h"
 
 using namespace nmsh;
 using cli::fail;
@@ -70,11 +71,7 @@ int main(int argc, char** argv) {
     else if (a == "-q") opt.quality = number(a, value());
     else if (a == "--target-psnr") opt.target_psnr = number(a, value());
     else if (a == "--target-size") opt.target_size = static_cast<uint64_t>(number(a, value()));
-    else if (a == "--method") { if (!parse_method(value(), &opt.remesh.method)) fail("--method must be inm, vnm or vvm"); }
-    else if (a == "--levels") opt.remesh.levels = static_cast<int>(number(a, value()));
-    else if (a == "--aperture") opt.remesh.aperture = number(a, value());
-    else if (a == "--foot-reach") opt.remesh.foot_reach = number(a, value());
-    else if (a == "--vnm-levels") opt.vnm_levels = static_cast<int>(number(a, value()));
+    else if (cli::remesh_flag(a, value, &opt.remesh, &opt.vnm_levels, &popt)) continue;
     else if (a == "--predictor") {
       const std::string p = value();
       if (p == "auto") { opt.remesh.predictor = OddPredictor::Butterfly; opt.remesh.adaptive_predictor = true; }
@@ -85,7 +82,6 @@ int main(int argc, char** argv) {
       opt.format_version = static_cast<int>(number(a, value()));
       if (opt.format_version != 1 && opt.format_version != 2) fail("--format-version must be 1 or 2");
     }
-    else if (a == "--base-size") popt.param.target_base_vertices = static_cast<int>(number(a, value()));
     else if (a == "--step") { opt.remesh.step = number(a, value()); opt.explicit_steps = true; }
     else if (a == "--stats") stats_path = value();
     else if (a == "-v" || a == "--verbose") { opt.verbose = true; popt.verbose = true; }
@@ -97,10 +93,7 @@ int main(int argc, char** argv) {
   if (input.empty()) fail("no input mesh (see --help)");
   if (output.empty()) fail("no output: give -o OUT.nmsh (or -o - for stdout)");
   if (opt.quality < 0 || opt.quality > 100) fail("-q must be in 0..100");
-  if (opt.remesh.levels < 0 || opt.remesh.levels > 10) fail("--levels must be 0..10");
-  if (opt.vnm_levels < 0) fail("--vnm-levels must be >= 0");
-  if (!(opt.remesh.aperture > 0 && opt.remesh.aperture <= 1)) fail("--aperture must be in (0, 1]");
-  if (!(opt.remesh.foot_reach >= 0 && opt.remesh.foot_reach <= 2.5)) fail("--foot-reach must be in [0, 2.5]");
+  cli::check_remesh_flags(opt.remesh, opt.vnm_levels);
   if (opt.explicit_steps && !(opt.remesh.step > 0)) fail("--step must be positive");
   if (opt.target_psnr < 0 || (opt.target_psnr > 0 && opt.target_size > 0))
     fail("give at most one of --target-psnr and --target-size");

@@ -12,6 +12,7 @@
 #include "codec/remesh/remesher.h"
 #include "common/cli.h"
 #include "common/json.h"
+#include "tools/remesh_flags.h"
 #include "common/mesh_io.h"
 
 using namespace nmsh;
@@ -68,12 +69,7 @@ int main(int argc, char** argv) {
     };
     if (a == "-h" || a == "--help") { usage(); return 0; }
     else if (a == "-o") output = value();
-    else if (a == "--method") { if (!parse_method(value(), &ropt.method)) fail("--method must be inm, vnm or vvm"); }
-    else if (a == "--levels") ropt.levels = static_cast<int>(number(a, value()));
-    else if (a == "--aperture") ropt.aperture = number(a, value());
-    else if (a == "--foot-reach") ropt.foot_reach = number(a, value());
-    else if (a == "--vnm-levels") ropt.vnm_levels = static_cast<int>(number(a, value()));
-    else if (a == "--base-size") popt.param.target_base_vertices = static_cast<int>(number(a, value()));
+    else if (cli::remesh_flag(a, value, &ropt, &ropt.vnm_levels, &popt)) continue;
     else if (a == "--all-levels") all_levels = true;
     else if (a == "--colors") colors = true;
     else if (a == "--stats") stats_path = value();
@@ -86,10 +82,7 @@ int main(int argc, char** argv) {
   }
   if (input.empty()) fail("no input mesh (see --help)");
   if (output.empty() && stats_path.empty()) fail("nothing to do: give -o OUT or --stats FILE");
-  if (ropt.levels < 0 || ropt.levels > 10) fail("--levels must be 0..10");
-  if (!(ropt.aperture > 0 && ropt.aperture <= 1)) fail("--aperture must be in (0, 1]");
-  if (!(ropt.foot_reach >= 0 && ropt.foot_reach <= 2.5)) fail("--foot-reach must be in [0, 2.5]");
-  if (ropt.vnm_levels < 0) fail("--vnm-levels must be >= 0");
+  cli::check_remesh_flags(ropt, ropt.vnm_levels);
 
   PreparedInput in;
   std::string err;

@@ -1,0 +1,42 @@
+// The remesher's command-line options, shared by nmenc and nmremesh: parsed and
+// checked in one place so both tools spell and bound them the same way.
+#pragma once
+#include <string>
+
+#include "codec/encode/pipeline.h"
+#include "codec/remesh/remesher.h"
+#include "common/cli.h"
+
+namespace nmsh::cli {
+
+// True if `a` is one of --method, --levels, --aperture, --foot-reach, --vnm-levels,
+// --base-size (its value read with `value()`); fails with a one-line message on a bad value.
+template <class Value>
+bool remesh_flag(const std::string& a, Value&& value, RemeshOptions* r, int* vnm_levels, PrepareOptions* p) {
+  if (a == "--method") {
+    if (!parse_method(value(), &r->method)) fail("--method must be inm, vnm or vvm");
+  } else if (a == "--levels") {
+    r->levels = static_cast<int>(number(a, value()));
+  } else if (a == "--aperture") {
+    r->aperture = number(a, value());
+  } else if (a == "--foot-reach") {
+    r->foot_reach = number(a, value());
+  } else if (a == "--vnm-levels") {
+    *vnm_levels = static_cast<int>(number(a, value()));
+  } else if (a == "--base-size") {
+    p->param.target_base_vertices = static_cast<int>(number(a, value()));
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Ranges of the shared options, checked after parsing.
+inline void check_remesh_flags(const RemeshOptions& r, int vnm_levels) {
+  if (r.levels < 0 || r.levels > 10) fail("--levels must be 0..10");
+  if (!(r.aperture > 0 && r.aperture <= 1)) fail("--aperture must be in (0, 1]");
+  if (!(r.foot_reach >= 0 && r.foot_reach <= 2.5)) fail("--foot-reach must be in [0, 2.5]");
+  if (vnm_levels < 0) fail("--vnm-levels must be >= 0");
+}
+
+}  // namespace nmsh::cli
