@@ -29,11 +29,21 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
     std::vector<TriangleBVH::LineHit> hits;
     Chart chart, around, at_foot;
     // A hit outside the aperture around the midpoint is still taken when it lies within
-    // the aperture around the foot and within foot_reach apertures of the midpoint (the
-    // paper's fold-free region, the "red diamond", reaches half an edge along it).
-    auto near_foot = [&](bool have, const ParamPoint& f, const ParamPoint& hit, double to_mid, double radius) {
-      if (!have || to_mid > foot_reach * radius) return false;
-      const ParamPoint fp[2] = {f, hit};
+    // the aperture around the foot of the predicted point on R (where a line from vertices
+    // that no longer interpolate R, after a VNM solve, naturally lands) and within
+    // foot_reach apertures of the midpoint (the paper's fold-free region, the "red
+    // diamond", reaches half an edge along it).
+    // The foot is found on first need (most edges take their first hit by the midpoint rule).
+    int foot_state = 0;  // 0: not looked up yet, 1: found, 2: none
+    ParamPoint foot;
+    auto near_foot = [&](size_t e, const ParamPoint& hit, double to_mid, double radius) {
+      if (foot_reach <= 0 || to_mid > foot_reach * radius) return false;
+      if (foot_state == 0) {
+        const TriangleBVH::Closest cf = bvh.closest_point(pred.point[e]);
+        foot_state = param.invert(SurfacePoint{cf.face, {cf.b[0], cf.b[1], cf.b[2]}}, &foot) ? 1 : 2;
+      }
+      if (foot_state != 1) return false;
+      const ParamPoint fp[2] = {foot, hit};
       Vec2 qf, qh;
       if (!param.chart_for(fp, 2, &at_foot) || !param.to_plane(at_foot, fp[0], &qf) ||
           !param.to_plane(at_foot, fp[1], &qh))
@@ -72,14 +82,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       if (boundary) hits.clear();
       else bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
       bool accepted = false;
-      // The foot of the predicted point on R: where a line from a vertex pair that does
-      // not interpolate R (after a VNM solve) naturally lands.
-      ParamPoint foot;
-      bool have_foot = false;
-      if (foot_reach > 0 && !hits.empty()) {
-        const TriangleBVH::Closest cf = bvh.closest_point(pred.point[e]);
-        have_foot = param.invert(SurfacePoint{cf.face, {cf.b[0], cf.b[1], cf.b[2]}}, &foot);
-      }
+      foot_state = 0;
       for (const auto& h : hits) {  // sorted by |t|: the first acceptable hit is the nearest
         // Judge each hit in a chart holding it and the midpoint: the aperture disk may
         // straddle base faces around a base vertex.
@@ -89,7 +92,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
             !param.chart_for(pair, 2, &around) || !param.to_plane(around, pair[0], &qm) ||
             !param.to_plane(around, pair[1], &q))
           continue;
-        if (dist2d(q, qm) > radius && !near_foot(have_foot, foot, pair[1], dist2d(q, qm), radius)) continue;
+        if (dist2d(q, qm) > radius && !near_foot(e, pair[1], dist2d(q, qm), radius)) continue;
         out->normal[e] = 1;
         out->param[e] = pair[1];
         out->t[e] = h.t;
