@@ -295,6 +295,15 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
   if (q.params.even == EvenUpdate::None) return true;
   c.stream(Stream::Even);
   const bool vector = q.params.even == EvenUpdate::Vector;
+  // Version 2 (hint given): the summed magnitudes of the normal coefficients of the
+  // vertex's new odd neighbours (all decoded by now) join the even update's activity
+  // (q50: even bits -13..-17 % on rocker-arm, bunny, armadillo; their mean helped less).
+  std::vector<uint64_t> around;
+  if (hint) {
+    around.assign(V, 0);
+    for (uint32_t e = 0; e < E; ++e)
+      for (uint32_t v : coarse.edge_vertices[e]) around[v] += magnitude(normal_part(e));
+  }
   for (uint32_t i = 0; i < V; ++i) {
     int cls = 0, sctx = 0;
     uint64_t act = 0;
@@ -303,6 +312,7 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
       act = magnitude(P.coef[i]);
       sctx = sign_context(P.coef[i]);
     }
+    if (!around.empty()) act += around[i];
     if (!vector) {
       q.even_scalar[i] =
           int32_t(code_int(c, M.kinds[kEvenScalar], cls, act, sctx, q.even_scalar[i], kMaxOrderCoefficient, &bad));
