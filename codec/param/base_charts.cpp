@@ -609,6 +609,22 @@ bool BaseCharts::star_chart(uint32_t v, Chart* chart) const {
 
 namespace nmsh {
 
+std::array<Vec2, 3> BaseCharts::unfold_across(uint32_t f, int e, const std::array<Vec2, 3>& fc, uint32_t g) const {
+  const uint32_t va = tris_[f][(e + 1) % 3], vb = tris_[f][(e + 2) % 3];
+  const Vec2 A = fc[(e + 1) % 3], B = fc[(e + 2) % 3];
+  uint32_t vd = tris_[g][0];
+  for (uint32_t w : tris_[g])
+    if (w != va && w != vb) vd = w;
+  const double a = norm(pos_[vd] - pos_[va]), b = norm(pos_[vd] - pos_[vb]);
+  const double c = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
+  const double x = (a * a - b * b + c * c) / (2 * c), h = std::sqrt(std::max(0.0, a * a - x * x));
+  const Vec2 t{(B.x - A.x) / c, (B.y - A.y) / c};
+  const Vec2 D{A.x + x * t.x + h * t.y, A.y + x * t.y - h * t.x};
+  std::array<Vec2, 3> gc;
+  for (int k = 0; k < 3; ++k) gc[k] = tris_[g][k] == va ? A : (tris_[g][k] == vb ? B : D);
+  return gc;
+}
+
 bool BaseCharts::tree_chart(uint32_t root, int depth, const ParamPoint* pts, int n, Chart* chart) const {
   if (root >= tris_.size()) return false;
   chart->faces.assign(1, root);
@@ -627,20 +643,7 @@ bool BaseCharts::tree_chart(uint32_t root, int depth, const ParamPoint* pts, int
     for (int e = 0; e < 3; ++e) {
       const uint32_t g = nb_[f][e];
       if (g == kNone || std::find(chart->faces.begin(), chart->faces.end(), g) != chart->faces.end()) continue;
-      // Unfold g across edge e of f, using f's corners in this chart.
-      const std::array<Vec2, 3> fc = chart->uv[head];
-      const uint32_t va = tris_[f][(e + 1) % 3], vb = tris_[f][(e + 2) % 3];
-      const Vec2 A = fc[(e + 1) % 3], B = fc[(e + 2) % 3];
-      uint32_t vd = tris_[g][0];
-      for (uint32_t w : tris_[g])
-        if (w != va && w != vb) vd = w;
-      const double a = norm(pos_[vd] - pos_[va]), b = norm(pos_[vd] - pos_[vb]);
-      const double c = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
-      const double x = (a * a - b * b + c * c) / (2 * c), h = std::sqrt(std::max(0.0, a * a - x * x));
-      const Vec2 t{(B.x - A.x) / c, (B.y - A.y) / c};
-      const Vec2 D{A.x + x * t.x + h * t.y, A.y + x * t.y - h * t.x};
-      std::array<Vec2, 3> gc;
-      for (int k = 0; k < 3; ++k) gc[k] = tris_[g][k] == va ? A : (tris_[g][k] == vb ? B : D);
+      const std::array<Vec2, 3> gc = unfold_across(f, e, chart->uv[head], g);
       chart->faces.push_back(g);
       chart->uv.push_back(gc);
       level.push_back(level[head] + 1);
@@ -670,19 +673,7 @@ bool BaseCharts::fan_ring_chart(uint32_t w, const ParamPoint& first, const Param
     const int cw = tris_[f][0] == w ? 0 : (tris_[f][1] == w ? 1 : 2);
     const uint32_t g = nb_[f][cw];  // across the edge opposite w
     if (g == kNone || std::find(chart->faces.begin(), chart->faces.end(), g) != chart->faces.end()) continue;
-    const std::array<Vec2, 3> fc = chart->uv[i];
-    const uint32_t va = tris_[f][(cw + 1) % 3], vb = tris_[f][(cw + 2) % 3];
-    const Vec2 A = fc[(cw + 1) % 3], B = fc[(cw + 2) % 3];
-    uint32_t vd = tris_[g][0];
-    for (uint32_t x : tris_[g])
-      if (x != va && x != vb) vd = x;
-    const double la = norm(pos_[vd] - pos_[va]), lb = norm(pos_[vd] - pos_[vb]);
-    const double lc = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
-    const double x = (la * la - lb * lb + lc * lc) / (2 * lc), h = std::sqrt(std::max(0.0, la * la - x * x));
-    const Vec2 t{(B.x - A.x) / lc, (B.y - A.y) / lc};
-    const Vec2 D{A.x + x * t.x + h * t.y, A.y + x * t.y - h * t.x};
-    std::array<Vec2, 3> gc;
-    for (int c = 0; c < 3; ++c) gc[c] = tris_[g][c] == va ? A : (tris_[g][c] == vb ? B : D);
+    const std::array<Vec2, 3> gc = unfold_across(f, cw, chart->uv[i], g);
     chart->faces.push_back(g);
     chart->uv.push_back(gc);
   }

@@ -85,6 +85,9 @@ class BaseCharts {
   bool chart_covering(const ParamPoint* pts, int n, Chart* chart, bool canonical) const;
 
  private:
+  // Corners of face g laid flat across edge e of face f (f's corners at fc), keeping g's
+  // true edge lengths from its third vertex to the shared edge's ends.
+  std::array<Vec2, 3> unfold_across(uint32_t f, int e, const std::array<Vec2, 3>& fc, uint32_t g) const;
   bool chart_covering_first(const ParamPoint* pts, int n, Chart* chart, bool canonical) const;
 
   std::vector<Vec3> pos_;
