@@ -224,9 +224,8 @@ int main(int argc, char** argv) {
     add("area_max", num(st.area_max));
     add("area_over4", num(st.area_over4));
     add("stretch_seconds", num(st.stretch_seconds));
-    add("area_guard_fallback", st.area_guard_fallback ? "true" : "false");
-    add("area_ratio_used", num(st.area_ratio_used));
-    add("area_guard_off_lines", st.area_guard_off_lines ? "true" : "false");
+    add("fold_retries", std::to_string(st.fold_retries));
+    add("kept_for_folds", std::to_string(st.kept_for_folds));
     add("euler_input", std::to_string(chi_in));
     add("euler_base", base_ok ? std::to_string(brep.euler_characteristic) : "null");
     add("boundary_loops_input", std::to_string(vrep.boundary_loops));

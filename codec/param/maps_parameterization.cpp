@@ -62,24 +62,6 @@ bool MapsParameterization::triangle_image(uint32_t t, uint32_t* center, std::arr
   return triangle_chart_image(charts_, pts, center, x, fan);
 }
 
-size_t MapsParameterization::count_folds(bool fixed_only) const {
-  size_t folds = 0;
-  Chart scratch;
-  std::vector<uint8_t> fixed;
-  if (fixed_only) {
-    fixed = constrained_;
-    for (uint32_t o : origin_) fixed[o] = 1;
-  }
-  for (uint32_t t = 0; t < input_.triangles.size(); ++t) {
-    const Tri& tr = input_.triangles[t];
-    if (fixed_only && !(fixed[tr[0]] && fixed[tr[1]] && fixed[tr[2]])) continue;
-    uint32_t c;
-    std::array<Vec2, 3> x;
-    if (triangle_image(t, &c, &x, &scratch) && !(orient2(x[0], x[1], x[2]) > 0)) ++folds;
-  }
-  return folds;
-}
-
 void MapsParameterization::measure_distortion(double* median, double* p95, double* max) const {
   std::vector<double> r;
   r.reserve(input_.triangles.size());
@@ -323,6 +305,17 @@ bool MapsParameterization::chart_for(const ParamPoint* pts, int n, Chart* chart)
   return charts_.chart_covering(pts, n, chart, true);
 }
 
+bool MapsParameterization::triangle_chart(const ParamPoint pts[3], Chart* chart, Vec2 q[3]) const {
+  for (int i = 0; i < 3; ++i)
+    if (pts[i].face >= base_.triangles.size()) return false;
+  uint32_t center;
+  std::array<Vec2, 3> x;
+  if (!triangle_chart_image(charts_, pts, &center, &x, chart)) return false;
+  if (center != BaseCharts::kNone) *chart = charts_.hinge_chart(center);
+  for (int k = 0; k < 3; ++k) q[k] = x[k];
+  return true;
+}
+
 bool MapsParameterization::to_plane(const Chart& chart, const ParamPoint& p, Vec2* q) const {
   return chart_position(charts_, chart, p, q);
 }
@@ -330,6 +323,52 @@ bool MapsParameterization::to_plane(const Chart& chart, const ParamPoint& p, Vec
 bool MapsParameterization::from_plane(const Chart& chart, Vec2 q, ParamPoint* p) const {
   return chart_locate(chart, q, p);
 }
+
+std::vector<uint32_t> MapsParameterization::bad_triangles() const {
+  std::vector<uint32_t> bad;
+  Chart scratch;
+  for (uint32_t t = 0; t < input_.triangles.size(); ++t) {
+    uint32_t c;
+    std::array<Vec2, 3> x;
+    if (!triangle_image(t, &c, &x, &scratch) || !(orient2(x[0], x[1], x[2]) > 0)) bad.push_back(t);
+  }
+  return bad;
+}
+
+namespace {
+
+// Marks the vertices of `bad` and `rings` rings of neighbours around them in `keep`, and
+// more rings while that adds nothing new (so every call keeps at least one more vertex
+// unless all are kept). Returns the number of kept vertices.
+size_t keep_around(const Mesh& mesh, const std::vector<uint32_t>& bad, int rings, std::vector<uint8_t>& keep) {
+  const size_t nv = mesh.positions.size();
+  size_t before = 0;
+  for (uint8_t k : keep) before += k;
+  std::vector<uint32_t> front;
+  for (uint32_t t : bad)
+    for (uint32_t w : mesh.triangles[t])
+      if (!keep[w]) keep[w] = 1, front.push_back(w);
+  std::vector<uint8_t> grown;
+  for (int ring = 0; ring < rings || (front.empty() && before < nv); ++ring) {
+    // One ring: every vertex of a triangle touching a kept vertex.
+    grown = keep;
+    front.clear();
+    for (const Tri& t : mesh.triangles)
+      if (keep[t[0]] || keep[t[1]] || keep[t[2]])
+        for (uint32_t w : t)
+          if (!grown[w]) grown[w] = 1, front.push_back(w);
+    keep.swap(grown);
+    size_t now = 0;
+    for (uint8_t k : keep) now += k;
+    if (now == nv) return nv;
+    if (ring + 1 >= rings && now > before) break;
+  }
+  size_t now = 0;
+  for (uint8_t k : keep) now += k;
+  return now;
+}
+
+}  // namespace
 
 std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input, const ParamOptions& opt,
                                                               std::string& error) {
@@ -339,43 +378,37 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
   so.feature_angle_deg = opt.feature_angle_deg;
   so.max_area_ratio = opt.max_base_area_ratio;
   so.verbose = opt.verbose;
-  // The area guard changes the base mesh; on some inputs (horse) the simplifier's fold
-  // guards then miss a fold along a feature line between vertices that no relaxation may
-  // move (line and base vertices). Such a base is rejected: again with the guard only on
-  // stars clear of lines, then without it. A fold left after the relaxation also drops it.
-  std::unique_ptr<MapsParameterization> p;
-  bool fallback = false;
-  for (int attempt = 0; !p; ++attempt) {
-    if (attempt == 1) so.area_guard_off_lines = true;
-    if (attempt == 2) so.max_area_ratio = 0;
+  // The simplifier's guards are local; on some inputs a fold survives them. Then the
+  // vertices of every folded (or chartless) input triangle and a ring around them stay in
+  // the base, and the mesh is simplified again (after four retries with twice the rings each time). Every
+  // retry keeps more vertices, and a base that keeps them all is the input itself (the
+  // identity map cannot fold), so this ends with a fold-free, fully charted map.
+  const size_t nv = input.positions.size();
+  size_t kept = 0;
+  for (int attempt = 0;; ++attempt) {
     SimplifyResult sr;
     if (!maps_simplify(input, so, sr, error)) return nullptr;
-    p = std::make_unique<MapsParameterization>(input, std::move(sr));
-    if (so.max_area_ratio > 0 && p->count_folds(/*fixed_only=*/true) > 0) {
-      if (opt.verbose) std::fprintf(stderr, "maps: fold on fixed vertices with the area guard (attempt %d)\n", attempt);
-      fallback = true;
-      p.reset();
-    }
-  }
-  p->finish(opt);
-  if (so.max_area_ratio > 0 && (p->stats().folds > 0 || p->stats().no_chart_triangles > 0)) {
-    if (opt.verbose) std::fprintf(stderr, "maps: folds with the area guard; simplifying again without it\n");
-    so.max_area_ratio = 0;
-    SimplifyResult again;
-    if (!maps_simplify(input, so, again, error)) return nullptr;
-    p = std::make_unique<MapsParameterization>(input, std::move(again));
+    auto p = std::make_unique<MapsParameterization>(input, std::move(sr));
     p->finish(opt);
-    fallback = true;
+    const std::vector<uint32_t> bad = p->bad_triangles();
+    if (bad.empty()) {
+      ParamStats& st = p->mutable_stats();
+      st.fold_retries = attempt;
+      st.kept_for_folds = kept;
+      st.seconds = seconds_since(t0);
+      st.simplify_seconds = st.seconds - st.smooth_seconds - st.stretch_seconds - st.index_seconds;
+      return p;
+    }
+    if (kept == nv) {
+      error = std::to_string(bad.size()) + " input triangles fold even with every vertex in the base";
+      return nullptr;
+    }
+    if (so.keep.empty()) so.keep.assign(nv, 0);
+    kept = keep_around(input, bad, attempt < 4 ? 1 : 1 << (attempt - 3), so.keep);
+    if (opt.verbose)
+      std::fprintf(stderr, "maps: %zu folded or chartless triangles; simplifying again keeping %zu vertices\n",
+                   bad.size(), kept);
   }
-  const double simplify_seconds = seconds_since(t0) - p->stats().smooth_seconds - p->stats().stretch_seconds -
-                                  p->stats().index_seconds;
-  ParamStats& st = p->mutable_stats();
-  st.area_guard_fallback = fallback;
-  st.area_ratio_used = so.max_area_ratio;
-  st.area_guard_off_lines = so.area_guard_off_lines;
-  st.simplify_seconds = simplify_seconds;
-  st.seconds = seconds_since(t0);
-  return p;
 }
 
 }  // namespace nmsh

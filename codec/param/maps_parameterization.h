@@ -28,6 +28,7 @@ class MapsParameterization final : public Parameterization {
   bool evaluate(const ParamPoint& p, SurfacePoint* on_input, Vec3* position) const override;
   bool invert(const SurfacePoint& s, ParamPoint* p) const override;
   bool chart_for(const ParamPoint* pts, int n, Chart* chart) const override;
+  bool triangle_chart(const ParamPoint pts[3], Chart* chart, Vec2 q[3]) const override;
   bool to_plane(const Chart& chart, const ParamPoint& p, Vec2* q) const override;
   bool from_plane(const Chart& chart, Vec2 q, ParamPoint* p) const override;
   const ParamStats& stats() const override { return stats_; }
@@ -38,9 +39,8 @@ class MapsParameterization final : public Parameterization {
   // Image of input triangle t: in a hinge chart (its centre in *center), or, when no hinge
   // chart holds its vertices, in a fan chart around a base vertex (*center = kNone, the
   // chart in *fan if given). False if neither exists.
-  // Input triangles whose image is folded (as build_index counts them); with fixed_only,
-  // only those whose three vertices the relaxation may not move.
-  size_t count_folds(bool fixed_only = false) const;
+  // Input triangles whose image is folded or that fit in no chart.
+  std::vector<uint32_t> bad_triangles() const;
   bool triangle_image(uint32_t t, uint32_t* center, std::array<Vec2, 3>* x, Chart* fan = nullptr) const;
 
  private:

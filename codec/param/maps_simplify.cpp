@@ -486,11 +486,7 @@ bool Simplifier::try_remove(uint32_t u) {
     old_quality = std::min(old_quality, tri_quality(pos(u), pos(r.n[j]), pos(r.n[(j + 1) % m])));
   }
   const double q_needed = std::min(opt_.min_triangle_quality, old_quality);
-  // With area_guard_off_lines, the area guard only where the star is clear of boundary
-  // and feature lines: near them a changed removal order can leave a line triangle folded.
-  bool star_free = free_normal_[u] != 0;
-  for (size_t j = 0; j < m && star_free && opt_.area_guard_off_lines; ++j) star_free = free_normal_[r.n[j]] != 0;
-  const double max_area = star_free || !opt_.area_guard_off_lines ? max_face_area_ : INFINITY;
+  const double max_area = max_face_area_;
   const double cos_max = std::cos(opt_.max_normal_change_deg * kPi / 180);
 
   // Candidate targets: any neighbour of a free vertex, only the line neighbours otherwise.
@@ -836,6 +832,7 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
     std::vector<uint32_t> cands;
     for (uint32_t w = 0; w < nv; ++w) {
       if (!vertex_alive_[w] || settled_[w] || vf_[w].size() > size_t(opt_.max_valence)) continue;
+      if (!opt_.keep.empty() && opt_.keep[w]) continue;
       if (priority_parts(w, &area[w], &curv[w]) < 0) continue;
       amax = std::max(amax, area[w]);
       cmax = std::max(cmax, curv[w]);

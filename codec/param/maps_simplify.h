@@ -29,7 +29,9 @@ struct SimplifyOptions {
   // mesh (MAPS keeps base triangles of similar area: the remesher refines every face
   // alike, so one large face is undersampled); <= 0: no limit.
   double max_area_ratio = 3;
-  bool area_guard_off_lines = false;     // area guard only on stars clear of lines
+  // Input vertices that stay in the base mesh (size = input vertices, or empty for none).
+  // build_maps_parameterization keeps the vertices around a fold here and simplifies again.
+  std::vector<uint8_t> keep;
   bool verbose = false;
 };
 

@@ -81,9 +81,8 @@ struct ParamStats {
   double area_median = 0, area_p99 = 0, area_max = 0, area_over4 = 0;
   double stretch_l2_before = 0, stretch_linf_p99_before = 0, area_p99_before = 0, area_over4_before = 0;
   double stretch_seconds = 0;
-  bool area_guard_fallback = false;  // the area guard gave folds: loosened or dropped
-  double area_ratio_used = 0;        // the area guard of the final base (0: none)
-  bool area_guard_off_lines = false; // ... applied only to stars clear of lines
+  int fold_retries = 0;              // simplifications redone to keep vertices around folds
+  size_t kept_for_folds = 0;         // input vertices kept in the base for that
 };
 
 class Parameterization {
@@ -109,6 +108,17 @@ class Parameterization {
   // Points on a face's edge or corner count as inside every face that shares it.
   // False when no such chart exists.
   virtual bool chart_for(const ParamPoint* pts, int n, Chart* chart) const = 0;
+
+  // A chart holding the triangle with parameter corners pts (CCW) and their positions q,
+  // chosen the way an input triangle's image is: around a base vertex at one of its
+  // corners, the fan opening CCW like the triangle (a chart_for chart may reach the other
+  // corners around the wrong side of it). Default: chart_for.
+  virtual bool triangle_chart(const ParamPoint pts[3], Chart* chart, Vec2 q[3]) const {
+    if (!chart_for(pts, 3, chart)) return false;
+    for (int k = 0; k < 3; ++k)
+      if (!to_plane(*chart, pts[k], &q[k])) return false;
+    return true;
+  }
 
   // Plane position of p in `chart`; false if p's face (or a face sharing its edge/corner
   // when p lies on one) is not in the chart.

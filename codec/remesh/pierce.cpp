@@ -16,6 +16,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
   out->param.assign(E, ParamPoint{});
   out->point.assign(E, Vec3{});
   out->t.assign(E, 0.0);
+  out->mid.assign(E, ParamPoint{});
   const double reach = bounding_box(param.input().positions).diagonal();
   std::vector<size_t> no_chart_per_thread(std::max(threads, 1), 0);
 
@@ -72,9 +73,11 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       if (!have_mid) {
         // The edge spans more than any flattened neighbourhood.
         place_at_closest(e);
+        out->mid[e] = out->param[e];
         ++*no_chart;
         continue;
       }
+      out->mid[e] = m;
       const double radius = aperture * length;
       // Boundary edges: the new vertex stays on the input's boundary (a normal line
       // through a boundary edge would leave it).
@@ -112,6 +115,77 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
   }, 0);
   out->no_chart = 0;
   for (size_t c : no_chart_per_thread) out->no_chart += c;
+}
+
+bool param_area(const Parameterization& param, const ParamPoint& a, const ParamPoint& b, const ParamPoint& c,
+                Chart* chart, double* area) {
+  const ParamPoint pts[3] = {a, b, c};
+  Vec2 q[3];
+  if (!param.triangle_chart(pts, chart, q)) return false;
+  *area = 0.5 * ((q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x));
+  return true;
+}
+
+size_t untangle_level(const Parameterization& param, const LevelTopology& fine, uint32_t V,
+                      const std::vector<double>& nominal, double min_area_fraction, int threads,
+                      std::vector<ParamPoint>* FU, PierceResult* pr, std::vector<uint8_t>* stuck) {
+  const size_t F = fine.triangles.size();
+  std::vector<uint8_t> check(F, 1), revert(pr->normal.size(), 0);
+  size_t reverted = 0;
+  for (;;) {
+    // Judge the triangles to check (all at first, then those next to a reverted vertex);
+    // the triangles of one thread chunk only write the flags of their own odd vertices,
+    // which other chunks may share: a byte store of the same value 1 is benign but not
+    // race-free in C++, so each chunk collects its own list.
+    const int T = std::max(threads, 1);
+    std::vector<std::vector<uint32_t>> marks(T);
+    const size_t chunk = (F + T - 1) / T;
+    parallel_for(T, T, [&](size_t b, size_t e) {
+      Chart chart;
+      for (size_t i = b; i < e; ++i)
+        for (size_t t = i * chunk; t < std::min(F, (i + 1) * chunk); ++t) {
+          if (!check[t]) continue;
+          const Tri& f = fine.triangles[t];
+          double area = 0;
+          const bool ok = param_area(param, (*FU)[f[0]], (*FU)[f[1]], (*FU)[f[2]], &chart, &area);
+          if (ok && area >= min_area_fraction * nominal[t]) continue;
+          for (uint32_t w : f)
+            if (w >= V && pr->normal[w - V]) marks[i].push_back(w - V);
+        }
+    }, 0);
+    std::fill(check.begin(), check.end(), 0);
+    size_t now = 0;
+    for (const auto& m : marks)
+      for (uint32_t e : m)
+        if (pr->normal[e]) {
+          pr->normal[e] = 0;
+          pr->param[e] = pr->mid[e];
+          (*FU)[V + e] = pr->mid[e];
+          param.evaluate(pr->mid[e], nullptr, &pr->point[e]);
+          revert[e] = 1;
+          ++now;
+        }
+    if (now == 0) break;
+    reverted += now;
+    for (size_t t = 0; t < F; ++t)
+      for (uint32_t w : fine.triangles[t])
+        if (w >= V && revert[w - V]) check[t] = 1;
+    std::fill(revert.begin(), revert.end(), 0);
+  }
+  // Triangles still folded (every odd vertex already at its midpoint: the charts of the
+  // parent and the child go different ways around a base vertex): their vertices are
+  // reported so the variational solve holds them where they are.
+  if (stuck) {
+    stuck->assign(fine.vertex_count, 0);
+    Chart chart;
+    for (size_t t = 0; t < F; ++t) {
+      const Tri& f = fine.triangles[t];
+      double area = 0;
+      if (param_area(param, (*FU)[f[0]], (*FU)[f[1]], (*FU)[f[2]], &chart, &area) && area > 0) continue;
+      for (uint32_t w : f) (*stuck)[w] = 1;
+    }
+  }
+  return reverted;
 }
 
 }  // namespace nmsh

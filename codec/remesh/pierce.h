@@ -18,8 +18,29 @@ struct PierceResult {
   std::vector<ParamPoint> param;    // parameter of the new vertex
   std::vector<Vec3> point;          // its position on R
   std::vector<double> t;            // normal: signed distance along the line from the prediction
+  std::vector<ParamPoint> mid;      // the edge's parametric midpoint (no_chart edges: the param)
   size_t no_chart = 0;
 };
+
+// Parameter area of triangle (a, b, c) in a chart holding all three (positive when it is
+// oriented like the base faces); false when no chart holds them.
+bool param_area(const Parameterization& param, const ParamPoint& a, const ParamPoint& b, const ParamPoint& c,
+                Chart* scratch, double* area);
+
+// Keeps the pierced parameterization fold-free and undegenerate by construction. Every
+// triangle of the refined level (fine, parameters FU: the coarse vertices' then one per
+// edge) must keep a parameter area of at least min_area_fraction of its nominal area
+// (`nominal`: its root base face's parameter area / 4^level). The accepted pierce points
+// of a triangle that does not fall back to their parametric midpoints (non-normal
+// vertices), until none fails. Since the midpoint children of a triangle have a quarter
+// of its area each, a level whose triangles all hold the bound passes it on with every
+// odd vertex at its midpoint, so by induction from the base (area = nominal) no level of
+// the pyramid folds in the parameter domain (up to charts that go different ways around a
+// base vertex: the vertices of triangles left folded are flagged in *stuck, if given).
+// Returns the number of pierce points reverted.
+size_t untangle_level(const Parameterization& param, const LevelTopology& fine, uint32_t coarse_vertices,
+                      const std::vector<double>& nominal, double min_area_fraction, int threads,
+                      std::vector<ParamPoint>* FU, PierceResult* pr, std::vector<uint8_t>* stuck = nullptr);
 
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
                   const std::vector<ParamPoint>& vertex_params, const OddPrediction& pred, double aperture,

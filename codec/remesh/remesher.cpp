@@ -121,6 +121,17 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
   std::vector<ParamPoint> U(base.positions.size());
   for (size_t i = 0; i < U.size(); ++i) U[i] = param.vertex_params()[param.base_vertex_origin()[base_order[i]]];
 
+  // Nominal parameter area of each triangle of the current level (untangle_level).
+  std::vector<double> nominal(topo.triangles.size(), 0.0);
+  {
+    Chart chart;
+    for (size_t t = 0; t < nominal.size(); ++t) {
+      const Tri& f = topo.triangles[t];
+      double a = 0;
+      nominal[t] = param_area(param, U[f[0]], U[f[1]], U[f[2]], &chart, &a) ? std::max(a, 0.0) : 0.0;
+    }
+  }
+
   out->levels.assign(1, Mesh{geom.positions, topo.triangles});
   out->vertex_kind.assign(1, std::vector<uint8_t>(geom.positions.size(), 0));
   out->stats.clear();
@@ -140,6 +151,12 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     const uint32_t V = topo.vertex_count, E = topo.edge_count(), FV = fine.vertex_count;
     std::vector<ParamPoint> FU(U);
     FU.insert(FU.end(), pr.param.begin(), pr.param.end());
+    std::vector<double> fine_nominal(fine.triangles.size());
+    for (size_t t = 0; t < fine_nominal.size(); ++t) fine_nominal[t] = 0.25 * nominal[t / 4];
+    std::vector<uint8_t> stuck;
+    if (opt.min_param_area > 0)
+      st.untangled =
+          untangle_level(param, fine, topo.vertex_count, fine_nominal, opt.min_param_area, opt.threads, &FU, &pr, &stuck);
 
     QuantizedLevel q;
     q.params.step = step_of(level);
@@ -197,7 +214,10 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
         // Boundary vertices stay where they are, on the input's boundary: moving them along
         // lines normal to the surface would pull the boundary off the input's and turn the
         // next level's boundary vertices non-normal.
+        // So do the vertices of triangles folded in the parameter domain: the quadrature
+        // cannot map those, and a vertex left with no data drifts off the surface.
         std::vector<uint8_t> on_boundary(FV, 0);
+        for (size_t i = 0; i < stuck.size(); ++i) on_boundary[i] = stuck[i];
         for (uint32_t e = 0; e < fine.edge_count(); ++e)
           if (fine.edge_faces[e][1] == kNoFace)
             on_boundary[fine.edge_vertices[e][0]] = on_boundary[fine.edge_vertices[e][1]] = 1;
@@ -251,6 +271,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     topo = std::move(fine);
     geom = std::move(fine_geom);
     U = std::move(FU);
+    nominal = std::move(fine_nominal);
 
     std::vector<uint8_t> kind(FV, 0);
     for (uint32_t e = 0; e < E; ++e) kind[V + e] = coded_normal[e] ? 1 : 2;
@@ -261,8 +282,9 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     if (method == RemeshMethod::VVM) st.non_normal = E;
     st.seconds = now_seconds() - t0;
     if (opt.verbose)
-      std::fprintf(stderr, "level %d: %zu vertices, %zu non-normal, %zu no-chart, %zu skipped, cg %d, %.2fs\n", level,
-                   st.vertices, st.non_normal, st.no_chart, st.quadrature_skipped, st.cg_iterations, st.seconds);
+      std::fprintf(stderr, "level %d: %zu vertices, %zu non-normal (%zu untangled), %zu no-chart, %zu skipped, cg %d, %.2fs\n",
+                   level, st.vertices, st.non_normal, st.untangled, st.no_chart, st.quadrature_skipped, st.cg_iterations,
+                   st.seconds);
     out->stats.push_back(st);
   }
   out->finest_params = std::move(U);

@@ -29,6 +29,10 @@ struct RemeshOptions {
   // longer interpolate R and the lines land next to the midpoint's surface point (horse
   // VNM: non-normals 1.15 % -> 0.93 %, RMS unchanged).
   double foot_reach = 1.5;
+  // Every remesh triangle keeps a parameter area of at least this fraction of its nominal
+  // area (its base face's / 4^level): pierce points that would fold or squash the
+  // parameter domain fall back to the parametric midpoint (pierce.h, untangle_level).
+  double min_param_area = 0.25;
   // Quantization steps in model units. step <= 0: 1e-7 of the bounding-box diagonal
   // (near lossless: for remeshing studies). level_steps overrides per level.
   double step = 0;
@@ -50,6 +54,7 @@ struct RemeshLevelStats {
   size_t vertices = 0, triangles = 0;
   size_t non_normal = 0;        // odd vertices with a 3-vector coefficient
   size_t no_chart = 0;          // odd vertices whose edge had no common chart (placed by closest point)
+  size_t untangled = 0;         // pierce points moved back to the midpoint to keep the domain unfolded
   size_t quadrature_skipped = 0;  // remesh triangles the quadrature could not map
   int cg_iterations = 0;
   double seconds = 0;

@@ -50,8 +50,7 @@ void integrate(const Parameterization& param, const LevelTopology& topo, const s
       const Tri& f = topo.triangles[t];
       const ParamPoint corners[3] = {U[f[0]], U[f[1]], U[f[2]]};
       Vec2 q[3];
-      if (!param.chart_for(corners, 3, &chart) || !param.to_plane(chart, corners[0], &q[0]) ||
-          !param.to_plane(chart, corners[1], &q[1]) || !param.to_plane(chart, corners[2], &q[2])) {
+      if (!param.triangle_chart(corners, &chart, q)) {
         skip_count[t] = 1;
         continue;
       }

@@ -16,7 +16,7 @@ r = json.load(open(sys.argv[1]))
 for k in ("folds", "unmapped_vertices", "base_vertices", "base_faces", "seconds", "distortion_median",
           "distortion_max", "distortion_median_before", "euler_input", "euler_base", "peak_rss_mb",
           "stretch_l2", "stretch_l2_before", "stretch_linf_p99", "stretch_linf_max", "area_median", "area_p99",
-          "area_max", "area_over4", "area_guard_fallback", "area_ratio_used"):
+          "area_max", "area_over4", "fold_retries", "kept_for_folds"):
     assert k in r, "missing key " + k
 assert r["folds"] == 0 and r["unmapped_vertices"] == 0, r
 assert r["euler_input"] == r["euler_base"] == -6, r  # fertility has genus 4

@@ -19,6 +19,7 @@ TEST_CASE("foot rule: a superset of hits at level 1, fewer non-normals, same err
     opt.method = RemeshMethod::VNM;
     opt.levels = 3;
     opt.foot_reach = k ? 1.5 : 0.0;
+    opt.min_param_area = 0;  // the foot rule alone: untangle_level would revert some of its hits
     REQUIRE(remesh(*in.param, *in.bvh, opt, &res[k], &err));
   }
   CHECK(res[1].stats[0].non_normal <= res[0].stats[0].non_normal);

@@ -141,7 +141,7 @@ TEST_CASE("stretch relaxation lowers the L2 stretch; the area guard evens the ba
                              << max_over_mean_area(guarded->base()));
   // The guard keeps every base face within 3x the mean at its creation (the mean only
   // grows as the base gets coarser, up to the flattening of the surface).
-  if (!guarded->stats().area_guard_fallback) CHECK(max_over_mean_area(guarded->base()) <= 3.3);
+  CHECK(max_over_mean_area(guarded->base()) <= 3.3);
   CHECK(max_over_mean_area(plain->base()) > max_over_mean_area(guarded->base()));
   CHECK(guarded->stats().area_over4 < plain->stats().area_over4);
   CHECK(guarded->stats().stretch_l2 < plain->stats().stretch_l2);
