@@ -221,7 +221,8 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
         for (uint32_t e = 0; e < fine.edge_count(); ++e)
           if (fine.edge_faces[e][1] == kNoFace)
             on_boundary[fine.edge_vertices[e][0]] = on_boundary[fine.edge_vertices[e][1]] = 1;
-        solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss, &on_boundary);
+        solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss, &on_boundary,
+                           opt.closest_point_fit ? &bvh : nullptr);
         q.even_scalar.resize(V);
         for (uint32_t i = 0; i < V; ++i) q.even_scalar[i] = quantize(c[i], s);
       }

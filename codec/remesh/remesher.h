@@ -33,6 +33,11 @@ struct RemeshOptions {
   // area (its base face's / 4^level): pierce points that would fold or squash the
   // parameter domain fall back to the parametric midpoint (pierce.h, untangle_level).
   double min_param_area = 0.25;
+  // VNM fits the symmetric closest-point (Metro) energy instead of the paper's
+  // |R(p(sample)) - S(sample)|^2: a distorted parameter domain then cannot pull vertices
+  // off R (cow -q 95, 5 levels: 73.5 -> 78.2 dB; elephant-with-holes 64.7 -> 70.9 dB;
+  // fandisk -q 60: 0.6 dB worse at equal bytes). false: the paper's energy.
+  bool closest_point_fit = true;
   // Quantization steps in model units. step <= 0: 1e-7 of the bounding-box diagonal
   // (near lossless: for remeshing studies). level_steps overrides per level.
   double step = 0;

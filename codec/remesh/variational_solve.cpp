@@ -35,8 +35,82 @@ std::vector<Sample> quadrature_pattern(int side) {
   return s;
 }
 
+// Closest-point fit (`closest`, the BVH of R): the symmetric Metro energy
+//   sum over samples x of S of |x - closest point of R|^2  +  sum over samples y of R of |y - closest point of S|^2,
+// both linear in the remesh positions once the correspondences are fixed at the current
+// remesh. It needs no parameterization, so a distorted or folded parameter domain cannot
+// pull a vertex off the surface; the second sum keeps creases and thin parts covered.
+void integrate_closest(const TriangleBVH& closest, const LevelTopology& topo, const std::vector<Vec3>& X, int side,
+                       int threads, std::vector<TriMoments>* out) {
+  const std::vector<Sample> pattern = quadrature_pattern(side);
+  const size_t F = topo.triangles.size();
+  out->resize(F);
+  parallel_for(F, threads, [&](size_t begin, size_t end) {
+    for (size_t t = begin; t < end; ++t) {
+      TriMoments& tm = (*out)[t];
+      tm = TriMoments{};
+      const Tri& f = topo.triangles[t];
+      const double area = 0.5 * norm(cross(X[f[1]] - X[f[0]], X[f[2]] - X[f[0]]));
+      const double A = area / pattern.size();
+      for (const Sample& s : pattern) {
+        const Vec3 x = X[f[0]] * s.w[0] + X[f[1]] * s.w[1] + X[f[2]] * s.w[2];
+        const Vec3 r = closest.closest_point(x).point;
+        for (int j = 0; j < 3; ++j) {
+          tm.m[j] += r * (A * s.w[j]);
+          for (int k = 0; k < 3; ++k) tm.M[j][k] += A * s.w[j] * s.w[k];
+        }
+      }
+      tm.valid = area > 0;
+    }
+  });
+  // Samples of R, as many as the remesh has triangles (at least one per input triangle).
+  const Mesh& R = closest.mesh();
+  const Mesh S{X, topo.triangles};
+  const TriangleBVH remesh_bvh(S);
+  const int in_side = std::clamp(int(std::ceil(std::sqrt(double(F) / std::max<size_t>(R.triangles.size(), 1)))), 1, 8);
+  const std::vector<Sample> in_pattern = quadrature_pattern(in_side);
+  const size_t per = in_pattern.size(), NR = R.triangles.size();
+  struct Hit {
+    uint32_t face;
+    double w[3];
+    double A;
+    Vec3 y;
+  };
+  std::vector<Hit> hits(NR * per);
+  parallel_for(NR, threads, [&](size_t begin, size_t end) {
+    for (size_t t = begin; t < end; ++t) {
+      const Tri& f = R.triangles[t];
+      const Vec3 &a = R.positions[f[0]], &b = R.positions[f[1]], &c = R.positions[f[2]];
+      const double A = 0.5 * norm(cross(b - a, c - a)) / double(per);
+      for (size_t k = 0; k < per; ++k) {
+        const Sample& s = in_pattern[k];
+        Hit& h = hits[t * per + k];
+        h.y = a * s.w[0] + b * s.w[1] + c * s.w[2];
+        const TriangleBVH::Closest q = remesh_bvh.closest_point(h.y);
+        h.face = q.face;
+        h.A = A;
+        for (int j = 0; j < 3; ++j) h.w[j] = q.b[j];
+      }
+    }
+  });
+  for (const Hit& h : hits) {  // in sample order: the sums do not depend on the threads
+    if (h.face >= F) continue;
+    TriMoments& tm = (*out)[h.face];
+    for (int j = 0; j < 3; ++j) {
+      tm.m[j] += h.y * (h.A * h.w[j]);
+      for (int k = 0; k < 3; ++k) tm.M[j][k] += h.A * h.w[j] * h.w[k];
+    }
+  }
+}
+
 void integrate(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
-               const std::vector<Vec3>& X, int side, int threads, std::vector<TriMoments>* out, size_t* skipped) {
+               const std::vector<Vec3>& X, int side, int threads, std::vector<TriMoments>* out, size_t* skipped,
+               const TriangleBVH* closest = nullptr) {
+  if (closest) {
+    *skipped = 0;
+    integrate_closest(*closest, topo, X, side, threads, out);
+    return;
+  }
   const std::vector<Sample> pattern = quadrature_pattern(side);
   const size_t F = topo.triangles.size();
   out->resize(F);
@@ -183,12 +257,13 @@ void assemble(const LevelTopology& topo, const std::vector<TriMoments>& tm, cons
 
 void solve_normal_lines(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
                         const std::vector<Vec3>& origin, const std::vector<Vec3>& dir, int quad_side, int threads,
-                        std::vector<double>* c, SolveStats* stats, const std::vector<uint8_t>* fixed) {
+                        std::vector<double>* c, SolveStats* stats, const std::vector<uint8_t>* fixed,
+                        const TriangleBVH* closest) {
   const size_t V = topo.vertex_count;
   std::vector<Vec3> X(V);
   for (size_t i = 0; i < V; ++i) X[i] = origin[i] + dir[i] * (*c)[i];
   std::vector<TriMoments> tm;
-  integrate(param, topo, U, X, quad_side, threads, &tm, &stats->skipped_triangles);
+  integrate(param, topo, U, X, quad_side, threads, &tm, &stats->skipped_triangles, closest);
 
   MeshMatrix K;
   std::vector<Vec3> rhs;

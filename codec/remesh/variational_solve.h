@@ -9,6 +9,7 @@
 #pragma once
 #include <vector>
 
+#include "codec/geometry/bvh.h"
 #include "codec/param/parameterization.h"
 #include "format/refine.h"
 
@@ -25,7 +26,8 @@ struct SolveStats {
 // them as boundary conditions.
 void solve_normal_lines(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
                         const std::vector<Vec3>& origin, const std::vector<Vec3>& dir, int quad_side, int threads,
-                        std::vector<double>* c, SolveStats* stats, const std::vector<uint8_t>* fixed = nullptr);
+                        std::vector<double>* c, SolveStats* stats, const std::vector<uint8_t>* fixed = nullptr,
+                        const TriangleBVH* closest = nullptr);
 
 // VVM: free 3-vector offsets `c` from `origin` (initial values on entry).
 void solve_free(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
