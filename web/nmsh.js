@@ -1,0 +1,264 @@
+// nmsh progressive-mesh decoder for browsers, Web Workers and Node: a push-model wrapper
+// around the WebAssembly build of format/ (the C++ NmshStreamDecoder). Types: nmsh.d.ts.
+//
+//   await initNmsh();                       // fetches dist/nmsh_decoder.wasm once
+//   const dec = new NmshDecoder();
+//   for await (const piece of response.body)
+//     for (const lvl of dec.append(piece)) draw(lvl.positionsF32(), lvl.indices);
+//   dec.finish();                           // throws if the stream ended early
+//   dec.dispose();
+//
+// Levels returned by append(): the last one's arrays are views into WASM memory, valid
+// until the next append/finish/dispose on the same decoder (no copy); any earlier level
+// completed by the same call is copied out first, since the decoder reuses its buffers.
+// Call level.copy() to keep a level (e.g. to post it from a Worker with transfer lists).
+
+const STATUS_NEED_MORE_DATA = 0, STATUS_HEADER_READY = 1, STATUS_LEVEL_READY = 2, STATUS_FINISHED = 3;
+
+/** The decoder's error codes (format/nmsh_decoder.h, NmshError), index = code. */
+export const NMSH_ERRORS = Object.freeze([
+  'None', 'BadMagic', 'UnsupportedVersion', 'ChecksumMismatch', 'MalformedField', 'TrailingBytes',
+  'LimitExceeded', 'Truncated', 'OutOfMemory', 'InvalidArgument',
+]);
+
+/** A typed decoding error: `code` is one of NMSH_ERRORS, `message` the decoder's one-line detail. */
+export class NmshError extends Error {
+  constructor(code, message) {
+    super(message);
+    this.name = 'NmshError';
+    this.code = code;
+  }
+}
+
+let wasm = null;  // the instance's exports once initNmsh() resolved
+let initPromise = null;
+
+/**
+ * Loads and instantiates the decoder once. `source`: a URL (default: dist/nmsh_decoder.wasm
+ * next to this file), a Response, bytes, or a compiled WebAssembly.Module.
+ */
+export function initNmsh(source) {
+  if (!initPromise) initPromise = instantiate(source).then((exports) => {
+    exports._initialize();  // runs the C++ static constructors (a reactor module)
+    wasm = exports;
+  }, (e) => {
+    initPromise = null;
+    throw e;
+  });
+  return initPromise;
+}
+
+async function instantiate(source) {
+  // The standalone build imports only these two: growth is noticed by re-creating views
+  // after each call, and an exit means abort (e.g. out of memory), raised as an error.
+  const imports = {
+    env: { emscripten_notify_memory_growth() {} },
+    wasi_snapshot_preview1: { proc_exit(code) { throw new NmshError('OutOfMemory', `decoder aborted (exit ${code})`); } },
+  };
+  if (source instanceof WebAssembly.Module) return (await WebAssembly.instantiate(source, imports)).exports;
+  if (source === undefined) source = new URL('./dist/nmsh_decoder.wasm', import.meta.url);
+  if (source instanceof URL || typeof source === 'string') {
+    const url = String(source);
+    if (url.startsWith('file:')) {  // Node: no fetch of file URLs
+      const { readFile } = await import('node:fs/promises');
+      source = await readFile(new URL(url));
+    } else {
+      source = await fetch(url);
+    }
+  }
+  if (typeof Response !== 'undefined' && source instanceof Response) {
+    if (!source.ok) throw new Error(`nmsh: cannot load the decoder (${source.status} ${source.url})`);
+    if (WebAssembly.instantiateStreaming && source.headers.get('content-type') === 'application/wasm')
+      return (await WebAssembly.instantiateStreaming(source, imports)).instance.exports;
+    source = await source.arrayBuffer();
+  }
+  return (await WebAssembly.instantiate(source, imports)).instance.exports;
+}
+
+function cString(ptr) {
+  const bytes = new Uint8Array(wasm.memory.buffer, ptr);
+  let n = 0;
+  while (bytes[n] !== 0) ++n;
+  return new TextDecoder().decode(bytes.subarray(0, n));
+}
+
+/** One decoded level: the mesh after `level` refinements of the base mesh (level 0). */
+class NmshLevel {
+  constructor(dec, level, bytesRead, positions, indices, f32) {
+    this.level = level;
+    this.vertices = positions.length / 3;
+    this.triangles = indices.length / 3;
+    /** Stream bytes up to the end of this level's chunk (header included). */
+    this.bytesRead = bytesRead;
+    /** x, y, z per vertex, the decoder's own doubles (bit-identical to the native decoder). */
+    this.positions = positions;
+    /** Three vertex indices per triangle. */
+    this.indices = indices;
+    this.isView = f32 === null;
+    this._dec = dec;
+    this._f32 = f32;
+  }
+
+  /** Positions as float32 (for WebGL): a view into WASM memory when this level is a view. */
+  positionsF32() {
+    if (this._f32) return this._f32;
+    if (this.isView && this._dec._ptr && this._dec.level === this.level) {
+      const p = wasm.nmsh_positions_f32(this._dec._ptr);
+      return new Float32Array(wasm.memory.buffer, p, this.vertices * 3);
+    }
+    return (this._f32 = new Float32Array(this.positions));
+  }
+
+  /** A copy that owns its buffers (survives later appends; transferable to another thread). */
+  copy() {
+    const c = new NmshLevel(null, this.level, this.bytesRead, this.positions.slice(), this.indices.slice(), new Float32Array(this.positions));
+    c.isView = false;
+    c._dec = null;
+    return c;
+  }
+}
+
+/** Push-model streaming decoder; one stream per object. initNmsh() must have resolved. */
+export class NmshDecoder {
+  /**
+   * options.maxVertices / options.maxLevels: lower the decoder's limits (a stream asking for
+   * more fails with LimitExceeded before allocating); options.stopAfterLevel: finish early.
+   */
+  constructor(options = {}) {
+    if (!wasm) throw new Error('nmsh: call and await initNmsh() before creating a decoder');
+    this._ptr = wasm.nmsh_new(options.maxVertices ?? 0, options.maxLevels ?? 0);
+    if (!this._ptr) throw new NmshError('OutOfMemory', 'cannot allocate the decoder');
+    if (options.stopAfterLevel !== undefined) wasm.nmsh_stop_after_level(this._ptr, options.stopAfterLevel);
+    this.bytesReceived = 0;
+    this.finished = false;
+    this._header = null;
+    this._error = null;
+  }
+
+  /** Appends received bytes; returns the levels completed by them, coarsest first. Throws NmshError. */
+  append(bytes) {
+    this._check();
+    if (!(bytes instanceof Uint8Array)) bytes = new Uint8Array(bytes.buffer ?? bytes, bytes.byteOffset ?? 0, bytes.byteLength);
+    this.bytesReceived += bytes.length;
+    const levels = [];
+    let r = 0;
+    if (bytes.length) {
+      const dst = this._call(() => wasm.nmsh_input(this._ptr, bytes.length));
+      if (!dst) this._fail(8, 'cannot allocate the input buffer');  // OutOfMemory
+      new Uint8Array(wasm.memory.buffer, dst, bytes.length).set(bytes);
+    }
+    r = this._call(() => wasm.nmsh_append(this._ptr, bytes.length));
+    for (;;) {
+      const status = r & 0xff;
+      if (status === STATUS_LEVEL_READY) {
+        if (levels.length) levels[levels.length - 1] = levels[levels.length - 1].copy();
+        levels.push(this._view());
+      } else if (status === STATUS_HEADER_READY) {
+        this._readHeader();
+      } else if (status === STATUS_FINISHED) {
+        this.finished = true;
+        break;
+      } else if (status === STATUS_NEED_MORE_DATA) {
+        break;
+      } else {
+        this._fail(r >>> 24);
+      }
+      r = this._call(() => wasm.nmsh_append(this._ptr, 0));
+    }
+    return levels;
+  }
+
+  /** Declares the end of the input; throws NmshError (Truncated) unless the End chunk was read. */
+  finish() {
+    this._check();
+    const r = this._call(() => wasm.nmsh_finish(this._ptr));
+    if ((r & 0xff) !== STATUS_FINISHED) this._fail(r >>> 24);
+    this.finished = true;
+  }
+
+  /** Header fields once the header chunk was read, else null. */
+  get header() { return this._header; }
+
+  /** The last complete level, -1 before the base mesh. */
+  get level() { return this._ptr ? wasm.nmsh_level(this._ptr) : -1; }
+
+  /** The last complete level as views (valid until the next call on this decoder), or null. */
+  current() { return this._ptr && this.level >= 0 ? this._view() : null; }
+
+  bytesReadForLevel(k) {
+    if (!this._header || k < 0) return 0;
+    let n = this._header.headerBytes;
+    for (let i = 0; i <= k; ++i) n += wasm.nmsh_level_field(this._ptr, i, 2);
+    return n;
+  }
+
+  /** Frees the WASM-side decoder; views it handed out become invalid. */
+  dispose() {
+    if (this._ptr) wasm.nmsh_free(this._ptr);
+    this._ptr = 0;
+  }
+
+  _view() {
+    const p = this._ptr;
+    const level = wasm.nmsh_level(p), nv = wasm.nmsh_vertex_count(p), nt = wasm.nmsh_triangle_count(p);
+    const buf = wasm.memory.buffer;
+    const positions = nv ? new Float64Array(buf, wasm.nmsh_positions(p), 3 * nv) : new Float64Array(0);
+    const indices = nt ? new Uint32Array(buf, wasm.nmsh_triangles(p), 3 * nt) : new Uint32Array(0);
+    return new NmshLevel(this, level, this.bytesReadForLevel(level), positions, indices, null);
+  }
+
+  _readHeader() {
+    const p = this._ptr, L = wasm.nmsh_level_count(p);
+    const levels = [];
+    for (let k = 0; k <= L; ++k) levels.push({ vertices: wasm.nmsh_level_field(p, k, 0), triangles: wasm.nmsh_level_field(p, k, 1) });
+    this._header = {
+      version: wasm.nmsh_version(p),
+      levelCount: L,
+      levels,
+      headerBytes: wasm.nmsh_header_bytes(p),
+      sourceVertices: wasm.nmsh_source_vertices(p),
+      sourceTriangles: wasm.nmsh_source_triangles(p),
+      sourceBBoxMin: [0, 1, 2].map((i) => wasm.nmsh_source_bbox(p, i)),
+      sourceBBoxMax: [3, 4, 5].map((i) => wasm.nmsh_source_bbox(p, i)),
+    };
+  }
+
+  _check() {
+    if (this._error) throw this._error;
+    if (!this._ptr) throw new Error('nmsh: decoder used after dispose()');
+  }
+
+  _fail(code, detail) {
+    const name = NMSH_ERRORS[code] ?? 'MalformedField';
+    this._error = new NmshError(name, detail || cString(wasm.nmsh_error_detail(this._ptr)) || cString(wasm.nmsh_error_text(code)));
+    throw this._error;
+  }
+
+  // A trap inside WASM (allocation beyond the 4 GB address space aborts) leaves this decoder
+  // unusable: report it as OutOfMemory, like the C++ API, and never touch it again.
+  _call(f) {
+    try {
+      return f();
+    } catch (e) {
+      if (e instanceof NmshError || e instanceof WebAssembly.RuntimeError) {
+        this._ptr = 0;
+        this._error = e instanceof NmshError ? e : new NmshError('OutOfMemory', `decoder aborted: ${e.message}`);
+        throw this._error;
+      }
+      throw e;
+    }
+  }
+}
+
+/** Decodes a whole buffer; returns every level, copied (convenience for tests and tools). */
+export async function decodeAll(bytes, options) {
+  await initNmsh();
+  const dec = new NmshDecoder(options);
+  try {
+    const levels = dec.append(bytes).map((l) => l.copy());
+    dec.finish();
+    return { header: dec.header, levels };
+  } finally {
+    dec.dispose();
+  }
+}
