@@ -84,12 +84,12 @@ function cString(ptr) {
 
 /** One decoded level: the mesh after `level` refinements of the base mesh (level 0). */
 class NmshLevel {
-  constructor(dec, level, bytesRead, positions, indices, f32) {
+  constructor(dec, level, codedBytes, positions, indices, f32) {
     this.level = level;
     this.vertices = positions.length / 3;
     this.triangles = indices.length / 3;
-    /** Stream bytes up to the end of this level's chunk (header included). */
-    this.bytesRead = bytesRead;
+    /** Bytes of the stream that carry levels 0..level: magic, header and their chunks (unknown chunks not counted). */
+    this.codedBytes = codedBytes;
     /** x, y, z per vertex, the decoder's own doubles (bit-identical to the native decoder). */
     this.positions = positions;
     /** Three vertex indices per triangle. */
@@ -111,7 +111,7 @@ class NmshLevel {
 
   /** A copy that owns its buffers (survives later appends; transferable to another thread). */
   copy() {
-    const c = new NmshLevel(null, this.level, this.bytesRead, this.positions.slice(), this.indices.slice(), new Float32Array(this.positions));
+    const c = new NmshLevel(null, this.level, this.codedBytes, this.positions.slice(), this.indices.slice(), new Float32Array(this.positions));
     c.isView = false;
     c._dec = null;
     return c;
@@ -185,7 +185,7 @@ export class NmshDecoder {
   /** The last complete level as views (valid until the next call on this decoder), or null. */
   current() { return this._ptr && this.level >= 0 ? this._view() : null; }
 
-  bytesReadForLevel(k) {
+  codedBytesForLevel(k) {
     if (!this._header || k < 0) return 0;
     let n = this._header.headerBytes;
     for (let i = 0; i <= k; ++i) n += wasm.nmsh_level_field(this._ptr, i, 2);
@@ -204,7 +204,7 @@ export class NmshDecoder {
     const buf = wasm.memory.buffer;
     const positions = nv ? new Float64Array(buf, wasm.nmsh_positions(p), 3 * nv) : new Float64Array(0);
     const indices = nt ? new Uint32Array(buf, wasm.nmsh_triangles(p), 3 * nt) : new Uint32Array(0);
-    return new NmshLevel(this, level, this.bytesReadForLevel(level), positions, indices, null);
+    return new NmshLevel(this, level, this.codedBytesForLevel(level), positions, indices, null);
   }
 
   _readHeader() {

@@ -1,0 +1,118 @@
+// Types of nmsh.js: the push-model progressive .nmsh decoder (WebAssembly).
+
+/** The decoder's error codes (NmshError in format/nmsh_decoder.h). */
+export type NmshErrorCode =
+  | 'None' | 'BadMagic' | 'UnsupportedVersion' | 'ChecksumMismatch' | 'MalformedField'
+  | 'TrailingBytes' | 'LimitExceeded' | 'Truncated' | 'OutOfMemory' | 'InvalidArgument';
+
+export declare const NMSH_ERRORS: readonly NmshErrorCode[];
+
+/** Thrown by append()/finish() on a bad stream; sticky: later calls throw it again. */
+export declare class NmshError extends Error {
+  readonly name: 'NmshError';
+  /** Which failure; `message` is the decoder's one-line detail naming chunk and field. */
+  readonly code: NmshErrorCode;
+}
+
+export interface NmshLevelCounts {
+  vertices: number;
+  triangles: number;
+}
+
+/** The header chunk: known before any mesh is decoded, e.g. to preallocate. */
+export interface NmshHeader {
+  version: number;
+  /** L: the stream has levels 0..L. */
+  levelCount: number;
+  /** L + 1 entries: counts of each level. */
+  levels: NmshLevelCounts[];
+  /** Bytes of magic, version and header chunk. */
+  headerBytes: number;
+  /** Informative: the mesh the encoder started from. */
+  sourceVertices: number;
+  sourceTriangles: number;
+  sourceBBoxMin: [number, number, number];
+  sourceBBoxMax: [number, number, number];
+}
+
+/** One complete level: the base mesh (level 0) after `level` refinements. */
+export interface NmshLevel {
+  readonly level: number;
+  readonly vertices: number;
+  readonly triangles: number;
+  /** Bytes of the stream that carry levels 0..level: magic, header and their chunks (skipped unknown chunks not counted). */
+  readonly codedBytes: number;
+  /** x, y, z per vertex: the decoder's doubles, bit-identical to the native decoder. */
+  readonly positions: Float64Array;
+  /** Three vertex indices per triangle (counter-clockwise). */
+  readonly indices: Uint32Array;
+  /**
+   * True if positions/indices are views into WASM memory: valid only until the next
+   * append/finish/dispose of the decoder that returned the level. Use copy() to keep it.
+   */
+  readonly isView: boolean;
+  /** Positions rounded to float32 (for WebGL); a view into WASM memory while isView. */
+  positionsF32(): Float32Array;
+  /** A copy owning its buffers (survives later appends; transferable to another thread). */
+  copy(): NmshLevel;
+}
+
+export interface NmshDecoderOptions {
+  /** Reject streams with more vertices at any level (LimitExceeded) before allocating. */
+  maxVertices?: number;
+  /** Reject streams with more levels. */
+  maxLevels?: number;
+  /** Finish after this level; later bytes are ignored. */
+  stopAfterLevel?: number;
+}
+
+/**
+ * Loads the decoder once (call before `new NmshDecoder`). Default: dist/nmsh_decoder.wasm
+ * next to nmsh.js; or a URL, a Response, the bytes, or a compiled module.
+ */
+export declare function initNmsh(
+  source?: string | URL | Response | BufferSource | WebAssembly.Module): Promise<void>;
+
+/** Push-model streaming decoder; one stream per object. */
+export declare class NmshDecoder {
+  constructor(options?: NmshDecoderOptions);
+  /**
+   * Appends received bytes (any split) and returns the levels they completed, coarsest
+   * first (often none, sometimes several). The last one is a view (see NmshLevel.isView),
+   * earlier ones are copies. Throws NmshError on a bad stream.
+   */
+  append(bytes: BufferSource): NmshLevel[];
+  /** Declares the end of the input; throws NmshError('Truncated') unless the stream was complete. */
+  finish(): void;
+  /** Null until the header chunk was read. */
+  readonly header: NmshHeader | null;
+  /** The last complete level, -1 before the base mesh. */
+  readonly level: number;
+  /** True once the End chunk (or stopAfterLevel) was reached. */
+  readonly finished: boolean;
+  /** Bytes passed to append() so far. */
+  readonly bytesReceived: number;
+  /** The last complete level as views, or null before the base mesh. */
+  current(): NmshLevel | null;
+  /** codedBytes of level k once decoded (0 before the header). */
+  codedBytesForLevel(k: number): number;
+  /** Frees the WASM-side decoder; views it handed out become invalid. */
+  dispose(): void;
+}
+
+/** Decodes a whole buffer and returns every level, copied. */
+export declare function decodeAll(bytes: BufferSource, options?: NmshDecoderOptions):
+  Promise<{ header: NmshHeader | null; levels: NmshLevel[] }>;
+
+/** Messages of nmsh-worker.js (a module worker). */
+export type NmshWorkerRequest =
+  | { type: 'init'; wasm: string }
+  | { type: 'chunk'; bytes: Uint8Array; id?: number }
+  | { type: 'end' }
+  | { type: 'reset' };
+export type NmshWorkerReply =
+  | { type: 'header'; header: NmshHeader }
+  | { type: 'level'; id?: number; level: number; vertices: number; triangles: number; codedBytes: number;
+      positions: Float32Array; indices: Uint32Array }
+  | { type: 'done' }
+  | { type: 'error'; code: NmshErrorCode | 'Error'; message: string };

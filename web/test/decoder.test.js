@@ -1,0 +1,59 @@
+// The WASM decoder in real headless chromium: golden hashes identical to the native
+// decoder's (corpus/golden/hashes.txt, hash computed in JS), every prefix yields exactly
+// its complete levels, typed errors on the invalid golden files, and the Web Worker path.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { launch } from './browser.js';
+import { parseGoldenHashes } from './golden-hash.js';
+
+const ROOT = new URL('../../', import.meta.url);
+let b, page;
+
+before(async () => {
+  b = await launch();
+  page = await b.newPage();
+  await page.goto(`${b.base}/web/test/harness.html`);
+  await page.waitForFunction(() => window.checksReady === true);
+});
+after(async () => { await b?.close(); });
+
+test('goldenStreamsDecodeBitIdenticallyToTheNativeDecoder', async () => {
+  const golden = parseGoldenHashes(readFileSync(new URL('corpus/golden/hashes.txt', ROOT), 'utf8'));
+  const got = await page.evaluate(() => window.checks.goldenHashes());
+  let compared = 0;
+  for (const [file, levels] of golden) {
+    assert.ok(got[file], `${file} decoded`);
+    assert.equal(got[file].length, levels.length, `${file}: level count`);
+    for (const want of levels) {
+      assert.deepEqual(got[file][want.level], want, `${file} level ${want.level}`);
+      ++compared;
+    }
+  }
+  assert.ok(compared >= 27, `compared ${compared} level hashes`);
+});
+
+test('everyPrefixYieldsExactlyItsCompleteLevels', async () => {
+  const report = await page.evaluate(() => window.checks.prefixes());
+  assert.ok(report.length >= 7);
+  for (const r of report) {
+    assert.equal(r.mismatchCount, 0, `${r.file}: ${JSON.stringify(r.mismatches)}`);
+    assert.deepEqual(r.pieceErrors, [], r.file);
+    assert.equal(r.pieceLevels, r.levels, `${r.file}: levels out of the piecewise decode`);
+  }
+});
+
+test('invalidStreamsReportTheirTypedError', async () => {
+  const report = await page.evaluate(() => window.checks.invalidErrors());
+  assert.ok(report.length >= 15);
+  for (const r of report) {
+    assert.equal(r.got, r.want, `${r.file}: ${r.message}`);
+    assert.ok(r.message.length > 0 && !r.message.includes('\n'), `${r.file}: one-line message`);
+  }
+});
+
+test('workerDecodesLikeTheMainThread', async () => {
+  const r = await page.evaluate(() => window.checks.workerMatchesMainThread('icosahedron-vnm-3-butterfly-v2.nmsh'));
+  assert.deepEqual(r.types, ['header', 'level', 'level', 'level', 'level', 'done']);
+  assert.equal(r.same, true);
+});

@@ -1,0 +1,147 @@
+// Checks that run inside the browser page (web/test/harness.html), called by
+// decoder.test.js through puppeteer. Each returns plain data for Node to assert on.
+import { initNmsh, NmshDecoder, NmshError } from '../nmsh.js';
+import { levelHash, parseGoldenHashes } from './golden-hash.js';
+
+const GOLDEN = '/corpus/golden/';
+
+async function bytesOf(url) {
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
+  return new Uint8Array(await res.arrayBuffer());
+}
+
+export async function goldenFiles() {
+  return parseGoldenHashes(await (await fetch(GOLDEN + 'hashes.txt')).text());
+}
+
+// Every golden stream, appended whole: level -> {vertices, triangles, hash} computed in JS.
+export async function goldenHashes() {
+  await initNmsh();
+  const out = {};
+  for (const file of (await goldenFiles()).keys()) {
+    const dec = new NmshDecoder();
+    const levels = dec.append(await bytesOf(GOLDEN + file));
+    dec.finish();
+    out[file] = levels.map((l) => ({ level: l.level, vertices: l.vertices, triangles: l.triangles, hash: levelHash(l) }));
+    dec.dispose();
+  }
+  return out;
+}
+
+// Chunk frames (spec: 4-byte magic, version byte, then type, uint32 LE length, payload,
+// CRC-32): the stream offset where each chunk ends, read independently of the decoder.
+export function chunkEnds(b) {
+  const ends = [];
+  for (let pos = 5; pos + 9 <= b.length;) {
+    const len = (b[pos + 1] | (b[pos + 2] << 8) | (b[pos + 3] << 16) | (b[pos + 4] << 24)) >>> 0;
+    const type = String.fromCharCode(b[pos]);
+    pos += 9 + len;
+    ends.push({ type, end: pos });
+  }
+  return ends;
+}
+
+// For every prefix length n of every golden stream: the levels a fresh decoder returns
+// for those n bytes (with their hashes), what the chunk frames say should be complete,
+// and what finish() reports. Also the whole stream fed in pieces of 1..7 bytes.
+export async function prefixes() {
+  await initNmsh();
+  const report = [];
+  const golden = await goldenFiles();
+  for (const [file, expected] of golden) {
+    const b = await bytesOf(GOLDEN + file);
+    const ends = chunkEnds(b);
+    const mismatches = [];
+    for (let n = 0; n <= b.length; ++n) {
+      const complete = ends.filter((c) => c.end <= n && (c.type === 'B' || c.type === 'L')).length;
+      const dec = new NmshDecoder();
+      const levels = dec.append(b.slice(0, n));
+      const got = levels.map((l) => l.level).join(',');
+      const want = Array.from({ length: complete }, (_, k) => k).join(',');
+      const hashesOk = levels.every((l) => levelHash(l) === expected[l.level].hash);
+      let finishError = 'None';
+      try { dec.finish(); } catch (e) { finishError = e.code; }
+      const finishWant = n === b.length ? 'None' : 'Truncated';
+      if (got !== want || !hashesOk || finishError !== finishWant)
+        mismatches.push({ n, got, want, hashesOk, finishError, finishWant });
+      dec.dispose();
+    }
+    // Pieces: each level must come out of the append that delivered its chunk's last byte.
+    const dec = new NmshDecoder();
+    const levelEnds = ends.filter((c) => c.type === 'B' || c.type === 'L').map((c) => c.end);
+    // codedBytes: magic, version and header chunk plus the base and level chunks so far.
+    const framed = [];
+    for (let i = 0, sum = 5; i < ends.length; ++i) {
+      const size = ends[i].end - (i ? ends[i - 1].end : 5);
+      if ('HBL'.includes(ends[i].type)) sum += size;
+      if ('BL'.includes(ends[i].type)) framed.push(sum);
+    }
+    const pieceErrors = [];
+    let pos = 0, seen = 0;
+    for (let i = 0; pos < b.length; ++i) {
+      const next = Math.min(b.length, pos + 1 + (i % 7));
+      for (const l of dec.append(b.subarray(pos, next))) {
+        if (!(levelEnds[l.level] > pos && levelEnds[l.level] <= next)) pieceErrors.push(`level ${l.level} out of piece ${pos}..${next}`);
+        if (levelHash(l) !== expected[l.level].hash) pieceErrors.push(`level ${l.level} hash`);
+        if (l.codedBytes !== framed[l.level]) pieceErrors.push(`level ${l.level} codedBytes ${l.codedBytes}`);
+        ++seen;
+      }
+      pos = next;
+    }
+    dec.finish();
+    dec.dispose();
+    report.push({ file, size: b.length, levels: expected.length, mismatches: mismatches.slice(0, 5),
+                  mismatchCount: mismatches.length, pieceErrors, pieceLevels: seen });
+  }
+  return report;
+}
+
+// Each invalid golden file: the error code the decoder reports (append or finish).
+export async function invalidErrors() {
+  await initNmsh();
+  const text = await (await fetch(GOLDEN + 'invalid/expected.txt')).text();
+  const out = [];
+  for (const line of text.split('\n')) {
+    if (!line.trim() || line.startsWith('#')) continue;
+    const [file, want] = line.trim().split(/\s+/);
+    const dec = new NmshDecoder();
+    let got = 'None', message = '';
+    try {
+      dec.append(await bytesOf(GOLDEN + 'invalid/' + file));
+      dec.finish();
+    } catch (e) {
+      got = e instanceof NmshError ? e.code : `not an NmshError: ${e}`;
+      message = e.message;
+      // Sticky: the next call throws the same error.
+      try { dec.append(new Uint8Array(1)); got += '/not sticky'; } catch (e2) { if (e2.code !== e.code) got += '/not sticky'; }
+    }
+    dec.dispose();
+    out.push({ file, want, got, message });
+  }
+  return out;
+}
+
+// The worker (nmsh-worker.js) fed a golden stream in 13-byte pieces: its float32
+// positions and indices must equal the main-thread decode's, rounded to float.
+export async function workerMatchesMainThread(file) {
+  await initNmsh();
+  const b = await bytesOf(GOLDEN + file);
+  const dec = new NmshDecoder();
+  const ref = dec.append(b).map((l) => l.copy());
+  dec.dispose();
+  const worker = new Worker(new URL('../nmsh-worker.js', import.meta.url), { type: 'module' });
+  const replies = [];
+  const done = new Promise((ok) => {
+    worker.onmessage = (ev) => { replies.push(ev.data); if (ev.data.type === 'done' || ev.data.type === 'error') ok(); };
+  });
+  for (let pos = 0, id = 0; pos < b.length; pos += 13) worker.postMessage({ type: 'chunk', id: id++, bytes: b.slice(pos, pos + 13) });
+  worker.postMessage({ type: 'end' });
+  await done;
+  worker.terminate();
+  const levels = replies.filter((r) => r.type === 'level');
+  const same = levels.length === ref.length && levels.every((l, k) =>
+    l.level === k && l.indices.length === ref[k].indices.length && l.indices.every((v, i) => v === ref[k].indices[i]) &&
+    l.positions.length === ref[k].positions.length && l.positions.every((v, i) => v === Math.fround(ref[k].positions[i])));
+  return { types: replies.map((r) => r.type), levels: levels.length, same };
+}
