@@ -7,7 +7,8 @@
 // copy out of WASM memory and none across threads; `id` is the chunk that completed the
 // level), then { type: 'done' } or { type: 'error', code, message }. Every reply carries
 // the `id` of the request it answers. { type: 'reset' } starts a new stream; { type: 'init',
-// wasm } loads the decoder ahead of the first chunk (optionally from another .wasm URL).
+// wasm } loads the decoder ahead of the first chunk (optionally from another .wasm URL)
+// and answers { type: 'ready' }.
 import { initNmsh, NmshDecoder } from './nmsh.js';
 
 let dec = null, failed = false, wasmUrl;
@@ -32,7 +33,7 @@ self.onmessage = (ev) => { queue = queue.then(() => handle(ev.data)); };
 async function handle(msg) {
   if (msg.type === 'init') {
     wasmUrl = msg.wasm;
-    return initNmsh(wasmUrl).catch((e) => fail(e, msg.id));
+    return initNmsh(wasmUrl).then(() => post({ type: 'ready', id: msg.id }), (e) => fail(e, msg.id));
   }
   if (msg.type === 'reset') {
     dec?.dispose();

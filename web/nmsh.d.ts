@@ -106,13 +106,14 @@ export declare function decodeAll(bytes: BufferSource, options?: NmshDecoderOpti
 
 /** Messages of nmsh-worker.js (a module worker). */
 export type NmshWorkerRequest =
-  | { type: 'init'; wasm: string }
+  | { type: 'init'; wasm?: string; id?: number }
   | { type: 'chunk'; bytes: Uint8Array; id?: number }
-  | { type: 'end' }
-  | { type: 'reset' };
+  | { type: 'end'; id?: number }
+  | { type: 'reset'; id?: number };
 export type NmshWorkerReply =
-  | { type: 'header'; header: NmshHeader }
+  | { type: 'header'; id?: number; header: NmshHeader }
   | { type: 'level'; id?: number; level: number; vertices: number; triangles: number; codedBytes: number;
       positions: Float32Array; indices: Uint32Array }
-  | { type: 'done' }
-  | { type: 'error'; code: NmshErrorCode | 'Error'; message: string };
+  | { type: 'ready'; id?: number }
+  | { type: 'done'; id?: number }
+  | { type: 'error'; id?: number; code: NmshErrorCode | 'Error'; message: string };

@@ -64,6 +64,22 @@ export function createRenderer(canvas) {
   gl.linkProgram(prog);
   if (!gl.getProgramParameter(prog, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(prog));
   const uMvp = gl.getUniformLocation(prog, 'mvp'), uMv = gl.getUniformLocation(prog, 'mv');
+  // Software GL (SwiftShader) compiles the program at its first draw, ~0.2 s: do that now,
+  // with one degenerate triangle, instead of when the first level arrives.
+  {
+    const vao = gl.createVertexArray(), vb = gl.createBuffer();
+    gl.bindVertexArray(vao);
+    gl.bindBuffer(gl.ARRAY_BUFFER, vb);
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(9), gl.STATIC_DRAW);
+    gl.enableVertexAttribArray(0);
+    gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
+    gl.useProgram(prog);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.bindVertexArray(null);
+    gl.finish();
+    gl.deleteVertexArray(vao);
+    gl.deleteBuffer(vb);
+  }
 
   let levels = [];   // { vao, buffers, count }
   let current = -1, center = [0, 0, 0], radius = 1, haveCamera = false;
@@ -79,6 +95,11 @@ export function createRenderer(canvas) {
       }
     center = lo.map((l, d) => (l + hi[d]) / 2);
     radius = Math.max(1e-12, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2);
+    // Look along the thinnest extent: the widest silhouette (a side view of an animal).
+    const ext = hi.map((h, d) => h - lo[d]);
+    const thin = ext.indexOf(Math.min(...ext));
+    yaw = thin === 0 ? -Math.PI / 2 : 0;
+    pitch = thin === 1 ? Math.PI / 2 : 0;
     haveCamera = true;
   }
 
@@ -109,9 +130,11 @@ export function createRenderer(canvas) {
       gl.drawElements(gl.TRIANGLES, l.count, gl.UNSIGNED_INT, 0);
       gl.bindVertexArray(null);
     }
+    // Callbacks run at the next frame, once this one was handed to the compositor: the
+    // level is then on screen (an upper bound by up to one frame).
     const cb = pending;
     pending = null;
-    cb?.();
+    if (cb) requestAnimationFrame(cb);
   }
 
   function redraw(cb) {

@@ -10,7 +10,7 @@ const slider = $('slider');
 
 const viewer = {
   file: null, total: 0, received: 0, header: null,
-  levels: [],       // { level, vertices, triangles, codedBytes, arrivedAt, drawnAt }
+  levels: [],       // { level, vertices, triangles, codedBytes, arrivedAt, drawnAt, receivedAtDraw }
   shown: -1, done: false, error: null,
   mvp: () => renderer.mvp(),
   load: (url) => loadUrl(url),
@@ -26,13 +26,17 @@ const arrival = new Map();  // chunk id -> performance.now() when its bytes arri
 worker.onmessage = (ev) => { if (ev.data.id >= streamStart) onWorker(ev.data); };
 worker.onerror = (ev) => showError(`decoder worker failed: ${ev.message ?? 'unknown error'}`);
 worker.postMessage({ type: 'init', id: nextId++ });
+let markReady;
+viewer.ready = new Promise((ok) => { markReady = ok; });  // the worker's decoder is loaded
 
 function onWorker(msg) {
-  if (msg.type === 'header') {
+  if (msg.type === 'ready') {
+    markReady();
+  } else if (msg.type === 'header') {
     viewer.header = msg.header;
   } else if (msg.type === 'level') {
     const entry = { level: msg.level, vertices: msg.vertices, triangles: msg.triangles, codedBytes: msg.codedBytes,
-                    arrivedAt: arrival.get(msg.id) ?? performance.now(), drawnAt: null };
+                    arrivedAt: arrival.get(msg.id) ?? performance.now(), drawnAt: null, receivedAtDraw: null };
     viewer.levels.push(entry);
     renderer.addLevel(msg.positions, msg.indices, viewer.header);
     slider.max = String(viewer.levels.length - 1);
@@ -53,7 +57,10 @@ function show(i) {
   slider.value = String(i);
   renderer.show(i, () => {
     const l = viewer.levels[i];
-    if (l && l.drawnAt === null) l.drawnAt = performance.now();
+    if (l && l.drawnAt === null) {
+      l.drawnAt = performance.now();
+      l.receivedAtDraw = viewer.received;
+    }
     updateOverlay();
   });
 }
