@@ -1,0 +1,75 @@
+// Decode throughput in the page (run by bench/run.js): the nmsh WASM decoder on a whole
+// .nmsh (every level, as a progressive viewer gets them, positions converted to float32
+// for WebGL) against draco3d's WASM decoder on a .drc (decode plus the copy of indices and
+// float32 positions out of its heap, as three.js's DRACOLoader does). Bytes are in memory
+// before timing: this measures decoding, not the network.
+import { initNmsh, NmshDecoder } from '../nmsh.js';
+
+async function bytesOf(url) {
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
+  return new Uint8Array(await res.arrayBuffer());
+}
+
+// One decode of the whole stream, fed in `piece`-byte appends so the time at which each
+// level comes out is known (to within one piece's decode).
+function nmshOnce(bytes, piece) {
+  const dec = new NmshDecoder();
+  const t0 = performance.now();
+  const levels = [];
+  for (let pos = 0; pos < bytes.length; pos += piece)
+    for (const l of dec.append(bytes.subarray(pos, pos + piece))) {
+      l.positionsF32();
+      levels.push({ level: l.level, triangles: l.triangles, vertices: l.vertices, ms: performance.now() - t0 });
+    }
+  dec.finish();
+  const ms = performance.now() - t0;
+  dec.dispose();
+  return { ms, first: levels[0].ms, final: levels.at(-1).ms, triangles: levels.at(-1).triangles, vertices: levels.at(-1).vertices, levels };
+}
+
+export async function nmsh(url, reps = 7) {
+  await initNmsh();
+  const bytes = await bytesOf(url);
+  nmshOnce(bytes, 1 << 14);  // warm-up (JIT tiers, WASM memory growth)
+  const runs = [];
+  for (let i = 0; i < reps; ++i) runs.push(nmshOnce(bytes, 1 << 14));
+  runs.sort((a, b) => a.ms - b.ms);
+  return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
+}
+
+let dracoModule = null;
+
+function dracoOnce(draco, bytes) {
+  const t0 = performance.now();
+  const decoder = new draco.Decoder(), mesh = new draco.Mesh();
+  const status = decoder.DecodeArrayToMesh(bytes, bytes.length, mesh);
+  if (!status.ok()) throw new Error(`draco: ${status.error_msg()}`);
+  const nf = mesh.num_faces(), np = mesh.num_points();
+  const ib = nf * 3 * 4, ip = draco._malloc(ib);
+  decoder.GetTrianglesUInt32Array(mesh, ib, ip);
+  const indices = new Uint32Array(draco.HEAPU32.buffer, ip, nf * 3).slice();
+  draco._free(ip);
+  const attr = decoder.GetAttribute(mesh, decoder.GetAttributeId(mesh, draco.POSITION));
+  const pb = np * 3 * 4, pp = draco._malloc(pb);
+  decoder.GetAttributeDataArrayForAllPoints(mesh, attr, draco.DT_FLOAT32, pb, pp);
+  const positions = new Float32Array(draco.HEAPF32.buffer, pp, np * 3).slice();
+  draco._free(pp);
+  draco.destroy(mesh);
+  draco.destroy(decoder);
+  const ms = performance.now() - t0;
+  return { ms, first: ms, final: ms, triangles: indices.length / 3, vertices: positions.length / 3 };
+}
+
+export async function draco(url, reps = 7) {
+  if (!dracoModule) {
+    const wasmBinary = await bytesOf('/web/node_modules/draco3d/draco_decoder.wasm');
+    dracoModule = await window.DracoDecoderModule({ wasmBinary });
+  }
+  const bytes = await bytesOf(url);
+  dracoOnce(dracoModule, bytes);
+  const runs = [];
+  for (let i = 0; i < reps; ++i) runs.push(dracoOnce(dracoModule, bytes));
+  runs.sort((a, b) => a.ms - b.ms);
+  return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
+}

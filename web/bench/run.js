@@ -1,0 +1,44 @@
+#!/usr/bin/env node
+// Browser decode benchmark (run by hand: scripts/web.sh --bench). Decodes the horse and
+// igea streams made by make-streams.sh (build/web-bench/) with the nmsh WASM decoder and
+// the same meshes at about the same PSNR with draco3d's WASM decoder, in one headless
+// chromium run, then loads each .nmsh into the viewer through a throttled server to time
+// "first level on screen after its bytes arrived". Prints the issue's summary line last.
+import { readFileSync } from 'node:fs';
+import { launch } from '../test/browser.js';
+
+const dir = process.env.NMSH_BENCH_DIR ?? 'build/web-bench';
+const meshes = JSON.parse(readFileSync(`${dir}/streams.json`, 'utf8'));
+const b = await launch();
+try {
+  const page = await b.newPage();
+  await page.goto(`${b.base}/web/bench/bench.html`);
+  await page.waitForFunction(() => window.benchReady === true);
+  const total = { nmsh: { tri: 0, ms: 0 }, draco: { tri: 0, ms: 0 } };
+  for (const m of meshes) {
+    const n = await page.evaluate((u) => window.bench.nmsh(u), `/${dir}/${m.nmsh}`);
+    const d = await page.evaluate((u) => window.bench.draco(u), `/${dir}/${m.drc}`);
+    const mt = n.best.triangles / n.best.ms / 1e3, dt = d.best.triangles / d.best.ms / 1e3;
+    console.log(`${m.name}: nmsh ${n.bytes} B (${m.nmshPsnr.toFixed(1)} dB), ${n.best.triangles} triangles, ` +
+      `first level ${n.best.first.toFixed(2)} ms, final level ${n.best.final.toFixed(1)} ms (median ${n.median.final.toFixed(1)}), ${mt.toFixed(1)} M triangles/s`);
+    console.log(`${m.name}: draco3d qp ${m.qp} ${d.bytes} B (${m.dracoPsnr.toFixed(1)} dB), ${d.best.triangles} triangles, ` +
+      `decode ${d.best.ms.toFixed(1)} ms (median ${d.median.ms.toFixed(1)}), ${dt.toFixed(1)} M triangles/s; ratio ${(mt / dt).toFixed(1)}`);
+    console.log(`${m.name}: nmsh levels ${n.best.levels.map((l) => `${l.level}:${l.triangles}@${l.ms.toFixed(1)}ms`).join(' ')}`);
+    total.nmsh.tri += n.best.triangles; total.nmsh.ms += n.best.ms;
+    total.draco.tri += d.best.triangles; total.draco.ms += d.best.ms;
+  }
+  // The viewer on a stream arriving in 8 KB pieces every 30 ms (decoder loaded first).
+  for (const m of meshes) {
+    await page.goto(`${b.base}/web/viewer/?src=`);
+    await page.evaluate(() => window.nmshViewer.ready);
+    await page.evaluate((u) => { window.nmshViewer.load(u); }, `/${dir}/${m.nmsh}?chunk=8192&delay=30`);
+    await page.waitForFunction(() => window.nmshViewer.done && window.nmshViewer.levels.every((l) => l.drawnAt !== null), { timeout: 120000 });
+    const levels = await page.evaluate(() => window.nmshViewer.levels);
+    console.log(`${m.name}: viewer, on screen after the level's last byte arrived: ` +
+      levels.map((l) => `level ${l.level} ${(l.drawnAt - l.arrivedAt).toFixed(1)} ms`).join(', '));
+  }
+  const nm = total.nmsh.tri / total.nmsh.ms / 1e3, dm = total.draco.tri / total.draco.ms / 1e3;
+  console.log(`browser decode: nmsh ${nm.toFixed(1)} M triangles/s, draco3d ${dm.toFixed(1)} M triangles/s (ratio ${(nm / dm).toFixed(1)})`);
+} finally {
+  await b.close();
+}
