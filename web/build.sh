@@ -3,11 +3,13 @@
 # (src/nmsh_wasm.cpp) into dist/nmsh_decoder.wasm with Debian's emscripten. A standalone
 # reactor module: it imports two functions, so nmsh.js instantiates it without emscripten's
 # JS glue. -ffp-contract=off as in the native build: the reconstruction is normative.
-# NMSH_WASM_SIMD=1 adds -msimd128 (measured: no gain, see web/README.md).
+# Post-MVP features every current browser has (bulk memory for memcpy/memset, non-trapping
+# float-to-int, sign extension); NMSH_WASM_SIMD=1 adds -msimd128, which measured no gain
+# (web/README.md), so it is off.
 set -euo pipefail
 cd "$(dirname "$0")"
 root=..
-flags=(-std=c++20 -O3 -ffp-contract=off -fno-rtti -I"$root" -Wall -Wextra)
+flags=(-std=c++20 -O3 -ffp-contract=off -fno-rtti -I"$root" -Wall -Wextra -mbulk-memory -mnontrapping-fptoint -msign-ext)
 [[ ${NMSH_WASM_SIMD:-0} == 1 ]] && flags+=(-msimd128)
 mkdir -p dist
 out=dist/nmsh_decoder.wasm

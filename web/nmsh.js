@@ -84,37 +84,47 @@ function cString(ptr) {
 
 /** One decoded level: the mesh after `level` refinements of the base mesh (level 0). */
 class NmshLevel {
-  constructor(dec, level, codedBytes, positions, indices, f32) {
+  constructor(dec, level, codedBytes, positions, indices, isView) {
     this.level = level;
     this.vertices = positions.length / 3;
     this.triangles = indices.length / 3;
     /** Bytes of the stream that carry levels 0..level: magic, header and their chunks (unknown chunks not counted). */
     this.codedBytes = codedBytes;
-    /** x, y, z per vertex, the decoder's own doubles (bit-identical to the native decoder). */
-    this.positions = positions;
-    /** Three vertex indices per triangle. */
-    this.indices = indices;
-    this.isView = f32 === null;
+    this.isView = isView;
     this._dec = dec;
-    this._f32 = f32;
+    this._positions = positions;
+    this._indices = indices;
+    this._f32 = null;
   }
+
+  // Views are re-made if WASM memory grew since (growth detaches the old ArrayBuffer).
+  _fresh() {
+    if (this.isView && this._positions.buffer !== wasm.memory.buffer) {
+      const v = this._dec._view();
+      this._positions = v._positions;
+      this._indices = v._indices;
+    }
+  }
+
+  /** x, y, z per vertex, the decoder's own doubles (bit-identical to the native decoder). */
+  get positions() { this._fresh(); return this._positions; }
+
+  /** Three vertex indices per triangle. */
+  get indices() { this._fresh(); return this._indices; }
 
   /** Positions as float32 (for WebGL): a view into WASM memory when this level is a view. */
   positionsF32() {
     if (this._f32) return this._f32;
-    if (this.isView && this._dec._ptr && this._dec.level === this.level) {
-      const p = wasm.nmsh_positions_f32(this._dec._ptr);
+    if (this.isView) {
+      const p = wasm.nmsh_positions_f32(this._dec._ptr);  // may grow memory: read .buffer after
       return new Float32Array(wasm.memory.buffer, p, this.vertices * 3);
     }
-    return (this._f32 = new Float32Array(this.positions));
+    return (this._f32 = new Float32Array(this._positions));
   }
 
   /** A copy that owns its buffers (survives later appends; transferable to another thread). */
   copy() {
-    const c = new NmshLevel(null, this.level, this.codedBytes, this.positions.slice(), this.indices.slice(), new Float32Array(this.positions));
-    c.isView = false;
-    c._dec = null;
-    return c;
+    return new NmshLevel(null, this.level, this.codedBytes, this.positions.slice(), this.indices.slice(), false);
   }
 }
 
@@ -133,12 +143,19 @@ export class NmshDecoder {
     this.finished = false;
     this._header = null;
     this._error = null;
+    // Chunk frames seen so far (spec "Chunks": type byte, uint32 LE length, payload, CRC-32),
+    // tracked only to know whether the decoder could produce another level before the
+    // current one's views are handed out: if so, that level is copied first.
+    this._frames = [];           // { type, end } in stream offsets
+    this._scan = 5;              // offset of the next frame (after magic and version)
+    this._frameHead = new Uint8Array(5);
   }
 
   /** Appends received bytes; returns the levels completed by them, coarsest first. Throws NmshError. */
   append(bytes) {
     this._check();
     if (!(bytes instanceof Uint8Array)) bytes = new Uint8Array(bytes.buffer ?? bytes, bytes.byteOffset ?? 0, bytes.byteLength);
+    this._trackFrames(bytes);
     this.bytesReceived += bytes.length;
     const levels = [];
     let r = 0;
@@ -151,8 +168,10 @@ export class NmshDecoder {
     for (;;) {
       const status = r & 0xff;
       if (status === STATUS_LEVEL_READY) {
-        if (levels.length) levels[levels.length - 1] = levels[levels.length - 1].copy();
-        levels.push(this._view());
+        const level = this._view();
+        // Going on may decode the next level into the buffers this view shows: copy it
+        // first if a complete chunk (other than End) follows this level's in what we have.
+        levels.push(this._moreChunksAfterLevel(level.level) ? level.copy() : level);
       } else if (status === STATUS_HEADER_READY) {
         this._readHeader();
       } else if (status === STATUS_FINISHED) {
@@ -198,13 +217,36 @@ export class NmshDecoder {
     this._ptr = 0;
   }
 
+  _trackFrames(bytes) {
+    const start = this.bytesReceived, end = start + bytes.length;
+    for (;;) {
+      const head = this._scan + 5;
+      for (let p = Math.max(this._scan, start); p < Math.min(head, end); ++p) this._frameHead[p - this._scan] = bytes[p - start];
+      if (head > end) return;
+      const h = this._frameHead, len = (h[1] | (h[2] << 8) | (h[3] << 16) | (h[4] << 24)) >>> 0;
+      this._frames.push({ type: h[0], end: this._scan + 9 + len });
+      this._scan += 9 + len;
+    }
+  }
+
+  _moreChunksAfterLevel(k) {
+    // The k-th base/level chunk ends where level k's bytes end; unknown frame types count
+    // as possible levels (a copy too many is only slower).
+    let seen = -1, i = 0;
+    for (; i < this._frames.length && seen < k; ++i) if (this._frames[i].type === 0x42 || this._frames[i].type === 0x4c) ++seen;
+    if (seen < k) return true;  // frames disagree with the decoder: be safe
+    for (; i < this._frames.length; ++i)
+      if (this._frames[i].end <= this.bytesReceived && this._frames[i].type !== 0x45) return true;  // 'E'
+    return false;
+  }
+
   _view() {
     const p = this._ptr;
     const level = wasm.nmsh_level(p), nv = wasm.nmsh_vertex_count(p), nt = wasm.nmsh_triangle_count(p);
     const buf = wasm.memory.buffer;
     const positions = nv ? new Float64Array(buf, wasm.nmsh_positions(p), 3 * nv) : new Float64Array(0);
     const indices = nt ? new Uint32Array(buf, wasm.nmsh_triangles(p), 3 * nt) : new Uint32Array(0);
-    return new NmshLevel(this, level, this.codedBytesForLevel(level), positions, indices, null);
+    return new NmshLevel(this, level, this.codedBytesForLevel(level), positions, indices, true);
   }
 
   _readHeader() {

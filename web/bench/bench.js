@@ -31,9 +31,9 @@ function nmshOnce(bytes, piece) {
 export async function nmsh(url, reps = 7) {
   await initNmsh();
   const bytes = await bytesOf(url);
-  nmshOnce(bytes, 1 << 14);  // warm-up (JIT tiers, WASM memory growth)
+  nmshOnce(bytes, 64);  // warm-up (JIT tiers, WASM memory growth)
   const runs = [];
-  for (let i = 0; i < reps; ++i) runs.push(nmshOnce(bytes, 1 << 14));
+  for (let i = 0; i < reps; ++i) runs.push(nmshOnce(bytes, 64));
   runs.sort((a, b) => a.ms - b.ms);
   return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
 }

@@ -27,15 +27,15 @@ try {
     total.nmsh.tri += n.best.triangles; total.nmsh.ms += n.best.ms;
     total.draco.tri += d.best.triangles; total.draco.ms += d.best.ms;
   }
-  // The viewer on a stream arriving in 8 KB pieces every 30 ms (decoder loaded first).
+  // The viewer on a stream arriving in 512-byte pieces every 20 ms (decoder loaded first).
   for (const m of meshes) {
     await page.goto(`${b.base}/web/viewer/?src=`);
     await page.evaluate(() => window.nmshViewer.ready);
-    await page.evaluate((u) => { window.nmshViewer.load(u); }, `/${dir}/${m.nmsh}?chunk=8192&delay=30`);
+    await page.evaluate((u) => { window.nmshViewer.load(u); }, `/${dir}/${m.nmsh}?chunk=512&delay=20`);
     await page.waitForFunction(() => window.nmshViewer.done && window.nmshViewer.levels.every((l) => l.drawnAt !== null), { timeout: 120000 });
     const levels = await page.evaluate(() => window.nmshViewer.levels);
-    console.log(`${m.name}: viewer, on screen after the level's last byte arrived: ` +
-      levels.map((l) => `level ${l.level} ${(l.drawnAt - l.arrivedAt).toFixed(1)} ms`).join(', '));
+    console.log(`${m.name}: viewer, after the level's last byte arrived: ` +
+      levels.map((l) => `level ${l.level} decoded ${(l.decodedAt - l.arrivedAt).toFixed(1)} / on screen ${(l.drawnAt - l.arrivedAt).toFixed(1)} ms`).join(', '));
   }
   const nm = total.nmsh.tri / total.nmsh.ms / 1e3, dm = total.draco.tri / total.draco.ms / 1e3;
   console.log(`browser decode: nmsh ${nm.toFixed(1)} M triangles/s, draco3d ${dm.toFixed(1)} M triangles/s (ratio ${(nm / dm).toFixed(1)})`);

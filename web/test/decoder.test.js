@@ -4,6 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
+import { gzipSync } from 'node:zlib';
 import { launch } from './browser.js';
 import { parseGoldenHashes } from './golden-hash.js';
 
@@ -56,4 +57,12 @@ test('workerDecodesLikeTheMainThread', async () => {
   const r = await page.evaluate(() => window.checks.workerMatchesMainThread('icosahedron-vnm-3-butterfly-v2.nmsh'));
   assert.deepEqual(r.types, ['header', 'level', 'level', 'level', 'level', 'done']);
   assert.equal(r.same, true);
+});
+
+test('decoderWasmAndGlueStayWithin60KBGzipped', (t) => {
+  const files = ['web/dist/nmsh_decoder.wasm', 'web/nmsh.js', 'web/nmsh-worker.js'];
+  const sizes = files.map((f) => gzipSync(readFileSync(new URL(f, ROOT)), { level: 9 }).length);
+  const total = sizes.reduce((a, b) => a + b, 0);
+  t.diagnostic(`gzipped: ${files.map((f, i) => `${f} ${sizes[i]}`).join(', ')}; total ${total} bytes`);
+  assert.ok(total <= 60 * 1024, `${total} bytes gzipped`);
 });

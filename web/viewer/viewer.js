@@ -10,13 +10,16 @@ const slider = $('slider');
 
 const viewer = {
   file: null, total: 0, received: 0, header: null,
-  levels: [],       // { level, vertices, triangles, codedBytes, arrivedAt, drawnAt, receivedAtDraw }
+  // Per level: counts, codedBytes, and times (performance.now()): its last byte arrived, its
+  // mesh came back from the worker, the frame after the one that drew it began (on screen).
+  levels: [],       // { level, vertices, triangles, codedBytes, arrivedAt, decodedAt, drawnAt, receivedAtDraw }
   shown: -1, done: false, error: null,
   mvp: () => renderer.mvp(),
   load: (url) => loadUrl(url),
   loadStream: (stream, name, size) => run(stream, name, size),
 };
 window.nmshViewer = viewer;
+viewer.renderer = renderer;  // for the tests and the benchmark
 
 // One worker for the page, started (and its WASM compiled) before the first byte arrives.
 // Requests carry increasing ids; replies to requests of an earlier stream are ignored.
@@ -36,7 +39,8 @@ function onWorker(msg) {
     viewer.header = msg.header;
   } else if (msg.type === 'level') {
     const entry = { level: msg.level, vertices: msg.vertices, triangles: msg.triangles, codedBytes: msg.codedBytes,
-                    arrivedAt: arrival.get(msg.id) ?? performance.now(), drawnAt: null, receivedAtDraw: null };
+                    arrivedAt: arrival.get(msg.id) ?? performance.now(), decodedAt: performance.now(), drawnAt: null,
+                    receivedAtDraw: null };
     viewer.levels.push(entry);
     renderer.addLevel(msg.positions, msg.indices, viewer.header);
     slider.max = String(viewer.levels.length - 1);
@@ -55,6 +59,7 @@ function onWorker(msg) {
 function show(i) {
   viewer.shown = i;
   slider.value = String(i);
+  updateOverlay();
   renderer.show(i, () => {
     const l = viewer.levels[i];
     if (l && l.drawnAt === null) {
