@@ -27,6 +27,8 @@ export async function launch() {
     async newPage() {
       const page = await browser.newPage();
       await page.setViewport({ width: 800, height: 600 });
+      // Generous: the machine may be shared with parallel builds (no assertion is on time).
+      page.setDefaultTimeout(120000);
       page.on('pageerror', (e) => console.error('page error:', e.message));
       return page;
     },
