@@ -83,7 +83,7 @@ export function createRenderer(canvas) {
 
   let levels = [];   // { vao, buffers, count }
   let current = -1, center = [0, 0, 0], radius = 1, haveCamera = false;
-  let yaw = 0, pitch = 0, zoom = 1, pending = null, frame = 0;
+  let yaw = 0, pitch = 0, zoom = 1, pending = null, frame = 0, drewThisFrame = false;
 
   function fitCamera(positions) {
     let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
@@ -174,8 +174,23 @@ export function createRenderer(canvas) {
       gl.bindVertexArray(null);
       levels.push({ vao, buffers: [vb, ib], count: indices.length });
     },
-    /** Shows level i; cb runs right after the frame that drew it. */
-    show(i, cb) { current = i; redraw(cb); },
+    /**
+     * Shows level i; cb runs at the start of the frame after the one that drew it. The first
+     * show() of a frame draws at once rather than at the next animation frame (a new level
+     * is not held back by up to a frame); later ones in the same frame wait for it.
+     */
+    show(i, cb) {
+      current = i;
+      if (drewThisFrame) return redraw(cb);
+      drewThisFrame = true;
+      requestAnimationFrame(() => { drewThisFrame = false; });
+      if (frame) cancelAnimationFrame(frame);
+      if (cb) {
+        const prev = pending;
+        pending = prev ? () => { prev(); cb(); } : cb;
+      }
+      draw();
+    },
     clear() {
       for (const l of levels) { gl.deleteVertexArray(l.vao); l.buffers.forEach((b) => gl.deleteBuffer(b)); }
       levels = [];
