@@ -46,13 +46,20 @@ async function handle(msg) {
     const d = await decoder();
     if (msg.type === 'chunk') {
       const hadHeader = d.header !== null;
-      const levels = d.append(msg.bytes);
+      let levels, error = null;
+      try {
+        levels = d.append(msg.bytes);
+      } catch (e) {
+        levels = e.levels ?? [];  // a stream failing in level k still shows levels below k
+        error = e;
+      }
       if (!hadHeader && d.header) post({ type: 'header', id: msg.id, header: d.header });
       for (const l of levels) {
         const positions = l.positionsF32().slice(), indices = l.indices.slice();
         post({ type: 'level', id: msg.id, level: l.level, vertices: l.vertices, triangles: l.triangles,
                codedBytes: l.codedBytes, positions, indices }, [positions.buffer, indices.buffer]);
       }
+      if (error) throw error;
       if (d.finished) post({ type: 'done', id: msg.id });
     } else if (msg.type === 'end') {
       d.finish();

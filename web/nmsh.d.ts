@@ -12,6 +12,8 @@ export declare class NmshError extends Error {
   readonly name: 'NmshError';
   /** Which failure; `message` is the decoder's one-line detail naming chunk and field. */
   readonly code: NmshErrorCode;
+  /** Thrown by append(): the levels that call completed before the error, else empty. */
+  readonly levels: NmshLevel[];
 }
 
 export interface NmshLevelCounts {
@@ -79,7 +81,8 @@ export declare class NmshDecoder {
   /**
    * Appends received bytes (any split) and returns the levels they completed, coarsest
    * first (often none, sometimes several). The last one is a view (see NmshLevel.isView),
-   * earlier ones are copies. Throws NmshError on a bad stream.
+   * earlier ones are copies. Throws NmshError on a bad stream; levels that the same call
+   * completed before the error are in its `levels`.
    */
   append(bytes: BufferSource): NmshLevel[];
   /** Declares the end of the input; throws NmshError('Truncated') unless the stream was complete. */

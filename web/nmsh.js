@@ -27,6 +27,8 @@ export class NmshError extends Error {
     super(message);
     this.name = 'NmshError';
     this.code = code;
+    /** From append(): the levels that call completed before the error (else empty). */
+    this.levels = [];
   }
 }
 
@@ -151,7 +153,10 @@ export class NmshDecoder {
     this._frameHead = new Uint8Array(5);
   }
 
-  /** Appends received bytes; returns the levels completed by them, coarsest first. Throws NmshError. */
+  /**
+   * Appends received bytes; returns the levels completed by them, coarsest first. Throws
+   * NmshError; levels completed before the error in the same call are in error.levels.
+   */
   append(bytes) {
     this._check();
     if (!(bytes instanceof Uint8Array)) bytes = new Uint8Array(bytes.buffer ?? bytes, bytes.byteOffset ?? 0, bytes.byteLength);
@@ -180,7 +185,7 @@ export class NmshDecoder {
       } else if (status === STATUS_NEED_MORE_DATA) {
         break;
       } else {
-        this._fail(r >>> 24);
+        this._fail(r >>> 24, undefined, levels);
       }
       r = this._call(() => wasm.nmsh_append(this._ptr, 0));
     }
@@ -270,10 +275,14 @@ export class NmshDecoder {
     if (!this._ptr) throw new Error('nmsh: decoder used after dispose()');
   }
 
-  _fail(code, detail) {
+  // `levels`: those the failing append completed before the error, carried by the error
+  // (error.levels) so that a stream failing in level k still shows levels 0..k-1.
+  _fail(code, detail, levels = []) {
     const name = NMSH_ERRORS[code] ?? 'MalformedField';
-    this._error = new NmshError(name, detail || cString(wasm.nmsh_error_detail(this._ptr)) || cString(wasm.nmsh_error_text(code)));
-    throw this._error;
+    const e = new NmshError(name, detail || cString(wasm.nmsh_error_detail(this._ptr)) || cString(wasm.nmsh_error_text(code)));
+    this._error = new NmshError(name, e.message);  // what later calls throw: no levels
+    e.levels = levels;
+    throw e;
   }
 
   // A trap inside WASM (allocation beyond the 4 GB address space aborts) leaves this decoder

@@ -50,6 +50,11 @@ test('invalidStreamsReportTheirTypedError', async () => {
   for (const r of report) {
     assert.equal(r.got, r.want, `${r.file}: ${r.message}`);
     assert.ok(r.message.length > 0 && !r.message.includes('\n'), `${r.file}: one-line message`);
+    // An error in level k's chunk still hands out levels 0..k-1 (error.levels).
+    const inLevel = /^level (\d+) chunk/.exec(r.message);
+    if (inLevel) assert.deepEqual(r.levelsBefore, Array.from({ length: +inLevel[1] }, (_, k) => k), r.file);
+    if (/^(header|base) chunk|^stream/.test(r.message)) assert.deepEqual(r.levelsBefore ?? [], [], r.file);
+    assert.ok(r.levelsBeforeOk, r.file);
   }
 });
 

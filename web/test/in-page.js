@@ -106,18 +106,25 @@ export async function invalidErrors() {
     if (!line.trim() || line.startsWith('#')) continue;
     const [file, want] = line.trim().split(/\s+/);
     const dec = new NmshDecoder();
-    let got = 'None', message = '';
+    let got = 'None', message = '', levelsBefore = null, levelsBeforeOk = true;
+    const check = (levels) => {
+      // Levels handed out before the error: from append() or carried by the error; each a
+      // complete mesh (indices within range).
+      levelsBefore = levels.map((l) => l.level);
+      levelsBeforeOk = levels.every((l) => l.positions.length === 3 * l.vertices && l.indices.every((i) => i < l.vertices));
+    };
     try {
-      dec.append(await bytesOf(GOLDEN + 'invalid/' + file));
+      check(dec.append(await bytesOf(GOLDEN + 'invalid/' + file)).map((l) => l.copy()));
       dec.finish();
     } catch (e) {
       got = e instanceof NmshError ? e.code : `not an NmshError: ${e}`;
       message = e.message;
+      if (e.levels?.length || levelsBefore === null) check(e.levels ?? []);
       // Sticky: the next call throws the same error.
       try { dec.append(new Uint8Array(1)); got += '/not sticky'; } catch (e2) { if (e2.code !== e.code) got += '/not sticky'; }
     }
     dec.dispose();
-    out.push({ file, want, got, message });
+    out.push({ file, want, got, message, levelsBefore, levelsBeforeOk });
   }
   return out;
 }

@@ -111,18 +111,19 @@ test('droppedFileIsDecoded', async () => {
 
 test('badStreamsShowAnErrorMessageOnThePage', async () => {
   const cases = [
-    ['/corpus/golden/invalid/level-payload-bit-flip.nmsh', /^Error: ChecksumMismatch: level 1 chunk: checksum mismatch/],
-    ['/corpus/golden/invalid/missing-end-chunk.nmsh', /^Error: Truncated: .*stream ends early/],
-    ['/corpus/golden/invalid/bad-magic.nmsh', /^Error: BadMagic: /],
-    ['/corpus/golden/no-such-file.nmsh', /^Error: cannot fetch .*HTTP 404/],
+    ['/corpus/golden/invalid/level-payload-bit-flip.nmsh', /^Error: ChecksumMismatch: level 1 chunk: checksum mismatch/, [0]],
+    ['/corpus/golden/invalid/missing-end-chunk.nmsh', /^Error: Truncated: .*stream ends early/, [0, 1, 2, 3]],
+    ['/corpus/golden/invalid/bad-magic.nmsh', /^Error: BadMagic: /, []],
+    ['/corpus/golden/no-such-file.nmsh', /^Error: cannot fetch .*HTTP 404/, []],
   ];
-  for (const [src, want] of cases) {
+  for (const [src, want, levels] of cases) {
     await openViewer(src);
     await page.waitForSelector('#error:not([hidden])');
     assert.match(await text('#error'), want, src);
     assert.equal(await page.$eval('#error', (e) => getComputedStyle(e).display !== 'none' && e.offsetHeight > 0), true);
+    // A stream that fails in level 1 still shows its base mesh under the message.
+    const s = await viewerState();
+    assert.equal(s.done, false, src);
+    assert.deepEqual(s.levels.map((l) => l.level), levels, src);
   }
-  // A stream that fails after its base mesh keeps that mesh on screen under the message.
-  const s = await viewerState();
-  assert.equal(s.done, false);
 });
