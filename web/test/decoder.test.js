@@ -71,3 +71,13 @@ test('decoderWasmAndGlueStayWithin60KBGzipped', (t) => {
   t.diagnostic(`gzipped: ${files.map((f, i) => `${f} ${sizes[i]}`).join(', ')}; total ${total} bytes`);
   assert.ok(total <= 60 * 1024, `${total} bytes gzipped`);
 });
+
+test('viewsSurviveLaterLevelsAndMemoryGrowth', async () => {
+  const r = await page.evaluate(() => window.checks.viewsSurviveLaterLevelsAndMemoryGrowth('/web/viewer/samples/spot.nmsh'));
+  assert.equal(r.want.length, 4);
+  assert.deepEqual(r.whole, r.want, 'levels from one append equal those from chunk-by-chunk appends');
+  assert.deepEqual(r.isView, [false, false, false, true]);
+  assert.equal(r.grew, true, 'WASM memory grew');
+  assert.equal(r.lastAfterGrowth, r.want[3]);
+  assert.equal(r.f32ok, true);
+});

@@ -152,3 +152,31 @@ export async function workerMatchesMainThread(file) {
     l.positions.length === ref[k].positions.length && l.positions.every((v, i) => v === Math.fround(ref[k].positions[i])));
   return { types: replies.map((r) => r.type), levels: levels.length, same };
 }
+
+// Views and copies: a stream appended whole hands out several levels from one call (all
+// but the last copied before the decoder reuses its buffers); then WASM memory grows (another
+// decoder gets a 64 MB input) and the last level's view must still show the same mesh.
+export async function viewsSurviveLaterLevelsAndMemoryGrowth(url) {
+  await initNmsh();
+  const b = await bytesOf(url);
+  const ends = chunkEnds(b).map((c) => c.end);
+  const ref = new NmshDecoder(), want = [];
+  for (let pos = 0, i = 0; i < ends.length; pos = ends[i++])
+    for (const l of ref.append(b.subarray(pos, ends[i]))) want.push(levelHash(l));
+  ref.finish();
+  ref.dispose();
+  const dec = new NmshDecoder();
+  const levels = dec.append(b);
+  const whole = levels.map(levelHash);
+  const last = levels.at(-1);
+  const before = last.positions.buffer.byteLength;
+  const other = new NmshDecoder();
+  try { other.append(new Uint8Array(64 << 20)); } catch { /* BadMagic: only the input buffer mattered */ }
+  other.dispose();
+  const after = last.positions.buffer.byteLength;
+  const f32 = last.positionsF32();
+  const f32ok = f32.length === last.positions.length && f32.every((v, i) => v === Math.fround(last.positions[i]));
+  const r = { want, whole, isView: levels.map((l) => l.isView), grew: after > before, lastAfterGrowth: levelHash(last), f32ok };
+  dec.dispose();
+  return r;
+}
