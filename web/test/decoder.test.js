@@ -1,0 +1,83 @@
+// The WASM decoder in real headless chromium: golden hashes identical to the native
+// decoder's (corpus/golden/hashes.txt, hash computed in JS), every prefix yields exactly
+// its complete levels, typed errors on the invalid golden files, and the Web Worker path.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { gzipSync } from 'node:zlib';
+import { launch } from './browser.js';
+import { parseGoldenHashes } from './golden-hash.js';
+
+const ROOT = new URL('../../', import.meta.url);
+let b, page;
+
+before(async () => {
+  b = await launch();
+  page = await b.newPage();
+  await page.goto(`${b.base}/web/test/harness.html`);
+  await page.waitForFunction(() => window.checksReady === true);
+});
+after(async () => { await b?.close(); });
+
+test('goldenStreamsDecodeBitIdenticallyToTheNativeDecoder', async () => {
+  const golden = parseGoldenHashes(readFileSync(new URL('corpus/golden/hashes.txt', ROOT), 'utf8'));
+  const got = await page.evaluate(() => window.checks.goldenHashes());
+  let compared = 0;
+  for (const [file, levels] of golden) {
+    assert.ok(got[file], `${file} decoded`);
+    assert.equal(got[file].length, levels.length, `${file}: level count`);
+    for (const want of levels) {
+      assert.deepEqual(got[file][want.level], want, `${file} level ${want.level}`);
+      ++compared;
+    }
+  }
+  assert.ok(compared >= 27, `compared ${compared} level hashes`);
+});
+
+test('everyPrefixYieldsExactlyItsCompleteLevels', async () => {
+  const report = await page.evaluate(() => window.checks.prefixes());
+  assert.ok(report.length >= 7);
+  for (const r of report) {
+    assert.equal(r.mismatchCount, 0, `${r.file}: ${JSON.stringify(r.mismatches)}`);
+    assert.deepEqual(r.pieceErrors, [], r.file);
+    assert.equal(r.pieceLevels, r.levels, `${r.file}: levels out of the piecewise decode`);
+  }
+});
+
+test('invalidStreamsReportTheirTypedError', async () => {
+  const report = await page.evaluate(() => window.checks.invalidErrors());
+  assert.ok(report.length >= 15);
+  for (const r of report) {
+    assert.equal(r.got, r.want, `${r.file}: ${r.message}`);
+    assert.ok(r.message.length > 0 && !r.message.includes('\n'), `${r.file}: one-line message`);
+    // An error in level k's chunk still hands out levels 0..k-1 (error.levels).
+    const inLevel = /^level (\d+) chunk/.exec(r.message);
+    if (inLevel) assert.deepEqual(r.levelsBefore, Array.from({ length: +inLevel[1] }, (_, k) => k), r.file);
+    if (/^(header|base) chunk|^stream/.test(r.message)) assert.deepEqual(r.levelsBefore ?? [], [], r.file);
+    assert.ok(r.levelsBeforeOk, r.file);
+  }
+});
+
+test('workerDecodesLikeTheMainThread', async () => {
+  const r = await page.evaluate(() => window.checks.workerMatchesMainThread('icosahedron-vnm-3-butterfly-v2.nmsh'));
+  assert.deepEqual(r.types, ['header', 'level', 'level', 'level', 'level', 'done']);
+  assert.equal(r.same, true);
+});
+
+test('decoderWasmAndGlueStayWithin60KBGzipped', (t) => {
+  const files = ['web/dist/nmsh_decoder.wasm', 'web/nmsh.js', 'web/nmsh-worker.js'];
+  const sizes = files.map((f) => gzipSync(readFileSync(new URL(f, ROOT)), { level: 9 }).length);
+  const total = sizes.reduce((a, b) => a + b, 0);
+  t.diagnostic(`gzipped: ${files.map((f, i) => `${f} ${sizes[i]}`).join(', ')}; total ${total} bytes`);
+  assert.ok(total <= 60 * 1024, `${total} bytes gzipped`);
+});
+
+test('viewsSurviveLaterLevelsAndMemoryGrowth', async () => {
+  const r = await page.evaluate(() => window.checks.viewsSurviveLaterLevelsAndMemoryGrowth('/web/viewer/samples/spot.nmsh'));
+  assert.equal(r.want.length, 4);
+  assert.deepEqual(r.whole, r.want, 'levels from one append equal those from chunk-by-chunk appends');
+  assert.deepEqual(r.isView, [false, false, false, true]);
+  assert.equal(r.grew, true, 'WASM memory grew');
+  assert.equal(r.lastAfterGrowth, r.want[3]);
+  assert.equal(r.f32ok, true);
+});
