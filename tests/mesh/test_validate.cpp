@@ -1,5 +1,6 @@
-// Validation and repair: each problem class is rejected with a message naming it, each
-// repair is applied and reported with counts, and topology numbers match the corpus.
+// Validation: each problem class is rejected with a message naming it (topology problems
+// only without repair: tests/mesh/test_repair.cpp covers how they are repaired), the
+// older repairs are applied and reported with counts, and topology numbers match the corpus.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -112,15 +113,15 @@ TEST_CASE("out-of-range indices are rejected") {
   expect_error(m, "face 5 references vertex 42 out of range (42 vertices)");
 }
 
-TEST_CASE("non-manifold edge: a fin on a grid") {
+TEST_CASE("without repair, a non-manifold edge is rejected: a fin on a grid") {
   Mesh m = grid(2, 2);
   // The diagonal 0-4 of the first cell is an interior edge (2 faces); a fin adds a third.
   m.positions.push_back({0.5, 0.5, 1.0});
   m.triangles.push_back({0, 4, 9});
-  expect_error(m, "non-manifold edge between vertices 0 and 4 (3 faces)");
+  expect_error(m, "non-manifold edge between vertices 0 and 4 (3 faces)", /*repair=*/false);
 }
 
-TEST_CASE("non-manifold vertex: two cones touching at their tips") {
+TEST_CASE("without repair, a non-manifold vertex is rejected: two cones touching at their tips") {
   Mesh m;
   add_closed_cone(m, {0, 0, 0}, 1);
   add_closed_cone(m, {0, 0, 0}, -1);
@@ -128,25 +129,25 @@ TEST_CASE("non-manifold vertex: two cones touching at their tips") {
   for (Tri& t : m.triangles)
     for (uint32_t& v : t)
       if (v == 8) v = 0;
-  const Result r = run(m);
+  const Result r = run(m, /*repair=*/false);
   CHECK_FALSE(r.ok);
   CHECK(r.error.find("non-manifold vertex 0 (its faces form 2 separate fans)") != std::string::npos);
 }
 
-TEST_CASE("duplicate faces are rejected in either orientation") {
+TEST_CASE("without repair, duplicate faces are rejected in either orientation") {
   Mesh m = icosphere(1);
   m.triangles.push_back(m.triangles[3]);
-  expect_error(m, "duplicate faces 3 and 80");
+  expect_error(m, "duplicate faces 3 and 80", /*repair=*/false);
   m = icosphere(1);
   const Tri t = m.triangles[3];
   m.triangles.push_back({t[0], t[2], t[1]});
-  expect_error(m, "duplicate faces 3 and 80");
+  expect_error(m, "duplicate faces 3 and 80", /*repair=*/false);
 }
 
-TEST_CASE("a flipped face is an inconsistent orientation") {
+TEST_CASE("without repair, a flipped face is an inconsistent orientation") {
   Mesh m = icosphere(1);
   std::swap(m.triangles[11][1], m.triangles[11][2]);
-  const Result r = run(m);
+  const Result r = run(m, /*repair=*/false);
   CHECK_FALSE(r.ok);
   CHECK(r.error.find("inconsistent orientation") != std::string::npos);
   CHECK(r.error.find("faces") != std::string::npos);
@@ -155,7 +156,7 @@ TEST_CASE("a flipped face is an inconsistent orientation") {
   CHECK(r.error.find("(and 2 more)") != std::string::npos);
 }
 
-TEST_CASE("inconsistent orientation between two halves of a closed mesh") {
+TEST_CASE("without repair, two halves of a closed mesh oriented apart are rejected") {
   // Flip every face with z > 0: the equator edges are then used twice in one direction.
   Mesh m = icosphere(2);
   size_t flipped = 0;
@@ -164,7 +165,7 @@ TEST_CASE("inconsistent orientation between two halves of a closed mesh") {
     if (z > 0) { std::swap(t[1], t[2]); ++flipped; }
   }
   REQUIRE(flipped > 0);
-  expect_error(m, "inconsistent orientation");
+  expect_error(m, "inconsistent orientation", /*repair=*/false);
 }
 
 TEST_CASE("degenerate faces: repeated indices are removed, or rejected without repair") {
@@ -178,16 +179,29 @@ TEST_CASE("degenerate faces: repeated indices are removed, or rejected without r
   expect_error(m, "degenerate face 80 (repeated vertex index: 4, 4, 7)", /*repair=*/false);
 }
 
-TEST_CASE("degenerate faces: a zero-area face that cannot be fixed is rejected") {
-  // An isolated collinear triangle has no neighbour to flip with.
+TEST_CASE("degenerate faces: a zero-area face that no flip can fix is dropped, or rejected without repair") {
+  // An isolated collinear triangle has no neighbour to flip with: it is dropped (it has no
+  // area: no surface is lost), and its vertices with it.
   Mesh m = icosphere(1);
   const uint32_t n = uint32_t(m.positions.size());
   m.positions.push_back({5, 0, 0});
   m.positions.push_back({6, 0, 0});
   m.positions.push_back({7, 0, 0});
   m.triangles.push_back({n, n + 1, n + 2});
-  expect_error(m, "degenerate face 80 (zero area, vertices 42, 43, 44) cannot be repaired");
-  expect_error(m, "degenerate face 80 (zero area", /*repair=*/false);
+  const Result r = run(m);
+  REQUIRE_MESSAGE(r.ok, r.error);
+  CHECK(r.report.counts.zero_area_faces == 1);
+  CHECK(r.report.counts.unreferenced_vertices == 3);
+  CHECK(has_repair(r.report, "removed 1 zero-area face (no edge flip could fix them)"));
+  CHECK(has_repair(r.report, "removed 3 unreferenced vertices"));
+  CHECK(r.mesh.positions == icosphere(1).positions);
+  CHECK(r.mesh.triangles == icosphere(1).triangles);
+  expect_error(m, "degenerate face 80 (zero area, vertices 42, 43, 44)", /*repair=*/false);
+  // Nothing but zero-area faces: nothing can become a mesh.
+  Mesh flat;
+  flat.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}};
+  flat.triangles = {{0, 1, 2}, {1, 3, 2}};
+  expect_error(flat, "empty mesh (every face has zero area)");
 }
 
 TEST_CASE("repair: a collinear cap is removed by flipping its longest edge") {
@@ -203,7 +217,9 @@ TEST_CASE("repair: a collinear cap is removed by flipping its longest edge") {
   const size_t faces = g.triangles.size();
   const Result r = run(g);
   REQUIRE_MESSAGE(r.ok, r.error);
-  CHECK(has_repair(r.report, "flipped 1 edges"));
+  CHECK(has_repair(r.report, "flipped 1 edge to remove zero-area faces"));
+  CHECK(r.report.counts.zero_area_flips == 1);
+  CHECK(r.report.counts.zero_area_faces == 0);
   CHECK(r.mesh.triangles.size() == faces);
   for (uint32_t t = 0; t < r.mesh.triangles.size(); ++t) CHECK(norm(triangle_area_vector(r.mesh, t)) > 0);
   CHECK(r.report.boundary_loops == 1);
@@ -285,7 +301,9 @@ TEST_CASE("repair: merging a zero-length edge collapses its two zero-area faces"
   m.triangles.push_back({mid, v, y});
   const Result r = run(m);
   REQUIRE_MESSAGE(r.ok, r.error);
-  CHECK(has_repair(r.report, "merged 1 duplicate vertices (exactly equal positions, at 1 places)"));
+  CHECK(has_repair(r.report, "merged 1 duplicate vertex (exactly equal positions, at 1 place)"));
+  CHECK(r.report.counts.merged_vertices == 1);
+  CHECK(r.report.counts.collapsed_faces == 2);
   CHECK(has_repair(r.report, "collapsing 2 zero-area faces"));
   CHECK(r.mesh.positions.size() == orig.positions.size());
   CHECK(r.mesh.triangles.size() == orig.triangles.size());
@@ -300,8 +318,11 @@ TEST_CASE("repair: duplicates are kept apart when merging would make a non-manif
   add_closed_cone(m, {0, 0, 0}, -1);
   const Result r = run(m);
   REQUIRE_MESSAGE(r.ok, r.error);
-  CHECK(has_repair(r.report, "kept 1 duplicate vertices apart"));
+  CHECK(has_repair(r.report, "kept 1 duplicate vertex apart"));
+  CHECK(r.report.counts.kept_apart_vertices == 1);
+  // The weld made a bowtie that the fan split undid: net, nothing merged or split.
   CHECK_FALSE(has_repair(r.report, "merged"));
+  CHECK_FALSE(has_repair(r.report, "split"));
   CHECK(r.mesh.positions.size() == 16);
   CHECK(r.report.components == 2);
   CHECK(r.report.genus == 0);
@@ -320,18 +341,10 @@ TEST_CASE("repair: duplicates are kept apart when merging would glue two coincid
   const Result r = run(m);
   REQUIRE_MESSAGE(r.ok, r.error);
   CHECK(has_repair(r.report, "kept 8 duplicate vertices apart"));
+  CHECK(r.report.counts.kept_apart_vertices == 8);
+  CHECK_FALSE(has_repair(r.report, "duplicate face"));
+  CHECK(r.mesh.triangles.size() == 2 * a.triangles.size());
   CHECK(r.report.components == 2);
-}
-
-TEST_CASE("messages use the input's vertex numbers even after repairs renumber them") {
-  Mesh m = grid(2, 2);
-  // Prepend two unreferenced vertices: repair drops them, so internal numbers shift by 2.
-  m.positions.insert(m.positions.begin(), 2, Vec3{5, 5, 5});
-  for (Tri& t : m.triangles)
-    for (uint32_t& v : t) v += 2;
-  m.positions.push_back({0.5, 0.5, 1.0});
-  m.triangles.push_back({2, 6, 11});
-  expect_error(m, "non-manifold edge between vertices 2 and 6 (3 faces)");
 }
 
 TEST_CASE("connected components by shared vertices") {
@@ -384,24 +397,33 @@ TEST_CASE("corpus topology numbers (skipped when /work/shared/corpus is absent)"
   }
 }
 
-TEST_CASE("corpus/bad files are each rejected with their problem named") {
-  struct Expect { const char* file; const char* what; };
+TEST_CASE("corpus/bad files are each rejected with their problem named (topology problems without repair)") {
+  struct Expect { const char* file; const char* what; bool repairable = false; };
   for (const Expect& e : {Expect{"empty.ply", "empty file"}, Expect{"truncated.ply", "truncated binary data"},
                           Expect{"bad_header.ply", "unknown format"}, Expect{"huge_count.off", "exceed what the file"},
                           Expect{"out_of_range.obj", "out of range"}, Expect{"nan.obj", "non-finite coordinate (NaN)"},
-                          Expect{"non_manifold_edge.obj", "non-manifold edge between vertices 0 and 1 (3 faces)"},
-                          Expect{"non_manifold_vertex.off", "non-manifold vertex 0"},
-                          Expect{"duplicate_face.obj", "duplicate faces 3 and 4"},
-                          Expect{"flipped_face.obj", "inconsistent orientation"}}) {
+                          Expect{"non_manifold_edge.obj", "non-manifold edge between vertices 0 and 1 (3 faces)", true},
+                          Expect{"non_manifold_vertex.off", "non-manifold vertex 0", true},
+                          Expect{"duplicate_face.obj", "duplicate faces 3 and 4", true},
+                          Expect{"flipped_face.obj", "inconsistent orientation", true}}) {
     const std::string path = std::string(NMSH_CORPUS_DIR) + "/bad/" + e.file;
     CAPTURE(path);
     REQUIRE(std::filesystem::exists(path));
     Mesh m;
     std::string err;
     bool ok = read_mesh(path, m, err);
+    if (ok && e.repairable) {
+      Mesh copy = m;
+      ValidationReport rep;
+      std::string rerr;
+      CHECK_MESSAGE(validate_mesh(path, copy, ValidationOptions{}, rep, rerr), rerr);
+      CHECK(!rep.repairs.empty());
+    }
     if (ok) {
       ValidationReport rep;
-      ok = validate_mesh(path, m, ValidationOptions{}, rep, err);
+      ValidationOptions strict;
+      strict.repair = !e.repairable;
+      ok = validate_mesh(path, m, strict, rep, err);
     }
     CAPTURE(err);
     CHECK_FALSE(ok);
