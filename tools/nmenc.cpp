@@ -43,7 +43,8 @@ void usage() {
       "  --format-version V  2, or 1 for old decoders (midpoint predictor only; default 2)\n"
       "  --step S            expert: quantization step in model units (overrides -q)\n"
       "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
-      "                      Hausdorff vs the input, time (measuring errors takes time)\n"
+      "                      Hausdorff vs the input, time (measuring errors takes time);\n"
+      "                      counts of the input repairs\n"
       "  -v, --verbose       progress and per-level figures on stderr\n"
       "  --quiet             print nothing but errors\n"
       "  -h, --help          this help\n",
@@ -143,6 +144,9 @@ int main(int argc, char** argv) {
     top.integer("input_vertices", in.mesh.positions.size());
     top.num("bits_per_vertex", 8.0 * res.bytes.size() / in.mesh.positions.size()).num("step", res.step);
     top.num("param_seconds", in.param_seconds).num("encode_seconds", res.seconds).add("levels", json_array(rows));
+    JsonObject repairs;  // per-kind counts of the input repairs (codec/mesh/repair.h), all 0 if none
+    for (const auto& [kind, count] : in.report.counts.fields()) repairs.integer(kind, static_cast<long long>(count));
+    top.add("repairs", repairs.str());
     FILE* f = std::fopen(stats_path.c_str(), "w");
     if (!f) fail(stats_path + ": cannot open for writing");
     std::fprintf(f, "%s\n", top.str().c_str());

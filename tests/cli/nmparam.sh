@@ -92,7 +92,9 @@ check_error "bad base size" "" "$mesh" --base-size -3
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 2 5\n' >"$tmp/bad.obj"
 check_error "out-of-range index" "" "$tmp/bad.obj"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n' >"$tmp/nonmanifold.obj"
-check_error "non-manifold edge" "" "$tmp/nonmanifold.obj"
+# A non-manifold edge is repaired, not refused (tests/cli/repair.sh covers the repairs).
+"$tool" "$tmp/nonmanifold.obj" >/dev/null 2>"$tmp/nm.err" || fail "non-manifold edge: exit $?, want 0 (repaired)"
+grep -q "repaired: cut 1 non-manifold edge into manifold sheets" "$tmp/nm.err" || fail "non-manifold edge: no repair line"
 
 if [ "$failures" -ne 0 ]; then
   echo "$failures failure(s)"
