@@ -122,4 +122,24 @@ Mesh cube(double side, int n) {
   return m;
 }
 
+void add_closed_cone(Mesh& m, Vec3 apex, double dir) {
+  const uint32_t a = uint32_t(m.positions.size());
+  m.positions.push_back(apex);
+  m.positions.push_back(apex + Vec3{0, 0, dir});
+  for (int i = 0; i < 6; ++i) {
+    const double t = 2 * std::numbers::pi * i / 6;
+    m.positions.push_back(apex + Vec3{std::cos(t), std::sin(t), dir});
+  }
+  for (uint32_t i = 0; i < 6; ++i) {
+    const uint32_t r0 = a + 2 + i, r1 = a + 2 + (i + 1) % 6;
+    if (dir > 0) {
+      m.triangles.push_back({a, r1, r0});      // side, facing out and down
+      m.triangles.push_back({a + 1, r0, r1});  // cap, facing up
+    } else {
+      m.triangles.push_back({a, r0, r1});
+      m.triangles.push_back({a + 1, r1, r0});
+    }
+  }
+}
+
 }  // namespace nmsh

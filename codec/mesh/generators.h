@@ -22,4 +22,9 @@ Mesh grid(int nx, int ny, double width = 1.0, double height = 1.0);
 // (n >= 1): flat faces, sharp edges. V = 6n^2 + 2, F = 12n^2, genus 0, closed.
 Mesh cube(double side = 1.0, int n = 1);
 
+// Appends to `m` a closed cone over a hexagon: apex at `apex`, base at apex + (0, 0, dir)
+// (dir = +1 or -1), outward. 8 vertices (apex, base centre, 6 rim), 12 faces. Two of them
+// apex to apex make a bowtie once the apexes are one vertex.
+void add_closed_cone(Mesh& m, Vec3 apex, double dir);
+
 }  // namespace nmsh

@@ -34,19 +34,6 @@ inline uint64_t undirected_key(uint32_t a, uint32_t b) {
   return a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a);
 }
 
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t find(uint32_t x) {
-    while (parent[x] != x) { parent[x] = parent[parent[x]]; x = parent[x]; }
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a); b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
 // The mesh under repair. src[f][k] is the input vertex corner k of face f came from: the
 // net effect on vertices and edges is counted against the input at the end.
 struct Work {
@@ -130,14 +117,7 @@ size_t weld(Work& w) {
 void drop_duplicate_faces(Work& w, RepairCounts& c) {
   Mesh& m = w.m;
   const uint32_t nf = uint32_t(m.triangles.size());
-  struct Key { Tri v; uint32_t f; };
-  std::vector<Key> keys(nf);
-  for (uint32_t f = 0; f < nf; ++f) {
-    Tri t = m.triangles[f];
-    std::sort(t.begin(), t.end());
-    keys[f] = {t, f};
-  }
-  std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) { return x.v != y.v ? x.v < y.v : x.f < y.f; });
+  const std::vector<FaceKey> keys = faces_by_vertex_set(m);
   std::vector<uint8_t> drop(nf, 0);
   auto same_cycle = [](const Tri& a, const Tri& b) {
     for (int r = 0; r < 3; ++r)
@@ -519,26 +499,22 @@ void count_net(const Work& w, size_t input_vertices, const std::vector<Tri>& inp
   pairs.reserve(m.triangles.size() * 3);
   for (size_t f = 0; f < m.triangles.size(); ++f)
     for (int k = 0; k < 3; ++k) pairs.push_back(uint64_t(m.triangles[f][k]) << 32 | w.src[f][k]);
+  // Over the sorted pairs, per distinct high half: extras += partners - 1, several += partners > 1.
+  auto count_partners = [&](size_t& extras, size_t& several) {
+    std::sort(pairs.begin(), pairs.end());
+    size_t groups = 0;
+    for (size_t i = 0, j = 0; i < pairs.size(); i = j, ++groups) {
+      while (j < pairs.size() && pairs[j] >> 32 == pairs[i] >> 32) ++j;
+      extras += j - i - 1;
+      several += j - i > 1;
+    }
+    return groups;
+  };
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  for (size_t i = 0; i < pairs.size();) {
-    size_t j = i;
-    while (j < pairs.size() && pairs[j] >> 32 == pairs[i] >> 32) ++j;
-    c.merged_vertices += j - i - 1;
-    c.merged_places += j - i > 1;
-    i = j;
-  }
+  count_partners(c.merged_vertices, c.merged_places);
   for (uint64_t& p : pairs) p = p << 32 | p >> 32;
-  std::sort(pairs.begin(), pairs.end());
-  size_t inputs_used = 0;
-  for (size_t i = 0; i < pairs.size();) {
-    size_t j = i;
-    while (j < pairs.size() && pairs[j] >> 32 == pairs[i] >> 32) ++j;
-    c.added_vertices += j - i - 1;
-    c.split_vertices += j - i > 1;
-    ++inputs_used;
-    i = j;
-  }
+  const size_t inputs_used = count_partners(c.added_vertices, c.split_vertices);
   c.unreferenced_vertices = input_vertices - inputs_used;
   // Coincident output vertices are either copies made by a split or duplicates kept apart.
   std::vector<Vec3> pos = m.positions;

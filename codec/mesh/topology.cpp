@@ -7,19 +7,6 @@
 namespace nmsh {
 namespace {
 
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  uint32_t find(uint32_t x) {
-    while (parent[x] != x) { parent[x] = parent[parent[x]]; x = parent[x]; }
-    return x;
-  }
-  void unite(uint32_t a, uint32_t b) {
-    a = find(a); b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
 inline uint64_t edge_key(uint32_t a, uint32_t b) {
   return a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a);
 }
@@ -43,20 +30,24 @@ void build_edge_table(const Mesh& m, EdgeTable& table) {
   table.edge_begin.push_back(uint32_t(nh));
 }
 
+std::vector<FaceKey> faces_by_vertex_set(const Mesh& m) {
+  std::vector<FaceKey> keys(m.triangles.size());
+  for (uint32_t f = 0; f < keys.size(); ++f) {
+    Tri t = m.triangles[f];
+    std::sort(t.begin(), t.end());
+    keys[f] = {t, f};
+  }
+  std::sort(keys.begin(), keys.end(), [](const FaceKey& x, const FaceKey& y) { return x.v != y.v ? x.v < y.v : x.f < y.f; });
+  return keys;
+}
+
 void find_topology_issues(const Mesh& m, const EdgeTable& table, std::vector<TopologyIssue>& issues) {
   issues.clear();
   const size_t nf = m.triangles.size();
 
   // Duplicate faces: equal sorted vertex triples (either orientation).
   {
-    struct Key { std::array<uint32_t, 3> v; uint32_t f; };
-    std::vector<Key> keys(nf);
-    for (uint32_t f = 0; f < nf; ++f) {
-      Tri t = m.triangles[f];
-      std::sort(t.begin(), t.end());
-      keys[f] = {t, f};
-    }
-    std::sort(keys.begin(), keys.end(), [](const Key& x, const Key& y) { return x.v != y.v ? x.v < y.v : x.f < y.f; });
+    const std::vector<FaceKey> keys = faces_by_vertex_set(m);
     for (size_t i = 1; i < nf; ++i)
       if (keys[i].v == keys[i - 1].v)
         issues.push_back({TopologyIssue::DuplicateFace, keys[i].v[0], keys[i].v[1], keys[i - 1].f, keys[i].f, 2});

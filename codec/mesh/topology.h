@@ -2,12 +2,28 @@
 // O(F log F)). Used by validation; also usable by any stage that needs edge adjacency.
 // All functions assume indices are in range and no triangle repeats a vertex.
 #pragma once
+#include <algorithm>
 #include <cstdint>
+#include <numeric>
 #include <vector>
 
 #include "common/mesh.h"
 
 namespace nmsh {
+
+// Union-find over 0..n-1 with path halving; a set's root is its smallest member.
+struct UnionFind {
+  std::vector<uint32_t> parent;
+  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  uint32_t find(uint32_t x) {
+    while (parent[x] != x) { parent[x] = parent[parent[x]]; x = parent[x]; }
+    return x;
+  }
+  void unite(uint32_t a, uint32_t b) {
+    a = find(a); b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
 
 // The 3F directed half-edges grouped by undirected edge. Half-edge h = 3*t + i runs from
 // triangles[t][i] to triangles[t][(i+1)%3]. Undirected edge e owns the half-edges
@@ -23,6 +39,14 @@ void build_edge_table(const Mesh& m, EdgeTable& table);
 
 inline uint32_t half_edge_from(const Mesh& m, uint32_t h) { return m.triangles[h / 3][h % 3]; }
 inline uint32_t half_edge_to(const Mesh& m, uint32_t h) { return m.triangles[h / 3][(h % 3 + 1) % 3]; }
+
+// Faces sorted by their sorted vertex triple, then index: faces with one vertex set
+// (duplicates, in either orientation) are adjacent, the first-listed first.
+struct FaceKey {
+  Tri v;  // sorted vertices
+  uint32_t f;
+};
+std::vector<FaceKey> faces_by_vertex_set(const Mesh& m);
 
 struct TopologyIssue {
   enum Kind { DuplicateFace = 0, NonManifoldEdge = 1, NonManifoldVertex = 2, InconsistentOrientation = 3 };

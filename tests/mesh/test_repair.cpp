@@ -108,33 +108,23 @@ bool invents_no_face(const Mesh& in, const Mesh& out) {
   return std::includes(a.begin(), a.end(), b.begin(), b.end(), face_less);
 }
 
+// Every face with its own three vertices, as an STL or a "triangle soup" OBJ stores them.
+Mesh soup_of(const Mesh& m) {
+  Mesh soup;
+  for (const Tri& t : m.triangles) {
+    const uint32_t n = uint32_t(soup.positions.size());
+    for (uint32_t v : t) soup.positions.push_back(m.positions[v]);
+    soup.triangles.push_back({n, n + 1, n + 2});
+  }
+  return soup;
+}
+
 void append(Mesh& m, const Mesh& part, Vec3 offset = {0, 0, 0}) {
   const uint32_t n = uint32_t(m.positions.size());
   for (const Vec3& p : part.positions) m.positions.push_back(p + offset);
   for (const Tri& t : part.triangles) m.triangles.push_back({t[0] + n, t[1] + n, t[2] + n});
 }
 
-// Closed cone over a hexagon with its apex at `apex`, opening along +z or -z (dir = +-1),
-// outward. Vertices: apex, base centre, 6 rim.
-void add_closed_cone(Mesh& m, Vec3 apex, double dir) {
-  const uint32_t a = uint32_t(m.positions.size());
-  m.positions.push_back(apex);
-  m.positions.push_back(apex + Vec3{0, 0, dir});
-  for (int i = 0; i < 6; ++i) {
-    const double t = 2 * kPi * i / 6;
-    m.positions.push_back(apex + Vec3{std::cos(t), std::sin(t), dir});
-  }
-  for (uint32_t i = 0; i < 6; ++i) {
-    const uint32_t r0 = a + 2 + i, r1 = a + 2 + (i + 1) % 6;
-    if (dir > 0) {
-      m.triangles.push_back({a, r1, r0});
-      m.triangles.push_back({a + 1, r0, r1});
-    } else {
-      m.triangles.push_back({a, r0, r1});
-      m.triangles.push_back({a + 1, r1, r0});
-    }
-  }
-}
 
 
 }  // namespace
@@ -510,12 +500,7 @@ TEST_CASE("slivers at a non-manifold edge are paired, not dropped") {
 
 TEST_CASE("an STL-style soup of a closed mesh welds back into it") {
   const Mesh orig = torus(3, 1, 10, 6);
-  Mesh soup;
-  for (const Tri& t : orig.triangles) {
-    const uint32_t n = uint32_t(soup.positions.size());
-    for (uint32_t v : t) soup.positions.push_back(orig.positions[v]);
-    soup.triangles.push_back({n, n + 1, n + 2});
-  }
+  const Mesh soup = soup_of(orig);
   const Repaired r = repair(soup);
   REQUIRE_MESSAGE(r.ok, r.error);
   check_clean(r.mesh);
@@ -536,12 +521,7 @@ TEST_CASE("repairs combine: a soup with a flipped face, a duplicate and a fin") 
   const Tri e = base.triangles[20];
   base.positions.push_back((base.positions[e[0]] + base.positions[e[1]]) * 1.5);
   base.triangles.push_back({e[0], e[1], uint32_t(base.positions.size() - 1)});
-  Mesh soup;
-  for (const Tri& t : base.triangles) {
-    const uint32_t n = uint32_t(soup.positions.size());
-    for (uint32_t v : t) soup.positions.push_back(base.positions[v]);
-    soup.triangles.push_back({n, n + 1, n + 2});
-  }
+  const Mesh soup = soup_of(base);
   const Repaired r = repair(soup);
   REQUIRE_MESSAGE(r.ok, r.error);
   check_clean(r.mesh);

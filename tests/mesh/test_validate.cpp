@@ -46,27 +46,6 @@ bool has_repair(const ValidationReport& rep, const std::string& what) {
                      [&](const std::string& s) { return s.find(what) != std::string::npos; });
 }
 
-// A cone over a hexagon (apex at `apex`, opening along `dir`), closed by a fan at the base
-// centre: a closed genus-0 surface with outward orientation. Vertices: apex, centre, 6 rim.
-void add_closed_cone(Mesh& m, Vec3 apex, double dir) {
-  const uint32_t a = uint32_t(m.positions.size());
-  m.positions.push_back(apex);
-  m.positions.push_back(apex + Vec3{0, 0, dir});
-  for (int i = 0; i < 6; ++i) {
-    const double t = 2 * 3.14159265358979323846 * i / 6;
-    m.positions.push_back(apex + Vec3{std::cos(t), std::sin(t), dir});
-  }
-  for (uint32_t i = 0; i < 6; ++i) {
-    const uint32_t r0 = a + 2 + i, r1 = a + 2 + (i + 1) % 6;
-    if (dir > 0) {
-      m.triangles.push_back({a, r1, r0});      // side, facing out and down
-      m.triangles.push_back({a + 1, r0, r1});  // cap at z = +1, facing up
-    } else {
-      m.triangles.push_back({a, r0, r1});
-      m.triangles.push_back({a + 1, r1, r0});
-    }
-  }
-}
 
 double signed_volume(const Mesh& m) {
   double v = 0;
