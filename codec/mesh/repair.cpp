@@ -64,6 +64,18 @@ void flip_face(Work& w, uint32_t f) {
 
 // ---- 2. weld -------------------------------------------------------------------------
 
+bool position_less(const Vec3& p, const Vec3& q) {
+  if (p.x != q.x) return p.x < q.x;
+  if (p.y != q.y) return p.y < q.y;
+  return p.z < q.z;
+}
+
+// Vertices whose position another vertex already has.
+size_t coincident_count(std::vector<Vec3> pos) {
+  std::sort(pos.begin(), pos.end(), position_less);
+  return pos.size() - size_t(std::unique(pos.begin(), pos.end()) - pos.begin());
+}
+
 // Welds exactly equal positions where that closes a seam or collapses an edge, and drops
 // the faces this collapses. Two kinds of welds:
 //  - the ends of a zero-length edge (the faces on it have zero area: the collapse removes
@@ -73,9 +85,11 @@ void flip_face(Work& w, uint32_t f) {
 //    touching at their tips) or glue coincident sheets (a closed shell and its reversed
 //    copy, two boxes sharing a wall), so those stay apart.
 // What a weld makes non-manifold (bowties, three sheets on an edge) is cut apart again in
-// step 4. Returns the collapsed faces.
-size_t weld(Work& w) {
+// step 4. Returns the collapsed faces; `welded` says whether any vertex was welded.
+size_t weld(Work& w, bool& welded) {
   Mesh& m = w.m;
+  welded = false;
+  if (coincident_count(m.positions) == 0) return 0;  // the common case: nothing to look at
   const uint32_t nv = uint32_t(m.positions.size());
   UnionFind uf(nv);
   std::vector<uint8_t> boundary(nv, 0);
@@ -94,15 +108,12 @@ size_t weld(Work& w) {
   for (uint32_t v = 0; v < nv; ++v)
     if (boundary[v]) order.push_back(v);
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    const Vec3 &p = m.positions[a], &q = m.positions[b];
-    if (p.x != q.x) return p.x < q.x;
-    if (p.y != q.y) return p.y < q.y;
-    if (p.z != q.z) return p.z < q.z;
-    return a < b;
+    return m.positions[a] == m.positions[b] ? a < b : position_less(m.positions[a], m.positions[b]);
   });
   for (size_t i = 1; i < order.size(); ++i)
     if (m.positions[order[i]] == m.positions[order[i - 1]]) { uf.unite(order[i], order[i - 1]); any = true; }
   if (!any) return 0;
+  welded = true;
   for (Tri& t : m.triangles)
     for (uint32_t& v : t) v = uf.find(v);
   return filter_faces(w, [&](size_t f) { return !repeats_vertex(m.triangles[f]); });
@@ -264,13 +275,22 @@ size_t split_fans(Mesh& m, const std::vector<uint32_t>& twin) {
 }
 
 // Re-splits the fans with every edge of two faces glued, except the edges in `cut`.
-void resplit(Mesh& m, const std::vector<uint64_t>& cut) {
+// Returns the vertices added.
+size_t resplit(Mesh& m, const std::vector<uint64_t>& cut) {
   EdgeTable table;
   build_edge_table(m, table);
   std::vector<uint32_t> twin;
   glue_edges(m, table, false, cut, twin);
-  split_fans(m, twin);
+  return split_fans(m, twin);
 }
+
+// The edge table and twins of the mesh as it is (every edge of two faces glued), when a
+// step leaves them valid for the next.
+struct Adjacency {
+  EdgeTable table;
+  std::vector<uint32_t> twin;
+  bool valid = false;
+};
 
 // ---- 4. non-manifold edges and vertices ------------------------------------------------
 
@@ -278,22 +298,20 @@ void resplit(Mesh& m, const std::vector<uint64_t>& cut) {
 // can leave a vertex whose single fan passes an edge twice; then the edges that still have
 // more than two faces are cut completely (every face its own sheet). That second split is
 // guaranteed to leave at most two faces per edge: a face on a cut edge ends its fan, and a
-// fan has two ends.
-void cut_non_manifold(Mesh& m) {
-  EdgeTable table;
+// fan has two ends. Returns the vertices added.
+size_t cut_non_manifold(Mesh& m, Adjacency& adj) {
+  EdgeTable& table = adj.table;
   build_edge_table(m, table);
   bool singular = false;
   for (size_t e = 0; e < table.num_edges() && !singular; ++e) singular = table.faces_of(e) > 2;
-  std::vector<uint32_t> twin;
-  glue_edges(m, table, true, {}, twin);
-  split_fans(m, twin);  // also splits bowtie vertices
-  if (!singular) return;
+  glue_edges(m, table, true, {}, adj.twin);
+  size_t added = split_fans(m, adj.twin);  // also splits bowtie vertices
+  adj.valid = !singular && added == 0;      // nothing changed: the twins are those of the mesh
+  if (!singular) return added;
   build_edge_table(m, table);
   for (size_t e = 0; e < table.num_edges(); ++e)
-    if (table.faces_of(e) > 2) {
-      resplit(m, {});
-      return;
-    }
+    if (table.faces_of(e) > 2) return added + resplit(m, {});
+  return added;
 }
 
 // ---- 5. orientation --------------------------------------------------------------------
@@ -308,13 +326,15 @@ void cut_non_manifold(Mesh& m) {
 // and inside out: the file is valid and the pipeline does not depend on the side.
 // An edge where the visit disagrees with itself lies on the seam of a non-orientable
 // surface (a Moebius strip): those edges are cut.
-void orient(Work& w, RepairCounts& c) {
+// Returns the vertices added by the seam cut.
+size_t orient(Work& w, RepairCounts& c, Adjacency& adj) {
   Mesh& m = w.m;
   const uint32_t nf = uint32_t(m.triangles.size());
-  EdgeTable table;
-  build_edge_table(m, table);
-  std::vector<uint32_t> twin;
-  glue_edges(m, table, false, {}, twin);
+  if (!adj.valid) {
+    build_edge_table(m, adj.table);
+    glue_edges(m, adj.table, false, {}, adj.twin);
+  }
+  const std::vector<uint32_t>& twin = adj.twin;
   std::vector<uint8_t> flip(nf, 0);
   std::vector<uint32_t> comp(nf, kNone), queue;
   std::vector<uint64_t> conflicts;
@@ -376,14 +396,14 @@ void orient(Work& w, RepairCounts& c) {
     }
   }
   for (uint8_t t : touched) c.reoriented_components += t;
-  if (conflicts.empty()) return;
+  if (conflicts.empty()) return 0;
   std::sort(conflicts.begin(), conflicts.end());
   conflicts.erase(std::unique(conflicts.begin(), conflicts.end()), conflicts.end());
   c.orientation_cuts += conflicts.size();
   // At an interior vertex the seam has an even number of edges (a loop around a vertex
   // keeps its orientation), so cutting them splits every seam vertex and truly separates
   // the two faces of every seam edge.
-  resplit(m, conflicts);
+  return resplit(m, conflicts);
 }
 
 // ---- 6. zero-area faces ----------------------------------------------------------------
@@ -391,13 +411,13 @@ void orient(Work& w, RepairCounts& c) {
 // Flips the longest edge of each zero-area face (its corners are collinear: the flip
 // splits the neighbour at the middle corner and leaves the surface unchanged; dropping it
 // would open a crack in a closed mesh). A face with no valid flip is dropped: it has no
-// area, so no surface is lost. Returns false only if no face is left.
-void fix_zero_area(Work& w, RepairCounts& c) {
+// area, so no surface is lost. Returns the vertices added by splitting what a drop pinched.
+size_t fix_zero_area(Work& w, RepairCounts& c) {
   Mesh& m = w.m;
   std::vector<uint32_t> bad;
   for (uint32_t f = 0; f < m.triangles.size(); ++f)
     if (zero_area(m, m.triangles[f])) bad.push_back(f);
-  if (bad.empty()) return;
+  if (bad.empty()) return 0;
   // Undirected edge -> faces (up to 3 kept; 3 means "not manifold here, do not touch").
   // Only built when there is something to fix.
   struct Faces { uint32_t n = 0; uint32_t f[3]; };
@@ -468,9 +488,9 @@ void fix_zero_area(Work& w, RepairCounts& c) {
     if (left.size() == bad.size()) { bad = left; break; }
     bad = left;
   }
-  if (bad.empty()) return;
+  if (bad.empty()) return 0;
   c.zero_area_faces += filter_faces(w, [&](size_t f) { return !zero_area(m, m.triangles[f]); });
-  resplit(m, {});  // a dropped face can leave a vertex with two fans
+  return resplit(m, {});  // a dropped face can leave a vertex with two fans
 }
 
 // ---- 7. unreferenced vertices and the net counts ----------------------------------------
@@ -517,14 +537,7 @@ void count_net(const Work& w, size_t input_vertices, const std::vector<Tri>& inp
   const size_t inputs_used = count_partners(c.added_vertices, c.split_vertices);
   c.unreferenced_vertices = input_vertices - inputs_used;
   // Coincident output vertices are either copies made by a split or duplicates kept apart.
-  std::vector<Vec3> pos = m.positions;
-  std::sort(pos.begin(), pos.end(), [](const Vec3& p, const Vec3& q) {
-    if (p.x != q.x) return p.x < q.x;
-    if (p.y != q.y) return p.y < q.y;
-    return p.z < q.z;
-  });
-  const size_t distinct = size_t(std::unique(pos.begin(), pos.end()) - pos.begin());
-  const size_t coincident = m.positions.size() - distinct;
+  const size_t coincident = coincident_count(m.positions);
   c.kept_apart_vertices = coincident > c.added_vertices ? coincident - c.added_vertices : 0;
   // Cut edges: input edges of 3+ faces whose faces now lie on more than one output edge.
   std::vector<uint64_t> in_edges;
@@ -629,6 +642,15 @@ std::vector<std::string> repair_lines(const RepairCounts& c) {
   return out;
 }
 
+bool needs_vertex_or_face_repair(const Mesh& m) {
+  std::vector<uint8_t> used(m.positions.size(), 0);
+  for (const Tri& t : m.triangles) {
+    if (repeats_vertex(t) || zero_area(m, t)) return true;
+    used[t[0]] = used[t[1]] = used[t[2]] = 1;
+  }
+  return std::find(used.begin(), used.end(), 0) != used.end() || coincident_count(m.positions) > 0;
+}
+
 bool repair_mesh(Mesh& mesh, RepairCounts& c, std::string& why) {
   c = RepairCounts{};
   Work w{mesh, mesh.triangles};
@@ -639,21 +661,29 @@ bool repair_mesh(Mesh& mesh, RepairCounts& c, std::string& why) {
     return false;
   }
   const std::vector<Tri> input = mesh.triangles;  // for the net count of cut edges
-  c.collapsed_faces = weld(w);
+  bool welded = false;
+  c.collapsed_faces = weld(w, welded);
   if (mesh.triangles.empty()) {
     why = "empty mesh (every face collapsed: no face has three distinct corners)";
     return false;
   }
   drop_duplicate_faces(w, c);
-  cut_non_manifold(mesh);
-  orient(w, c);
-  fix_zero_area(w, c);
+  Adjacency adj;
+  size_t added = cut_non_manifold(mesh, adj);
+  added += orient(w, c, adj);
+  added += fix_zero_area(w, c);
   if (mesh.triangles.empty()) {
     why = "empty mesh (every face has zero area)";
     return false;
   }
+  const size_t before = mesh.positions.size();
   drop_unreferenced(mesh);
-  count_net(w, input_vertices, input, c);
+  if (welded || added) {
+    count_net(w, input_vertices, input, c);
+  } else {  // every output vertex is one input vertex: only dropped ones and coincident ones to count
+    c.unreferenced_vertices = before - mesh.positions.size();
+    c.kept_apart_vertices = coincident_count(mesh.positions);
+  }
   return true;
 }
 

@@ -61,6 +61,10 @@ struct RepairCounts {
 // One human-readable line per kind with a non-zero count, in repair order.
 std::vector<std::string> repair_lines(const RepairCounts& c);
 
+// Cheap scan (no topology): a face naming a vertex twice or of zero area, an unreferenced
+// vertex, or two vertices at one position. False means only the topology may need repair.
+bool needs_vertex_or_face_repair(const Mesh& m);
+
 // Repairs `mesh` in place. Requires finite coordinates and in-range indices. Returns false,
 // with a reason in `why`, only when nothing is left (no face with three distinct corners and
 // non-zero area); otherwise the result is manifold and consistently oriented.

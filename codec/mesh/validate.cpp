@@ -89,10 +89,18 @@ bool validate_impl(const std::string& name, Mesh& mesh, const ValidationOptions&
         return fail(error, name, "face " + std::to_string(f) + " references vertex " + std::to_string(v) +
                                      " out of range (" + std::to_string(mesh.positions.size()) + " vertices)");
 
-  if (opt.repair) {
+  // A mesh that needs no repair (the usual case) is checked once, at the cost of the strict
+  // check: the repair runs only when a cheap scan or the topology check finds something.
+  bool repaired = false;
+  auto repair = [&]() {
     std::string why;
     if (!repair_mesh(mesh, report.counts, why)) return fail(error, name, why);
     report.repairs = repair_lines(report.counts);
+    repaired = true;
+    return true;
+  };
+  if (opt.repair) {
+    if (needs_vertex_or_face_repair(mesh) && !repair()) return false;
   } else {
     for (size_t f = 0; f < mesh.triangles.size(); ++f) {
       const Tri& t = mesh.triangles[f];
@@ -109,6 +117,11 @@ bool validate_impl(const std::string& name, Mesh& mesh, const ValidationOptions&
   build_edge_table(mesh, table);
   std::vector<TopologyIssue> issues;
   find_topology_issues(mesh, table, issues);
+  if (!issues.empty() && opt.repair && !repaired) {
+    if (!repair()) return false;
+    build_edge_table(mesh, table);
+    find_topology_issues(mesh, table, issues);
+  }
   if (!issues.empty()) {
     // Issues come grouped by kind in the documented order; report the first and a count.
     const TopologyIssue& first = issues[0];
