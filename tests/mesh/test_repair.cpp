@@ -534,17 +534,25 @@ TEST_CASE("repairs combine: a soup with a flipped face, a duplicate and a fin") 
   CHECK(invents_no_face(base, r.mesh));
 }
 
-TEST_CASE("random soups on a small lattice always become manifold, oriented meshes") {
-  // Positions on a 3x3x3 lattice (so coincident vertices, collinear and coplanar corners and
-  // edges with many faces are common), random faces. Every seed: a clean result with all
-  // the input's faces of non-zero area, or the one refusal for "nothing has area".
+TEST_CASE("random meshes always become manifold, oriented meshes") {
+  // Three kinds of positions: a 3x3x3 lattice (coincident vertices, collinear corners, many
+  // faces per edge), a plane (every face around an edge at angle 0 or pi: ties), and
+  // continuous random points (few vertices, so edges carry many faces at real angles).
+  // Random faces. Every seed: a clean result with all the input's faces of non-zero area, or
+  // the one refusal for "nothing has area".
   size_t refused = 0, flips = 0;
-  for (uint32_t seed = 1; seed <= 300; ++seed) {
+  for (uint32_t seed = 1; seed <= 900; ++seed) {
     CAPTURE(seed);
     std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(-1, 1);
     Mesh m;
-    const int nv = 8 + int(rng() % 30), nf = 1 + int(rng() % 60);
-    for (int v = 0; v < nv; ++v) m.positions.push_back({double(rng() % 3), double(rng() % 3), double(rng() % 3)});
+    const int kind = int(seed % 3);
+    const int nv = (kind == 2 ? 4 : 8) + int(rng() % 30), nf = 1 + int(rng() % 60);
+    for (int v = 0; v < nv; ++v) {
+      if (kind == 0) m.positions.push_back({double(rng() % 3), double(rng() % 3), double(rng() % 3)});
+      else if (kind == 1) m.positions.push_back({double(rng() % 4), double(rng() % 4), 0});
+      else m.positions.push_back({unit(rng), unit(rng), unit(rng)});
+    }
     for (int f = 0; f < nf; ++f) m.triangles.push_back({uint32_t(rng() % nv), uint32_t(rng() % nv), uint32_t(rng() % nv)});
     const Repaired r = repair(m);
     if (!r.ok) {
@@ -565,8 +573,38 @@ TEST_CASE("random soups on a small lattice always become manifold, oriented mesh
     CHECK(area(r.mesh) >= distinct * (1 - 1e-12));
     CHECK(area(r.mesh) <= area(m) * (1 + 1e-12));
   }
-  CHECK(refused < 30);
-  MESSAGE("refused " << refused << " of 300 (no face with area), " << flips << " zero-area flips");
+  CHECK(refused < 60);
+  MESSAGE("refused " << refused << " of 900 (no face with area), " << flips << " zero-area flips");
+}
+
+TEST_CASE("degenerate extremes: one face many times, all faces on three vertices, all on one point") {
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  for (int i = 0; i < 1000; ++i) m.triangles.push_back(i % 2 ? Tri{0, 1, 2} : Tri{0, 2, 1});
+  const Repaired r = repair(m);
+  REQUIRE_MESSAGE(r.ok, r.error);
+  check_clean(r.mesh);
+  CHECK(r.mesh.triangles.size() == 1);
+  CHECK(r.counts().duplicate_faces == 999);
+  CHECK(r.counts().reversed_duplicate_faces == 500);
+  // Every triple of 7 points in general position (35 faces, 5 on each edge).
+  Mesh k;
+  for (int i = 0; i < 7; ++i) k.positions.push_back({std::cos(i * 1.1), std::sin(i * 2.3), std::cos(i * 0.7 + 1)});
+  for (uint32_t a = 0; a < 7; ++a)
+    for (uint32_t b = a + 1; b < 7; ++b)
+      for (uint32_t c = b + 1; c < 7; ++c) k.triangles.push_back({a, b, c});
+  const Repaired rk = repair(k);
+  REQUIRE_MESSAGE(rk.ok, rk.error);
+  check_clean(rk.mesh);
+  CHECK(rk.mesh.triangles.size() == 35);
+  CHECK(rk.counts().cut_edges == 21);
+  CHECK(keeps_faces(k, rk.mesh));
+  // Every vertex at one point: nothing has area.
+  Mesh p = icosphere(1);
+  for (Vec3& v : p.positions) v = {1, 2, 3};
+  const Repaired rp = repair(p);
+  CHECK_FALSE(rp.ok);
+  CHECK(rp.error == "m.obj: empty mesh (every face collapsed: no face has three distinct corners)");
 }
 
 TEST_CASE("twenty thousand faces on one edge are paired in n log n, not n^2") {
