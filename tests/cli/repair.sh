@@ -13,15 +13,17 @@ nmenc=$build/nmenc
 nmdec=$build/nmdec
 python3 "$src/tests/cli/lib/repair_cases.py" "$tmp" || { echo "FAIL: generator"; exit 1; }
 
-# run_case NAME FILE: nmparam and nmenc --stats on FILE; leaves $tmp/NAME.{param.err,json}.
+# run_case NAME FILE [nostats]: nmparam and nmenc (--stats unless nostats: measuring the
+# errors is what takes time) on FILE; leaves $tmp/NAME.{param.err,enc.err,json}.
 run_case() {
-  local name=$1 file=$2
+  local name=$1 file=$2 stats=(--stats "$tmp/$1.json")
+  [ "${3:-}" = nostats ] && stats=()
   if ! "$tool" "$file" --json >"$tmp/$name.param.json" 2>"$tmp/$name.param.err"; then
     fail "$name: nmparam exited non-zero: $(grep error "$tmp/$name.param.err")"
   fi
   python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert r["folds"] == 0 and r["unmapped_vertices"] == 0, r' \
     "$tmp/$name.param.json" 2>/dev/null || fail "$name: nmparam reports folds or unmapped vertices"
-  if "$nmenc" "$file" -o "$tmp/$name.nmsh" -q 30 --stats "$tmp/$name.json" 2>"$tmp/$name.enc.err"; then
+  if "$nmenc" "$file" -o "$tmp/$name.nmsh" -q 30 "${stats[@]}" 2>"$tmp/$name.enc.err"; then
     "$nmdec" "$tmp/$name.nmsh" -o "$tmp/$name.ply" --quiet || fail "$name: nmdec failed"
   else
     fail "$name: nmenc exited non-zero: $(grep error "$tmp/$name.enc.err")"
@@ -49,13 +51,15 @@ stat_is sphere flipped_faces 0
 flipped=$(expect spider flipped_faces)
 for f in spider.obj spider_ascii.stl spider_binary.stl; do
   name=${f%.*}
-  run_case "$name" "$tmp/$f"
-  grep -q "repaired: flipped $flipped faces to orient 2 components consistently$" "$tmp/$name.param.err" ||
-    fail "$f: no orientation line (want $flipped faces, 2 components): $(cat "$tmp/$name.param.err")"
-  [ "$(grep -c 'repaired:' "$tmp/$name.param.err")" -eq 1 ] || fail "$f: other repairs than orientation"
-  stat_is "$name" flipped_faces "$flipped"
-  stat_is "$name" reoriented_components 2
+  run_case "$name" "$tmp/$f" "$([ "$f" = spider.obj ] || echo nostats)"
+  for err in "$tmp/$name.param.err" "$tmp/$name.enc.err"; do
+    grep -q "repaired: flipped $flipped faces to orient 2 components consistently$" "$err" ||
+      fail "$f: no orientation line (want $flipped faces, 2 components): $(cat "$err")"
+    [ "$(grep -c 'repaired:' "$err")" -eq 1 ] || fail "$f: other repairs than orientation"
+  done
 done
+stat_is spider flipped_faces "$flipped"
+stat_is spider reoriented_components 2
 
 # 3. An STL assembly whose boxes share an edge and a face: cut into manifold sheets.
 run_case max_export "$tmp/max_export.stl"
