@@ -164,7 +164,7 @@ void pair_around_edge(const Mesh& m, const uint32_t* hs, uint32_t n, std::vector
   const Vec3 pa = m.positions[a];
   const Vec3 d = m.positions[b] - pa;
   const double len = norm(d);
-  if (!(len > 0)) return;  // coincident end points (kept apart): no angles, all stay cut
+  if (!(len > 0) || !std::isfinite(len)) return;  // no direction (or it overflows): all stay cut
   const Vec3 dn = d * (1 / len);
   // Any unit vector perpendicular to d: cross with the axis d is least aligned with.
   const Vec3 axis = std::fabs(dn.x) <= std::fabs(dn.y) && std::fabs(dn.x) <= std::fabs(dn.z) ? Vec3{1, 0, 0}
@@ -180,7 +180,8 @@ void pair_around_edge(const Mesh& m, const uint32_t* hs, uint32_t n, std::vector
     const uint32_t h = hs[k];
     if (zero_area(m, m.triangles[h / 3])) continue;
     const Vec3 v = m.positions[third_vertex(m, h)] - pa;
-    items.push_back({std::atan2(dot(v, e2), dot(v, e1)), h, half_edge_from(m, h) == a});
+    const double angle = std::atan2(dot(v, e2), dot(v, e1));
+    if (std::isfinite(angle)) items.push_back({angle, h, half_edge_from(m, h) == a});  // else: stays cut
   }
   std::sort(items.begin(), items.end(),
             [](const Item& x, const Item& y) { return x.angle != y.angle ? x.angle < y.angle : x.h < y.h; });

@@ -599,6 +599,12 @@ TEST_CASE("degenerate extremes: one face many times, all faces on three vertices
   CHECK(rk.mesh.triangles.size() == 35);
   CHECK(rk.counts().cut_edges == 21);
   CHECK(keeps_faces(k, rk.mesh));
+  // Coordinates near the double range: differences overflow, the repair still ends clean.
+  Mesh huge = k;
+  for (Vec3& v : huge.positions) v = v * 1.7e308;
+  const Repaired rh = repair(huge);
+  REQUIRE_MESSAGE(rh.ok, rh.error);
+  check_clean(rh.mesh);
   // Every vertex at one point: nothing has area.
   Mesh p = icosphere(1);
   for (Vec3& v : p.positions) v = {1, 2, 3};
