@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <new>
-#include <numeric>
 
 #include "codec/mesh/topology.h"
 
@@ -44,24 +43,16 @@ std::string describe(const Mesh& m, const TopologyIssue& is) {
 
 size_t connected_components(const Mesh& mesh, std::vector<uint32_t>& vertex_component) {
   const size_t nv = mesh.positions.size();
-  std::vector<uint32_t> parent(nv);
-  std::iota(parent.begin(), parent.end(), 0u);
-  auto find = [&](uint32_t x) {
-    while (parent[x] != x) { parent[x] = parent[parent[x]]; x = parent[x]; }
-    return x;
-  };
+  UnionFind uf(nv);
   for (const Tri& t : mesh.triangles)
-    for (int i = 0; i < 3; ++i) {
-      if (t[i] >= nv || t[(i + 1) % 3] >= nv) continue;
-      const uint32_t a = find(t[i]), b = find(t[(i + 1) % 3]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+    for (int i = 0; i < 3; ++i)
+      if (t[i] < nv && t[(i + 1) % 3] < nv) uf.unite(t[i], t[(i + 1) % 3]);
   // Ids in order of each component's smallest vertex; an unreferenced vertex is its own
   // component.
   vertex_component.assign(nv, UINT32_MAX);
   size_t count = 0;
   for (uint32_t v = 0; v < nv; ++v) {
-    const uint32_t r = find(v);
+    const uint32_t r = uf.find(v);
     if (vertex_component[r] == UINT32_MAX) vertex_component[r] = uint32_t(count++);
     vertex_component[v] = vertex_component[r];
   }
