@@ -173,8 +173,6 @@ TEST_CASE("degenerate faces: a zero-area face that no flip can fix is dropped, o
   CHECK(r.report.counts.unreferenced_vertices == 3);
   CHECK(has_repair(r.report, "removed 1 zero-area face (no edge flip could fix them)"));
   CHECK(has_repair(r.report, "removed 3 unreferenced vertices"));
-  CHECK(r.report.counts.unreferenced_vertices == 3);
-  CHECK(r.report.repairs.size() == 1);
   CHECK(r.mesh.positions == icosphere(1).positions);
   CHECK(r.mesh.triangles == icosphere(1).triangles);
   expect_error(m, "degenerate face 80 (zero area, vertices 42, 43, 44)", /*repair=*/false);
