@@ -9,7 +9,7 @@ double dist2d(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
 }  // namespace
 
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
-                  const std::vector<ParamPoint>& U, const std::vector<Vec3>& X, const OddPrediction& pred, double aperture, double foot_reach,
+                  const std::vector<ParamPoint>& U, const OddPrediction& pred, double aperture, double foot_reach,
                   int threads, PierceResult* out) {
   const uint32_t E = topo.edge_count();
   out->normal.assign(E, 0);
@@ -17,8 +17,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
   out->point.assign(E, Vec3{});
   out->t.assign(E, 0.0);
   out->mid.assign(E, ParamPoint{});
-  const Mesh& input = param.input();
-  const double reach = bounding_box(input.positions).diagonal();
+  const double reach = bounding_box(param.input().positions).diagonal();
   std::vector<size_t> no_chart_per_thread(std::max(threads, 1), 0);
 
   // Fallback: a non-normal vertex at the point of R closest to the prediction.
@@ -58,36 +57,19 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       // Parametric midpoint and length in a chart holding both endpoints; a second
       // chart (found from the other endpoint) when the first one's union of faces is
       // not convex enough to hold the midpoint.
-      const double edge3d = norm(X[topo.edge_vertices[e][0]] - X[topo.edge_vertices[e][1]]);
       ParamPoint m;
       double length = 0;
       bool have_mid = false;
-      Vec3 at_mid;
-      double off = 0;  // distance from R(m) to the predicted point
       for (const ParamPoint* pts : {ends, rev}) {
         Vec2 qa, qb;
-        ParamPoint mc;
         if (!param.chart_for(pts, 2, &chart) || !param.to_plane(chart, pts[0], &qa) ||
             !param.to_plane(chart, pts[1], &qb))
           continue;
-        if (!param.from_plane(chart, Vec2{(qa.x + qb.x) * 0.5, (qa.y + qb.y) * 0.5}, &mc)) continue;
-        // On a coarse level a chart can reach around a small component or a thin part the
-        // wrong way: its midpoint then lands on R far from the edge. The other endpoint's
-        // chart is tried when the first is off by more than a quarter of the edge, and the
-        // midpoint nearer the prediction kept.
-        Vec3 r;
-        param.evaluate(mc, nullptr, &r);
-        const double d = norm(r - pred.point[e]);
-        if (have_mid && d >= off) break;
-        m = mc, at_mid = r, off = d;
+        if (!param.from_plane(chart, Vec2{(qa.x + qb.x) * 0.5, (qa.y + qb.y) * 0.5}, &m)) continue;
         length = dist2d(qa, qb);
         have_mid = true;
-        if (off <= 0.25 * edge3d) break;
+        break;
       }
-      // R(midpoint) lies on R between the endpoints: off the chord's midpoint by a sagitta,
-      // less than half the chord for any arc under 180 degrees. Farther, both charts went
-      // the wrong way (the closest point of R to the prediction is used instead).
-      if (have_mid && off > 0.5 * edge3d) have_mid = false;
       if (!have_mid) {
         // The edge spans more than any flattened neighbourhood.
         place_at_closest(e);
@@ -105,12 +87,6 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       bool accepted = false;
       foot_state = 0;
       for (const auto& h : hits) {  // sorted by |t|: the first acceptable hit is the nearest
-        // A hit where R faces away from the line's direction is on another sheet (the far
-        // side of a thin part, or of a small closed component seen from a coarse level),
-        // whatever a chart's planar distances say.
-        const Tri& hf = input.triangles[h.face];
-        const Vec3 hn = cross(input.positions[hf[1]] - input.positions[hf[0]], input.positions[hf[2]] - input.positions[hf[0]]);
-        if (!(dot(hn, pred.normal[e]) > 0)) continue;
         // Judge each hit in a chart holding it and the midpoint: the aperture disk may
         // straddle base faces around a base vertex.
         ParamPoint pair[2] = {m, {}};
@@ -129,7 +105,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       }
       if (accepted) continue;
       out->param[e] = m;
-      out->point[e] = at_mid;
+      param.evaluate(m, nullptr, &out->point[e]);
     }
   };
   const int T = std::max(threads, 1);
@@ -172,7 +148,7 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
           const Tri& f = fine.triangles[t];
           double area = 0;
           const bool ok = param_area(param, (*FU)[f[0]], (*FU)[f[1]], (*FU)[f[2]], &chart, &area);
-          if (ok && area >= min_area_fraction * nominal[t] && area * min_area_fraction <= nominal[t]) continue;
+          if (ok && area >= min_area_fraction * nominal[t]) continue;
           for (uint32_t w : f)
             if (w >= V && pr->normal[w - V]) marks[i].push_back(w - V);
         }

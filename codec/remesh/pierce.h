@@ -43,8 +43,7 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
                       std::vector<ParamPoint>* FU, PierceResult* pr, std::vector<uint8_t>* stuck = nullptr);
 
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
-                  const std::vector<ParamPoint>& vertex_params, const std::vector<Vec3>& vertex_positions,
-                  const OddPrediction& pred, double aperture,
+                  const std::vector<ParamPoint>& vertex_params, const OddPrediction& pred, double aperture,
                   double foot_reach,
                   int threads, PierceResult* out);
 

@@ -143,7 +143,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     OddPrediction pred;
     predict_odd(topo, geom.positions, opt.predictor, &pred);
     PierceResult pr;
-    pierce_level(param, bvh, topo, U, geom.positions, pred, opt.aperture, opt.foot_reach, opt.threads, &pr);
+    pierce_level(param, bvh, topo, U, pred, opt.aperture, opt.foot_reach, opt.threads, &pr);
     st.no_chart = pr.no_chart;
 
     LevelTopology fine;
