@@ -335,6 +335,17 @@ std::vector<uint32_t> MapsParameterization::bad_triangles() const {
   return bad;
 }
 
+std::vector<uint32_t> MapsParameterization::overstretched_triangles(double limit) const {
+  std::vector<uint32_t> out;
+  const double unit = face_unit_area(input_, charts_);
+  Chart scratch;
+  for (uint32_t t = 0; t < input_.triangles.size(); ++t) {
+    double G, g;
+    if (triangle_stretch(input_, charts_, params_, unit, t, &scratch, &G, &g) && G > limit) out.push_back(t);
+  }
+  return out;
+}
+
 namespace {
 
 // Marks the vertices of `bad` and `rings` rings of neighbours around them in `keep`, and
@@ -385,12 +396,19 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
   // identity map cannot fold), so this ends with a fold-free, fully charted map.
   const size_t nv = input.positions.size();
   size_t kept = 0;
+  int stretch_retries = 0;
   for (int attempt = 0;; ++attempt) {
     SimplifyResult sr;
     if (!maps_simplify(input, so, sr, error)) return nullptr;
     auto p = std::make_unique<MapsParameterization>(input, std::move(sr));
     p->finish(opt);
-    const std::vector<uint32_t> bad = p->bad_triangles();
+    std::vector<uint32_t> bad = p->bad_triangles();
+    // Softer: input triangles stretched far beyond the rest (a remesh resolves them only
+    // log2(stretch) levels later) also keep their vertices, for a few retries.
+    if (bad.empty() && stretch_retries < opt.max_stretch_retries && opt.max_stretch > 0) {
+      bad = p->overstretched_triangles(opt.max_stretch * p->stats().stretch_linf_median);
+      if (!bad.empty()) ++stretch_retries;
+    }
     if (bad.empty()) {
       ParamStats& st = p->mutable_stats();
       st.fold_retries = attempt;

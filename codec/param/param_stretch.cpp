@@ -51,43 +51,52 @@ uint32_t image_home_face(const BaseCharts& charts, uint32_t center, const Chart&
   return chart_locate(fan, q, &p, 1e300) ? p.face : fallback;
 }
 
+bool triangle_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<ParamPoint>& params,
+                      double unit, uint32_t t, Chart* scratch, double* big, double* small) {
+  const size_t nf = charts.num_faces();
+  const Tri& tri = input.triangles[t];
+  const ParamPoint pts[3] = {params[tri[0]], params[tri[1]], params[tri[2]]};
+  if (pts[0].face >= nf || pts[1].face >= nf || pts[2].face >= nf) return false;
+  uint32_t center;
+  std::array<Vec2, 3> x;
+  const Vec3 &p0 = input.positions[tri[0]], &p1 = input.positions[tri[1]], &p2 = input.positions[tri[2]];
+  if (!triangle_chart_image(charts, pts, &center, &x, scratch) || !sander_singular_values(p0, p1, p2, x, big, small))
+    return false;
+  // Chart lengths -> face units: scale by sqrt(unit / area of the home face).
+  const uint32_t home = image_home_face(charts, center, *scratch, x, pts[0].face);
+  const auto& L = charts.layout(home);
+  const double fa = 0.5 * std::fabs(orient2(L[0], L[1], L[2]));
+  if (!(fa > 0)) return false;
+  const double s = std::sqrt(fa / unit);  // parameter lengths shrink by 1/s: Gamma grows by s
+  *big *= s, *small *= s;
+  return true;
+}
+
+double face_unit_area(const Mesh& input, const BaseCharts& charts) {
+  double surface = 0;
+  for (const Tri& t : input.triangles)
+    surface += triangle_area(input.positions[t[0]], input.positions[t[1]], input.positions[t[2]]);
+  return charts.num_faces() ? surface / double(charts.num_faces()) : 0;
+}
+
 StretchStats measure_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<ParamPoint>& params) {
   StretchStats st;
   const size_t nf = charts.num_faces();
   if (nf == 0 || input.triangles.empty()) return st;
-  double surface = 0;
-  for (const Tri& t : input.triangles)
-    surface += triangle_area(input.positions[t[0]], input.positions[t[1]], input.positions[t[2]]);
-  const double unit = surface / double(nf);  // face-unit area of every base face
+  const double unit = face_unit_area(input, charts);  // face-unit area of every base face
   std::vector<std::pair<double, double>> rho, gam;
   rho.reserve(input.triangles.size());
   gam.reserve(input.triangles.size());
   double l2sum = 0, wsum = 0, over4 = 0;
   Chart scratch;
-  for (const Tri& t : input.triangles) {
-    const ParamPoint pts[3] = {params[t[0]], params[t[1]], params[t[2]]};
-    if (pts[0].face >= nf || pts[1].face >= nf || pts[2].face >= nf) {
-      ++st.skipped;
-      continue;
-    }
-    uint32_t center;
-    std::array<Vec2, 3> x;
+  for (uint32_t t = 0; t < input.triangles.size(); ++t) {
     double G, g;
-    const Vec3 &p0 = input.positions[t[0]], &p1 = input.positions[t[1]], &p2 = input.positions[t[2]];
-    if (!triangle_chart_image(charts, pts, &center, &x, &scratch) || !sander_singular_values(p0, p1, p2, x, &G, &g)) {
+    if (!triangle_stretch(input, charts, params, unit, t, &scratch, &G, &g)) {
       ++st.skipped;
       continue;
     }
-    // Chart lengths -> face units: scale by sqrt(unit / area of the home face).
-    const uint32_t home = image_home_face(charts, center, scratch, x, pts[0].face);
-    const auto& L = charts.layout(home);
-    const double fa = 0.5 * std::fabs(orient2(L[0], L[1], L[2]));
-    if (!(fa > 0)) {
-      ++st.skipped;
-      continue;
-    }
-    const double s = std::sqrt(fa / unit);  // parameter lengths shrink by 1/s: Gamma grows by s
-    G *= s, g *= s;
+    const Tri& tri = input.triangles[t];
+    const Vec3 &p0 = input.positions[tri[0]], &p1 = input.positions[tri[1]], &p2 = input.positions[tri[2]];
     const double w = triangle_area(p0, p1, p2);
     const double r = G * g;
     rho.push_back({r, w});

@@ -43,6 +43,12 @@ struct StretchStats {
 uint32_t image_home_face(const BaseCharts& charts, uint32_t center, const Chart& fan, const std::array<Vec2, 3>& x,
                          uint32_t fallback);
 
+// Singular values of input triangle t's map parameter -> surface, in face units (every
+// base face of area `unit`, face_unit_area). False if t has no image or it is folded.
+bool triangle_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<ParamPoint>& params,
+                      double unit, uint32_t t, Chart* scratch, double* big, double* small);
+double face_unit_area(const Mesh& input, const BaseCharts& charts);
+
 StretchStats measure_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<ParamPoint>& params);
 
 }  // namespace nmsh

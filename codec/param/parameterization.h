@@ -54,6 +54,10 @@ struct ParamOptions {
   // No base face larger than this multiple of the mean base face area at the time it is
   // created (simplification guard; MAPS keeps base faces of similar area); <= 0: no limit.
   double max_base_area_ratio = 3;
+  // Input triangles stretched more than this multiple of the median stretch keep their
+  // vertices in the base (up to max_stretch_retries re-simplifications); <= 0: off.
+  double max_stretch = 8;
+  int max_stretch_retries = 2;
 };
 
 struct ParamStats {
