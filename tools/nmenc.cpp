@@ -1,5 +1,6 @@
 // nmenc: mesh -> .nmsh. Parameterize, remesh into a normal-mesh pyramid, quantize in
 // closed loop, entropy-code.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -20,17 +21,31 @@ namespace {
 
 constexpr double kDefaultQuality = 60;
 
+std::string fmt_db(double db) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f dB", db);
+  return b;
+}
+
 void usage() {
   std::printf(
       "usage: nmenc INPUT -o OUT.nmsh [options]\n"
       "Encode a triangle mesh (PLY/OBJ/OFF/STL) as a progressive normal-mesh stream.\n\n"
       "  -o FILE             output file, '-' for stdout (required)\n"
       "  -f, --force         overwrite an existing output\n"
-      "  -q Q                quality 0..100 (default %.0f; nominal PSNR 40 + 0.6*Q dB)\n"
-      "  --target-psnr DB    search the smallest file reaching this PSNR (overrides -q)\n"
-      "  --target-size BYTES search the best quality within this size (overrides -q)\n"
+      "  -q Q                quality 0..100 (default %.0f): a nominal PSNR of 40 + 0.6*Q dB\n"
+      "                      (Q 60 = 76 dB), delivered within 1.5 dB, or the mesh's ceiling\n"
+      "                      when it cannot reach it (said on stderr)\n"
+      "  --target-psnr DB    the smallest file reaching DB against the input (overrides -q);\n"
+      "                      exit 1, nothing written, if no setting reaches it\n"
+      "  --target-size BYTES the highest-PSNR file within BYTES (overrides -q); exit 1,\n"
+      "                      nothing written, if no file is that small\n"
+      "  --best-effort       a target out of reach writes the closest file with a warning\n"
+      "                      (default off)\n"
+      "  --max-vertices N    at most N vertices at the finest level (default 0 = automatic:\n"
+      "                      4 x the input's, at least 65536; fewer when the target needs fewer)\n"
       "  --method M          inm | vnm | vvm (default vnm)\n"
-      "  --levels N          refinement levels (default 0 = automatic)\n"
+      "  --levels N          refinement levels (default 0 = chosen by the rate controller)\n"
       "  --aperture A        pierce aperture, fraction of the edge (default 0.2)\n"
       "  --foot-reach F      also accept hits in the aperture around the predicted point's\n"
       "                      foot on the input, up to F apertures from the midpoint\n"
@@ -43,8 +58,9 @@ void usage() {
       "  --format-version V  2, or 1 for old decoders (midpoint predictor only; default 2)\n"
       "  --step S            expert: quantization step in model units (overrides -q)\n"
       "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
-      "                      Hausdorff vs the input, time (measuring errors takes time)\n"
-      "  -v, --verbose       progress and per-level figures on stderr\n"
+      "                      Hausdorff vs the input, time (measuring errors takes time),\n"
+      "                      and the rate controller's trials\n"
+      "  -v, --verbose       progress, the rate controller's trials, per-level figures\n"
       "  --quiet             print nothing but errors\n"
       "  -h, --help          this help\n",
       kDefaultQuality);
@@ -58,7 +74,7 @@ int main(int argc, char** argv) {
   EncodeOptions opt;
   opt.quality = kDefaultQuality;
   PrepareOptions popt;
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, best_effort = false, set_q = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -68,9 +84,17 @@ int main(int argc, char** argv) {
     if (a == "-h" || a == "--help") { usage(); return 0; }
     else if (a == "-o") output = value();
     else if (a == "-f" || a == "--force") force = true;
-    else if (a == "-q") opt.quality = number(a, value());
+    else if (a == "-q") { opt.quality = number(a, value()); set_q = true; }
     else if (a == "--target-psnr") opt.target_psnr = number(a, value());
-    else if (a == "--target-size") opt.target_size = static_cast<uint64_t>(number(a, value()));
+    else if (a == "--target-size") {
+      const double b = number(a, value());
+      if (!(b >= 1 && b <= 1e15 && b == std::floor(b))) fail("--target-size must be a whole number of bytes >= 1");
+      opt.target_size = static_cast<uint64_t>(b);
+    } else if (a == "--max-vertices") {
+      const double n = number(a, value());
+      if (!(n >= 0 && n <= 1e12 && n == std::floor(n))) fail("--max-vertices must be a whole number >= 0");
+      opt.max_vertices = static_cast<uint64_t>(n);
+    } else if (a == "--best-effort") best_effort = true;
     else if (cli::remesh_flag(a, value, &opt.remesh, &opt.vnm_levels, &popt)) continue;
     else if (a == "--predictor") {
       const std::string p = value();
@@ -95,8 +119,10 @@ int main(int argc, char** argv) {
   if (opt.quality < 0 || opt.quality > 100) fail("-q must be in 0..100");
   cli::check_remesh_flags(opt.remesh, opt.vnm_levels);
   if (opt.explicit_steps && !(opt.remesh.step > 0)) fail("--step must be positive");
-  if (opt.target_psnr < 0 || (opt.target_psnr > 0 && opt.target_size > 0))
-    fail("give at most one of --target-psnr and --target-size");
+  if (opt.target_psnr < 0 || opt.target_psnr > 200) fail("--target-psnr must be in (0, 200] dB");
+  if (opt.target_psnr > 0 && opt.target_size > 0) fail("give at most one of --target-psnr and --target-size");
+  if (opt.explicit_steps && (opt.target_psnr > 0 || opt.target_size > 0 || set_q))
+    fail("--step fixes the quantization: it cannot be combined with -q, --target-psnr or --target-size");
   struct stat st;
   if (output != "-" && !force && stat(output.c_str(), &st) == 0) fail(output + " exists (use -f to overwrite)");
   const bool progress = opt.verbose || (!quiet && isatty(STDERR_FILENO));
@@ -111,6 +137,14 @@ int main(int argc, char** argv) {
   opt.level_errors = !stats_path.empty();
   EncodeResult res;
   if (!encode_mesh(in, opt, &res, &err)) fail(input + ": " + err);
+  const RateReport& rate = res.rate;
+  if (!rate.reached) {
+    if (!best_effort) fail(input + ": " + rate.message + " (--best-effort writes that file)");
+    std::fprintf(stderr, "nmenc: warning: %s; writing that file (--best-effort)\n", rate.message.c_str());
+  } else if (rate.at_ceiling && !quiet) {
+    std::fprintf(stderr, "nmenc: note: -q %g asks for %.1f dB, above this mesh's ceiling of %.2f dB (%d levels); "
+                 "wrote %.2f dB\n", opt.quality, rate.target, rate.ceiling_psnr, rate.ceiling_levels, rate.psnr);
+  }
 
   if (output == "-") {
     if (std::fwrite(res.bytes.data(), 1, res.bytes.size(), stdout) != res.bytes.size()) fail("write to stdout failed");
@@ -142,15 +176,36 @@ int main(int argc, char** argv) {
     top.str("input", input).str("method", method_name(opt.remesh.method)).integer("bytes", res.bytes.size());
     top.integer("input_vertices", in.mesh.positions.size());
     top.num("bits_per_vertex", 8.0 * res.bytes.size() / in.mesh.positions.size()).num("step", res.step);
-    top.num("param_seconds", in.param_seconds).num("encode_seconds", res.seconds).add("levels", json_array(rows));
+    top.num("param_seconds", in.param_seconds).num("encode_seconds", res.seconds);
+    if (!rate.trials.empty()) {
+      std::vector<std::string> trials;
+      for (const RateTrial& t : rate.trials) {
+        JsonObject o;
+        o.integer("levels", t.levels).num("step", t.step).integer("bytes", t.bytes);
+        if (t.psnr >= 0) o.num("psnr", t.psnr);
+        o.add("probe", t.probe ? "true" : "false");
+        trials.push_back(o.str());
+      }
+      JsonObject rc;
+      rc.str("goal", rate_goal_name(rate.goal)).num("target", rate.target);
+      if (rate.goal == RateGoal::Quality) rc.num("quality", opt.quality).num("aimed_psnr", rate.aimed_psnr);
+      rc.add("reached", rate.reached ? "true" : "false").add("at_ceiling", rate.at_ceiling ? "true" : "false");
+      rc.num("psnr", rate.psnr).integer("levels", rate.levels).num("step", rate.step);
+      rc.num("ceiling_psnr", rate.ceiling_psnr).integer("ceiling_levels", rate.ceiling_levels);
+      rc.integer("vertex_cap", rate.vertex_cap).integer("level_cap", rate.level_cap);
+      rc.integer("trial_count", rate.trials.size()).add("trials", json_array(trials));
+      top.add("rate_control", rc.str());
+    }
+    top.add("levels", json_array(rows));
     FILE* f = std::fopen(stats_path.c_str(), "w");
     if (!f) fail(stats_path + ": cannot open for writing");
     std::fprintf(f, "%s\n", top.str().c_str());
     std::fclose(f);
   }
   if (!quiet && output != "-")
-    std::fprintf(stderr, "nmenc: %s -> %s: %zu bytes, %.3f bits/vertex, %zu levels, %.2fs\n", input.c_str(),
-                 output.c_str(), res.bytes.size(), 8.0 * res.bytes.size() / in.mesh.positions.size(),
-                 res.levels.size() - 1, in.param_seconds + res.seconds);
+    std::fprintf(stderr, "nmenc: %s -> %s: %zu bytes, %.3f bits/vertex, %zu levels, %s%zu trials, %.2fs\n",
+                 input.c_str(), output.c_str(), res.bytes.size(), 8.0 * res.bytes.size() / in.mesh.positions.size(),
+                 res.levels.size() - 1, rate.psnr >= 0 ? (fmt_db(rate.psnr) + ", ").c_str() : "",
+                 rate.trials.size(), in.param_seconds + res.seconds);
   return 0;
 }

@@ -10,8 +10,7 @@
 namespace nmsh {
 
 double step_for_quality(double quality, double diag) {
-  const double q = std::fmin(100.0, std::fmax(0.0, quality));
-  const double psnr = 40.0 + 0.6 * q;
+  const double psnr = nominal_psnr(quality);
   return std::sqrt(12.0) * diag * std::pow(10.0, -psnr / 20.0);
 }
 
@@ -21,12 +20,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// One encode at a fixed step.
-bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, EncodeResult* out,
-               std::string* error) {
+}  // namespace
+
+bool encode_fixed(const PreparedInput& in, const EncodeOptions& opt, int levels, double step, EncodeResult* out,
+                  std::string* error) {
   RemeshOptions ro = opt.remesh;
   ro.vnm_levels = opt.vnm_levels;
   if (opt.format_version == 1) ro.predictor = OddPredictor::Midpoint;
+  ro.levels = levels;
   if (!opt.explicit_steps) {
     // Level l of L gets step * ratio^(L-l): the few coarse coefficients are worth a finer
     // step, since every finer level is predicted from them (bunny, INM, 70 dB: 1.0 ->
@@ -34,15 +35,13 @@ bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, E
     // coarse levels matter more: 0.8 -> 0.7 saves 3-4 % at 70 dB and 5 % at 60 dB on
     // rocker-arm, bunny, armadillo, camelhead, costs up to 1 % at 80 dB; 0.6 is as
     // good at 70 dB and worse at 80.
-    const int L = ro.levels > 0 ? ro.levels
-                                : auto_levels(in.param->base().triangles.size(), in.input().triangles.size());
-    ro.levels = L;
+    const int L = levels;
     ro.step = step;
     ro.level_steps.clear();
     for (int l = 1; l <= L; ++l) ro.level_steps.push_back(step * std::pow(opt.coarse_step_ratio, L - l));
     ro.base_step = ro.level_steps.front();
   }
-  ro.verbose = opt.verbose;
+  ro.verbose = opt.verbose && opt.explicit_steps;  // the controller prints one line per trial instead
   if (!remesh(*in.param, *in.bvh, ro, &out->remesh, error)) return false;
   const Mesh& R = in.input();
   const BBox bb = bounding_box(R.positions);
@@ -57,6 +56,8 @@ bool encode_at(const PreparedInput& in, const EncodeOptions& opt, double step, E
   return true;
 }
 
+namespace {
+
 DistanceOptions distance_options(size_t samples) {
   DistanceOptions d;
   d.samples = samples;
@@ -70,41 +71,16 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
   const double diag = bounding_box(in.input().positions).diagonal();
   // The input side of every measurement (BVH, samples) is prepared once.
   std::unique_ptr<DistanceReference> reference;
-  if (opt.target_psnr > 0 || opt.level_errors)
+  const bool controlled = !opt.explicit_steps && (!opt.fixed_quality || opt.target_psnr > 0 || opt.target_size > 0);
+  if (controlled || opt.level_errors)
     reference = std::make_unique<DistanceReference>(in.input(), distance_options(opt.distance_samples));
-  if (opt.target_psnr > 0 || opt.target_size > 0) {
-    // Bisection on quality: PSNR and size both grow monotonically with it (up to noise).
-    double lo = 0, hi = 100;
-    EncodeResult best;
-    bool have = false;
-    for (int it = 0; it < 9; ++it) {
-      const double q = 0.5 * (lo + hi);
-      EncodeResult trial;
-      if (!encode_at(in, opt, step_for_quality(q, diag), &trial, error)) return false;
-      ++out->searches;
-      bool ok;
-      if (opt.target_psnr > 0) {
-        trial.psnr = reference->measure(trial.remesh.levels.back()).psnr;
-        ok = trial.psnr >= opt.target_psnr;
-        if (ok && (!have || trial.bytes.size() < best.bytes.size())) { best = std::move(trial); have = true; }
-        (ok ? hi : lo) = q;
-      } else {
-        ok = trial.bytes.size() <= opt.target_size;
-        if (ok && (!have || trial.bytes.size() > best.bytes.size())) { best = std::move(trial); have = true; }
-        (ok ? lo : hi) = q;
-      }
-      if (opt.verbose) std::fprintf(stderr, "search: q %.2f -> %zu bytes%s\n", q, best.bytes.size(), ok ? " (ok)" : "");
-    }
-    if (!have) {
-      // Target out of reach: the closest end of the quality range.
-      if (!encode_at(in, opt, step_for_quality(opt.target_psnr > 0 ? 100 : 0, diag), &best, error)) return false;
-      ++out->searches;
-    }
-    const int searches = out->searches;
-    *out = std::move(best);
-    out->searches = searches;
-  } else if (!encode_at(in, opt, step_for_quality(opt.quality, diag), out, error)) {
-    return false;
+  if (controlled) {
+    if (!run_rate_control(in, opt, *reference, out, error)) return false;
+  } else {
+    const int L = opt.remesh.levels > 0
+                      ? opt.remesh.levels
+                      : auto_levels(in.param->base().triangles.size(), in.input().triangles.size());
+    if (!encode_fixed(in, opt, L, step_for_quality(opt.quality, diag), out, error)) return false;
   }
 
   // Per-level figures.

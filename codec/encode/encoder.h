@@ -1,28 +1,34 @@
 // The encoder: prepared input -> remeshed, quantized (closed loop) pyramid -> .nmsh bytes.
-// Quality is one knob (-q 0..100, as in cwebp), or a target PSNR / size found by search,
-// or expert overrides of the remesher's steps.
+// What the user asks for is one of three goals (-q, a target PSNR, a target size); the
+// rate controller (codec/encode/rate_control.h) turns it into a level count and a
+// quantization step. Experts may fix the steps instead.
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "codec/encode/pipeline.h"
+#include "codec/encode/rate_control.h"
 #include "codec/encode/stream_writer.h"
 #include "codec/remesh/remesher.h"
 
 namespace nmsh {
 
 struct EncodeOptions {
-  RemeshOptions remesh;       // method, levels, aperture; steps are set from quality unless
-  bool explicit_steps = false;  // explicit_steps (remesh.step / level_steps used as given)
-  double quality = 75;        // 0..100
+  RemeshOptions remesh;       // method, levels (0: the controller chooses), aperture; steps are
+  bool explicit_steps = false;  // set by the controller unless explicit_steps (remesh.step used as given)
+  double quality = 75;        // 0..100: nominal PSNR nominal_psnr(quality), delivered by the controller
+  // Fixed mapping, no controller: auto_levels() levels (or remesh.levels) and the step
+  // step_for_quality(quality): one encode. The benchmark's oracle grid uses it.
+  bool fixed_quality = false;
   double coarse_step_ratio = 0.7;  // step of level l = finest step * ratio^(L - l)
   // VNM on the finest N levels only, INM below (0: every level, as in the paper).
   // Horse, 70 / 78 dB: every level 1.17 / 2.60 bits per vertex, finest only 1.11 / 2.28.
   int vnm_levels = 1;
-  double target_psnr = 0;     // > 0: search the step that reaches this PSNR (dB)
-  uint64_t target_size = 0;   // > 0: search the finest quality within this many bytes
-  size_t distance_samples = 200000;  // for target searches and per-level stats
+  double target_psnr = 0;     // > 0: the smallest file reaching this PSNR (dB)
+  uint64_t target_size = 0;   // > 0: the highest-PSNR file within this many bytes
+  uint64_t max_vertices = 0;  // finest level at most this many vertices (0: automatic, see rate_control.h)
+  size_t distance_samples = 200000;  // for the controller's measurements and per-level stats
   bool level_errors = false;  // measure every level against the input (stats)
   int format_version = 2;     // 1: for old decoders (forces the midpoint predictor)
   bool verbose = false;
@@ -44,14 +50,22 @@ struct EncodeResult {
   std::vector<EncodeLevelStats> levels;
   double step = 0;         // finest-level quantization step (model units)
   double psnr = -1;        // finest level vs input, when measured
-  int searches = 0;        // encodes run by a target search
+  RateReport rate;         // what the controller tried and chose (empty under fixed steps)
   double seconds = 0;
 };
 
-// Quantization step for a quality in [0, 100]: q maps linearly to a nominal PSNR of
-// 40..100 dB, and the step to the uniform-quantizer noise of that PSNR.
+// Quantization step for a quality in [0, 100] under the fixed mapping: q maps linearly to
+// a nominal PSNR of 40..100 dB, and the step to the uniform-quantizer noise of that PSNR.
 double step_for_quality(double quality, double diag);
 
+// One encode at `levels` levels with finest step `step` (coarser levels get finer steps,
+// coarse_step_ratio); opt's goal fields are ignored.
+bool encode_fixed(const PreparedInput& in, const EncodeOptions& opt, int levels, double step, EncodeResult* out,
+                  std::string* error);
+
+// The whole encode: the controller's choice for opt's goal (or the fixed mapping / explicit
+// steps), then per-level figures. A goal out of reach is not an error: out->rate.reached
+// is false and out holds the closest file (the highest PSNR, or the smallest size).
 bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult* out, std::string* error);
 
 }  // namespace nmsh

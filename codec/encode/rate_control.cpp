@@ -1,0 +1,451 @@
+#include "codec/encode/rate_control.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <set>
+#include <utility>
+
+#include "codec/encode/encoder.h"
+#include "codec/geometry/distance.h"
+
+namespace nmsh {
+
+const char* rate_goal_name(RateGoal g) {
+  switch (g) {
+    case RateGoal::Quality: return "quality";
+    case RateGoal::Psnr: return "psnr";
+    case RateGoal::Size: return "size";
+  }
+  return "?";
+}
+
+double nominal_psnr(double quality) { return 40.0 + 0.6 * std::fmin(100.0, std::fmax(0.0, quality)); }
+
+uint64_t finest_vertices(uint64_t V, uint64_t E, uint64_t F, int levels) {
+  const uint64_t kBig = uint64_t(1) << 60;
+  for (int l = 0; l < levels && V < kBig; ++l) {
+    V += E;
+    E = 2 * E + 3 * F;
+    F *= 4;
+  }
+  return std::min(V, kBig);
+}
+
+namespace {
+
+// Nominal PSNR of a step (the uniform quantizer's noise, as step_for_quality) and back.
+double nominal_of_step(double step, double diag) { return 20.0 * std::log10(std::sqrt(12.0) * diag / step); }
+double step_of_nominal(double psnr, double diag) { return std::sqrt(12.0) * diag * std::pow(10.0, -psnr / 20.0); }
+double mse_of(double psnr) { return std::pow(10.0, -psnr / 10.0); }  // relative to diag^2
+double psnr_of(double mse) { return -10.0 * std::log10(mse); }
+
+constexpr double kProbeNominal = 100;   // ceiling probes: step of a nominal 100 dB
+constexpr double kCoarsestNominal = 30; // no step coarser than a nominal 30 dB
+constexpr double kPriorA = 71;          // quantizer PSNR at a nominal 64 dB (igea 74, spot 68, fandisk 72)
+constexpr int kMaxTrials = 14;          // whole search, probes included
+constexpr int kMaxStepTrials = 5;       // per level count and goal
+
+using ResultPtr = std::shared_ptr<EncodeResult>;
+
+class Controller {
+ public:
+  Controller(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& ref)
+      : in_(in), opt_(opt), ref_(ref), diag_(ref.diagonal()) {}
+
+  bool run(EncodeResult* out, std::string* error);
+
+ private:
+  const PreparedInput& in_;
+  const EncodeOptions& opt_;
+  const DistanceReference& ref_;
+  const double diag_;
+  RateReport rep_;
+  int min_levels_ = 1, max_levels_ = 1;
+  std::map<int, double> ceiling_;  // PSNR of a probe at L levels
+  std::map<int, double> lower_;    // lower bounds on the ceiling of L from longer probes' levels
+  std::set<int> failed_;           // level counts whose remesh failed
+  std::vector<uint64_t> finest_;   // finest-level vertices of L levels, L = 0..11
+  std::string last_error_;
+  // Kept results: the goal's best so far and the fallback when the goal is out of reach
+  // (highest PSNR; for size goals the smallest file).
+  ResultPtr best_, fallback_;
+  RateTrial best_t_, fallback_t_;
+  double aim_ = 0;  // quality: the PSNR aimed at
+
+  double bound(int L) const {
+    double b = -1;
+    if (auto it = ceiling_.find(L); it != ceiling_.end()) b = std::max(b, it->second);
+    if (auto it = lower_.find(L); it != lower_.end()) b = std::max(b, it->second);
+    return b;
+  }
+  bool limits(std::string* error);
+  int start_level() const;
+  ResultPtr trial(int L, double step, bool probe, bool measure);
+  void offer(const RateTrial& t, const ResultPtr& r);
+  bool probe(int L);
+  int choose_levels(double psnr) const;
+  int best_ceiling_level() const;
+  void search_psnr(int L, double aim, double lo, double hi);
+  bool search_size(int L, uint64_t budget);
+  bool psnr_goal(std::string* error);
+  bool size_goal(std::string* error);
+};
+
+bool Controller::limits(std::string* error) {
+  const Mesh& base = in_.param->base();
+  std::set<std::pair<uint32_t, uint32_t>> edges;
+  for (const Tri& t : base.triangles)
+    for (int k = 0; k < 3; ++k) edges.insert(std::minmax(t[k], t[(k + 1) % 3]));
+  const uint64_t V = base.positions.size(), E = edges.size(), F = base.triangles.size();
+  for (int l = 0; l < 12; ++l) finest_.push_back(finest_vertices(V, E, F, l));
+  const uint64_t in_v = in_.mesh.positions.size();
+  rep_.vertex_cap = opt_.max_vertices > 0 ? opt_.max_vertices : std::max<uint64_t>(4 * in_v, kMinVertexCap);
+  int cap = 0;
+  for (int L = 1; L <= 10 && finest_vertices(V, E, F, L) <= std::min<uint64_t>(rep_.vertex_cap, 1u << 28); ++L) cap = L;
+  rep_.level_cap = cap;
+  if (opt_.remesh.levels > 0) {
+    if (opt_.max_vertices > 0 && opt_.remesh.levels > cap) {
+      *error = "--levels " + std::to_string(opt_.remesh.levels) + " gives " +
+               std::to_string(finest_vertices(V, E, F, opt_.remesh.levels)) + " vertices, above --max-vertices " +
+               std::to_string(opt_.max_vertices);
+      return false;
+    }
+    min_levels_ = max_levels_ = opt_.remesh.levels;
+    return true;
+  }
+  if (cap < 1) {
+    *error = "--max-vertices " + std::to_string(rep_.vertex_cap) + " is below the " +
+             std::to_string(finest_vertices(V, E, F, 1)) + " vertices of one level over this base mesh";
+    return false;
+  }
+  min_levels_ = 1;
+  max_levels_ = cap;
+  return true;
+}
+
+ResultPtr Controller::trial(int L, double step, bool probe, bool measure) {
+  if (failed_.count(L) || static_cast<int>(rep_.trials.size()) >= kMaxTrials) return nullptr;
+  auto r = std::make_shared<EncodeResult>();
+  std::string err;
+  if (!encode_fixed(in_, opt_, L, step, r.get(), &err)) {
+    failed_.insert(L);
+    last_error_ = err;
+    if (opt_.verbose) std::fprintf(stderr, "nmenc: rate: %d levels failed: %s\n", L, err.c_str());
+    return nullptr;
+  }
+  RateTrial t;
+  t.levels = L;
+  t.step = r->step;
+  t.bytes = r->bytes.size();
+  t.probe = probe;
+  if (measure) t.psnr = r->psnr = ref_.measure(r->remesh.levels.back()).psnr;
+  if (probe) {
+    ceiling_[L] = t.psnr;
+    // Level k of this pyramid is a k-level stream at a finer step than any trial would use.
+    for (int k = 1; k < L; ++k) lower_[k] = std::max(bound(k), ref_.measure(r->remesh.levels[k]).psnr);
+  }
+  rep_.trials.push_back(t);
+  if (opt_.verbose) {
+    char p[32] = "PSNR not measured";
+    if (t.psnr >= 0) std::snprintf(p, sizeof p, "%.2f dB", t.psnr);
+    std::fprintf(stderr, "nmenc: rate: trial %zu%s: %d levels, step %.3g (nominal %.1f dB): %llu bytes, %s\n",
+                 rep_.trials.size(), probe ? " (ceiling probe)" : "", L, t.step, nominal_of_step(t.step, diag_),
+                 static_cast<unsigned long long>(t.bytes), p);
+  }
+  offer(t, r);
+  return r;
+}
+
+void Controller::offer(const RateTrial& t, const ResultPtr& r) {
+  auto take = [&](ResultPtr* slot, RateTrial* st) {
+    *slot = r;
+    *st = t;
+  };
+  switch (rep_.goal) {
+    case RateGoal::Quality:
+      if (!t.probe && t.psnr >= 0 && (!best_ || std::fabs(t.psnr - aim_) < std::fabs(best_t_.psnr - aim_)))
+        take(&best_, &best_t_);
+      if (t.psnr >= 0 && (!fallback_ || t.psnr > fallback_t_.psnr)) take(&fallback_, &fallback_t_);
+      break;
+    case RateGoal::Psnr:
+      if (t.psnr >= rep_.target && (!best_ || t.bytes < best_t_.bytes)) take(&best_, &best_t_);
+      if (t.psnr >= 0 && (!fallback_ || t.psnr > fallback_t_.psnr)) take(&fallback_, &fallback_t_);
+      break;
+    case RateGoal::Size:
+      if (t.bytes <= rep_.target && t.psnr >= 0 && (!best_ || t.psnr > best_t_.psnr)) take(&best_, &best_t_);
+      if (!fallback_ || t.bytes < fallback_t_.bytes) take(&fallback_, &fallback_t_);
+      break;
+  }
+}
+
+bool Controller::probe(int L) {
+  if (ceiling_.count(L)) return true;
+  return trial(L, step_of_nominal(kProbeNominal, diag_), true, true) != nullptr;
+}
+
+// The fewest levels whose (bound on the) ceiling clears `psnr` by the margin; -1 if none.
+int Controller::choose_levels(double psnr) const {
+  for (int L = min_levels_; L <= max_levels_; ++L)
+    if (!failed_.count(L) && bound(L) >= psnr + kLevelMargin) return L;
+  return -1;
+}
+
+int Controller::best_ceiling_level() const {
+  int best = -1;
+  for (int L = min_levels_; L <= max_levels_; ++L)
+    if (!failed_.count(L) && bound(L) >= 0 && (best < 0 || bound(L) > bound(best))) best = L;
+  return best;
+}
+
+// Trials at L until one lands in [lo, hi] (aiming at `aim`) or the budget is spent.
+void Controller::search_psnr(int L, double aim, double lo, double hi) {
+  const double mse_c = bound(L) >= 0 ? mse_of(bound(L)) : 0;
+  const double s_min = step_of_nominal(kProbeNominal, diag_), s_max = step_of_nominal(kCoarsestNominal, diag_);
+  double A = kPriorA;
+  std::vector<std::pair<double, double>> pts;  // (log10 step, PSNR)
+  auto model_step = [&](double psnr) {
+    const double mse_t = mse_of(psnr);
+    const double mse_q = std::max(mse_t - mse_c, 0.1 * mse_t);
+    return step_of_nominal(64 + (psnr_of(mse_q) - A) / kModelSlope, diag_);
+  };
+  for (int it = 0; it < kMaxStepTrials; ++it) {
+    double ls = std::log10(model_step(aim));
+    // Bracketed: regula falsi between the nearest points on either side.
+    const std::pair<double, double>*above = nullptr, *below = nullptr;  // p > hi (fine side), p < lo
+    for (const auto& p : pts) {
+      if (p.second > hi && (!above || p.first > above->first)) above = &p;
+      if (p.second < lo && (!below || p.first < below->first)) below = &p;
+    }
+    if (above && below) {
+      double t = (aim - below->second) / (above->second - below->second);
+      t = std::clamp(t, 0.15, 0.85);
+      ls = below->first + t * (above->first - below->first);
+    } else if (above) {
+      ls = std::max(ls, above->first + 0.01);  // coarser than a step that overshot
+    } else if (below) {
+      ls = std::min(ls, below->first - 0.01);  // finer than a step that fell short
+    }
+    ls = std::clamp(ls, std::log10(s_min), std::log10(s_max));
+    bool repeat = false;
+    for (const auto& p : pts) repeat |= std::fabs(p.first - ls) < 0.002;
+    if (repeat) break;
+    const ResultPtr r = trial(L, std::pow(10.0, ls), false, true);
+    if (!r) break;
+    const double p = r->psnr;
+    pts.push_back({std::log10(r->step), p});
+    if (p >= lo && p <= hi) break;
+    // Recalibrate the quantizer model on the trial nearest the aim.
+    const auto* near = &pts.front();
+    for (const auto& q : pts)
+      if (std::fabs(q.second - aim) < std::fabs(near->second - aim)) near = &q;
+    const double mse = mse_of(near->second);
+    const double pq = psnr_of(std::max(mse - mse_c, 0.1 * mse));
+    A = pq - kModelSlope * (nominal_of_step(std::pow(10.0, near->first), diag_) - 64);
+  }
+}
+
+// Trials at L until the file is within [0.95, 1] x budget; then measures the largest
+// file within budget. False if no file at L fits.
+bool Controller::search_size(int L, uint64_t budget) {
+  const double s_min = step_of_nominal(kProbeNominal, diag_), s_max = step_of_nominal(kCoarsestNominal, diag_);
+  std::vector<std::pair<double, double>> pts;  // (log10 step, log10 bytes)
+  ResultPtr fit;
+  double fit_ls = 0;
+  const double want = std::log10(0.97 * double(budget));
+  for (int it = 0; it < kMaxStepTrials + 1; ++it) {
+    double ls;
+    if (pts.empty()) {
+      ls = std::log10(step_of_nominal(64, diag_));
+    } else {
+      const std::pair<double, double>*big = nullptr, *small = nullptr;  // over budget (fine side), within it
+      for (const auto& p : pts) {
+        if (p.second > std::log10(double(budget)) && (!big || p.first > big->first)) big = &p;
+        if (p.second <= std::log10(double(budget)) && (!small || p.first < small->first)) small = &p;
+      }
+      if (big && small) {
+        double t = (want - small->second) / (big->second - small->second);
+        t = std::clamp(t, 0.15, 0.85);
+        ls = small->first + t * (big->first - small->first);
+      } else {
+        // One side only: the secant through the last two trials, else bytes ~ step^-0.8
+        // (igea 5 levels, nominal 64 -> 76 dB: x3.06).
+        const auto& p = big ? *big : *small;
+        double slope = -0.8;
+        if (pts.size() >= 2) {
+          const auto &a = pts[pts.size() - 2], &b = pts.back();
+          if (std::fabs(a.first - b.first) > 1e-6) slope = std::clamp((b.second - a.second) / (b.first - a.first), -2.0, -0.2);
+        }
+        ls = p.first + (want - p.second) / slope;
+        ls = big ? std::max(ls, p.first + 0.02) : std::min(ls, p.first - 0.01);
+      }
+    }
+    ls = std::clamp(ls, std::log10(s_min), std::log10(s_max));
+    bool repeat = false;
+    for (const auto& p : pts) repeat |= std::fabs(p.first - ls) < 0.002;
+    if (repeat) break;
+    const ResultPtr r = trial(L, std::pow(10.0, ls), false, false);
+    if (!r) break;
+    pts.push_back({std::log10(r->step), std::log10(double(r->bytes.size()))});
+    if (r->bytes.size() <= budget && (!fit || r->bytes.size() > fit->bytes.size())) {
+      fit = r;
+      fit_ls = pts.back().first;
+    }
+    if (r->bytes.size() <= budget && r->bytes.size() >= 0.94 * double(budget)) break;
+  }
+  if (!fit) return false;
+  // The kept file gets its PSNR now (size trials are not measured one by one).
+  fit->psnr = ref_.measure(fit->remesh.levels.back()).psnr;
+  for (RateTrial& t : rep_.trials)
+    if (t.levels == L && std::fabs(std::log10(t.step) - fit_ls) < 1e-12 && !t.probe) t.psnr = fit->psnr;
+  RateTrial t;
+  t.levels = L;
+  t.step = fit->step;
+  t.bytes = fit->bytes.size();
+  t.psnr = fit->psnr;
+  offer(t, fit);
+  if (opt_.verbose)
+    std::fprintf(stderr, "nmenc: rate: %d levels: best within %llu bytes: %zu bytes, %.2f dB\n", L,
+                 static_cast<unsigned long long>(budget), fit->bytes.size(), fit->psnr);
+  return true;
+}
+
+// The first probe: the most levels whose finest level has at most twice the input's
+// vertices (and at most kProbeStartVertices).
+int Controller::start_level() const {
+  int L = min_levels_;
+  const uint64_t limit = std::min<uint64_t>(2 * in_.mesh.positions.size(), kProbeStartVertices);
+  for (int l = min_levels_; l <= max_levels_; ++l)
+    if (finest_[l] <= limit) L = l;
+  return L;
+}
+
+bool Controller::psnr_goal(std::string* error) {
+  const double P = rep_.goal == RateGoal::Psnr ? rep_.target : nominal_psnr(opt_.quality);
+  // Probes: from the level count of about the input's size, upward while the target
+  // needs more and a level still gains.
+  int top = start_level();
+  while (!probe(top) && top > min_levels_) --top;  // a failed remesh: try fewer levels
+  if (ceiling_.empty()) {
+    *error = last_error_.empty() ? "no level count could be encoded" : last_error_;
+    return false;
+  }
+  while (choose_levels(P) < 0 && top < max_levels_) {
+    const double gain = bound(top) - (top > min_levels_ ? bound(top - 1) : -1e9);
+    if (gain < 0.5) break;  // one more level did not help: the remesh is the limit
+    if (!probe(top + 1)) break;
+    ++top;
+  }
+  int L = choose_levels(P);
+  if (L < 0) {
+    // Out of reach with margin: the level count with the highest ceiling, probed itself if
+    // only a longer probe's level bounds it.
+    L = best_ceiling_level();
+    if (!ceiling_.count(L) && probe(L)) L = best_ceiling_level();
+  }
+  const double C = bound(L);
+  rep_.ceiling_psnr = fallback_t_.psnr;
+  rep_.ceiling_levels = fallback_t_.levels;
+  rep_.ceiling_step = fallback_t_.step;
+  if (rep_.goal == RateGoal::Quality) {
+    aim_ = P;
+    if (P > C - kCeilingBackoff) {
+      aim_ = C - kCeilingBackoff;
+      rep_.at_ceiling = true;
+    }
+    rep_.aimed_psnr = aim_;
+    search_psnr(L, aim_, aim_ - kQualityTolerance, aim_ + kQualityTolerance);
+    if (!best_) {  // no trial besides probes (budget spent): the closest probe
+      best_ = fallback_;
+      best_t_ = fallback_t_;
+    }
+  } else {
+    rep_.aimed_psnr = P;
+    if (fallback_t_.psnr >= P && !(best_ && best_t_.psnr <= P + kPsnrOvershoot))
+      search_psnr(L, P + 0.35 * kPsnrOvershoot, P, P + kPsnrOvershoot);
+    if (!best_) {
+      char b[256];
+      std::snprintf(b, sizeof b, "cannot reach %.2f dB: the highest PSNR reached is %.2f dB (%d level%s, step %.3g)", P,
+                    rep_.ceiling_psnr, rep_.ceiling_levels, rep_.ceiling_levels == 1 ? "" : "s", rep_.ceiling_step);
+      rep_.message = b;
+      rep_.reached = false;
+    }
+  }
+  return true;
+}
+
+bool Controller::size_goal(std::string* error) {
+  const uint64_t B = static_cast<uint64_t>(rep_.target);
+  int L = start_level();
+  while (!probe(L) && L > min_levels_) --L;
+  if (ceiling_.empty()) {
+    *error = last_error_.empty() ? "no level count could be encoded" : last_error_;
+    return false;
+  }
+  // Fewer levels until something fits.
+  bool fits = search_size(L, B);
+  while (!fits && L > min_levels_) fits = search_size(--L, B);
+  if (fits) {
+    // The level count the PSNR reached would pick: fewer levels if one clears it with
+    // margin, one more if this one is near its ceiling.
+    const double p = best_t_.psnr;
+    const int want = choose_levels(p);
+    if (want >= 0 && want < L) search_size(want, B);
+    else if (want < 0 && L < max_levels_ && bound(L) < p + kLevelMargin) search_size(L + 1, B);
+  }
+  rep_.ceiling_psnr = -1;
+  for (const RateTrial& t : rep_.trials)
+    if (t.psnr > rep_.ceiling_psnr) {
+      rep_.ceiling_psnr = t.psnr;
+      rep_.ceiling_levels = t.levels;
+      rep_.ceiling_step = t.step;
+    }
+  if (!best_) {
+    char b[200];
+    std::snprintf(b, sizeof b, "cannot fit in %llu bytes: the smallest file is %llu bytes (%d level%s, step %.3g)",
+                  static_cast<unsigned long long>(B), static_cast<unsigned long long>(fallback_t_.bytes),
+                  fallback_t_.levels, fallback_t_.levels == 1 ? "" : "s", fallback_t_.step);
+    rep_.message = b;
+    rep_.reached = false;
+  }
+  return true;
+}
+
+bool Controller::run(EncodeResult* out, std::string* error) {
+  rep_.goal = opt_.target_psnr > 0 ? RateGoal::Psnr : opt_.target_size > 0 ? RateGoal::Size : RateGoal::Quality;
+  rep_.target = rep_.goal == RateGoal::Psnr   ? opt_.target_psnr
+                : rep_.goal == RateGoal::Size ? double(opt_.target_size)
+                                              : nominal_psnr(opt_.quality);
+  if (!limits(error)) return false;
+  if (!(rep_.goal == RateGoal::Size ? size_goal(error) : psnr_goal(error))) return false;
+  const ResultPtr& chosen = best_ ? best_ : fallback_;
+  const RateTrial& t = best_ ? best_t_ : fallback_t_;
+  if (!chosen) {
+    *error = last_error_.empty() ? "rate control found no file" : last_error_;
+    return false;
+  }
+  rep_.levels = t.levels;
+  rep_.step = t.step;
+  rep_.psnr = chosen->psnr;
+  RateReport rep = std::move(rep_);
+  *out = std::move(*chosen);
+  out->rate = std::move(rep);
+  if (opt_.verbose)
+    std::fprintf(stderr, "nmenc: rate: %s %.6g -> %d levels, step %.3g, %zu bytes, %.2f dB after %zu trials%s\n",
+                 rate_goal_name(out->rate.goal), out->rate.target, out->rate.levels, out->rate.step, out->bytes.size(),
+                 out->rate.psnr, out->rate.trials.size(),
+                 out->rate.at_ceiling ? " (at the mesh's ceiling)" : out->rate.reached ? "" : " (goal out of reach)");
+  return true;
+}
+
+}  // namespace
+
+bool run_rate_control(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
+                      EncodeResult* out, std::string* error) {
+  Controller c(in, opt, reference);
+  return c.run(out, error);
+}
+
+}  // namespace nmsh

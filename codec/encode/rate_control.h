@@ -1,0 +1,88 @@
+// Rate control: the one controller behind nmenc's -q, --target-psnr and --target-size.
+//
+// It chooses the level count together with the finest quantization step:
+//   1. Ceiling probes. The remesh error of L levels caps the PSNR whatever the step, so the
+//      controller first encodes at a very fine step ("probe") at the level count whose finest
+//      level is about the input's vertex count (at most kProbeStartVertices), and measures
+//      every level of that pyramid: level k of an L-level probe is a k-level stream at a
+//      still finer step, so one probe bounds the ceiling of every k <= L from below. It
+//      probes one level more while the target needs more and the ceiling still rises (it
+//      stops when a level gains nothing: the remesh is the limit, e.g. a broken one).
+//   2. Level count: the fewest levels whose ceiling clears the target by kLevelMargin dB
+//      (below that the step has to be very fine and the file is larger than with one more
+//      level), within the vertex cap; none: the level count with the highest ceiling.
+//   3. Step: estimated from a model (remesh MSE + quantizer MSE, the quantizer's PSNR
+//      rising kModelSlope dB per nominal dB), then corrected by measured trials (model
+//      recalibrated on the nearest trial, regula falsi once the target is bracketed).
+// The encoder is closed loop: the pierce points of level l+1 depend on the quantized level
+// l, so the step changes the remesh and every trial is a remesh. What trials share is the
+// parameterization, the BVH over the input and the distance reference (its samples and
+// BVH), all built once.
+//
+// Goals. Quality q: nominal PSNR 40 + 0.6 q dB, delivered within kQualityTolerance, or
+// the ceiling setting when the mesh cannot reach it (the same file for every q above the
+// ceiling, so raising q never adds bytes for nothing). Target PSNR: the smallest file at or
+// above it (aiming within kPsnrOvershoot). Target size: the highest-PSNR file
+// within the size.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace nmsh {
+
+struct PreparedInput;
+struct EncodeOptions;
+struct EncodeResult;
+class DistanceReference;
+
+enum class RateGoal { Quality, Psnr, Size };
+const char* rate_goal_name(RateGoal g);
+
+constexpr double kLevelMargin = 6.0;        // dB a level's ceiling must clear the target by
+constexpr double kModelSlope = 0.78;        // quantizer PSNR per nominal dB (igea, spot, fandisk)
+constexpr double kQualityTolerance = 0.5;   // -q: accepted within +-this of the nominal PSNR
+constexpr double kPsnrOvershoot = 1.0;      // --target-psnr: accepted up to this above the target
+                                            // (PSNR against step is noisy by ~0.5 dB: fandisk)
+constexpr double kCeilingBackoff = 0.5;     // -q above the ceiling aims this far below it
+constexpr uint64_t kProbeStartVertices = 250000;  // first probe's finest level at most this
+constexpr uint64_t kMinVertexCap = 65536;   // automatic cap: max(4 x input vertices, this)
+
+// Nominal PSNR of quality q (0..100): 40 + 0.6 q dB.
+double nominal_psnr(double quality);
+
+struct RateTrial {
+  int levels = 0;
+  double step = 0;        // finest-level step, model units
+  uint64_t bytes = 0;
+  double psnr = -1;       // finest level vs the input; -1: not measured (size trials)
+  bool probe = false;     // a ceiling probe
+};
+
+struct RateReport {
+  RateGoal goal = RateGoal::Quality;
+  double target = 0;        // dB (nominal for quality) or bytes
+  double aimed_psnr = 0;    // quality: the PSNR aimed at (nominal, or below the ceiling)
+  bool reached = true;      // false: the goal is out of reach and the result is the closest file
+  bool at_ceiling = false;  // quality: the nominal PSNR is above what the mesh reaches
+  double ceiling_psnr = -1; // highest PSNR measured, and the setting that gave it
+  int ceiling_levels = 0;
+  double ceiling_step = 0;
+  int level_cap = 0;        // most levels under the vertex cap
+  uint64_t vertex_cap = 0;
+  int levels = 0;           // chosen
+  double step = 0;
+  double psnr = -1;
+  std::vector<RateTrial> trials;  // in order; probes first
+  std::string message;      // why the goal is out of reach (one line), empty if reached
+};
+
+// Finest-level vertex count of an L-level pyramid over a base with these counts.
+uint64_t finest_vertices(uint64_t base_vertices, uint64_t base_edges, uint64_t base_triangles, int levels);
+
+// Runs the controller for opt's goal (target_psnr > 0, target_size > 0, else quality).
+// opt.remesh.levels > 0 fixes the level count. False only on a failed encode.
+bool run_rate_control(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
+                      EncodeResult* out, std::string* error);
+
+}  // namespace nmsh
