@@ -1,7 +1,10 @@
 // nmbench: rate-distortion and speed of nmsh against Draco on a set of meshes.
 //
-// Per mesh: nmsh at a levels x quality grid (parameterized once, encoded per setting) and
-// Draco (positions only) at several quantization bits and compression levels. Every decoded
+// Per mesh: nmsh as a user gets it (nmenc's rate controller at a sweep of --target-psnr:
+// the headline curve), nmsh at a levels x quality grid under the fixed quality mapping (the
+// "oracle": its lower envelope picks the best setting per PSNR after the fact, which no user
+// gets; parameterized once per mesh for both) and Draco (positions only) at several
+// quantization bits and compression levels. Every decoded
 // mesh is measured against the original input with the project distance (one prepared
 // DistanceReference per mesh, so both codecs get identical sampling). Writes one CSV/JSON row
 // per (mesh, codec, setting), a per-mesh summary (BD-rate, size ratios at equal PSNR, speed
@@ -41,6 +44,7 @@ namespace {
 // q50, so the grid is denser at low qualities; Draco gets qp 6 and 7 beyond the required
 // 8..16 so that both curves share a PSNR range at all.
 const char* kDefaultQualities = "0,10,20,30,40,50,60,75,90";
+const char* kDefaultTargets = "55,60,65,70,75,80,85";
 const char* kDefaultLevels = "auto-1,auto";
 const char* kDefaultDracoBits = "6,7,8,9,10,11,12,14,16";
 const char* kDefaultDracoLevels = "10,7";
@@ -62,23 +66,25 @@ void usage() {
       "repository), else corpus/.\n\n"
       "  --out DIR          output folder (default nmbench-out): results.csv/.json,\n"
       "                     summary.csv/.json, summary.md, MESH.svg\n"
-      "  --rates LIST       nmsh qualities 0..100 (default %s)\n"
-      "  --levels LIST      nmsh refinement levels: numbers or auto, auto-K, auto+K\n"
-      "                     (default %s; auto = finest level about the input's triangles)\n"
+      "  --targets LIST     nmenc --target-psnr sweep, dB: the headline curve (default %s)\n"
+      "  --rates LIST       oracle grid: qualities 0..100 under the fixed mapping (default %s)\n"
+      "  --levels LIST      oracle grid: refinement levels, numbers or auto, auto-K, auto+K\n"
+      "                     (default %s; auto = finest level about the input's triangles;\n"
+      "                     none = no oracle grid)\n"
       "  --method M         nmsh remesher inm | vnm | vvm (default vnm)\n"
       "  --draco-qp LIST    Draco position quantization bits (default %s)\n"
       "  --draco-cl LIST    Draco compression levels (default %s; the first is the BD-rate reference)\n"
       "  --runs N           timing runs per setting, median reported (default %d)\n"
       "  --samples N        distance area samples per surface (default %zu)\n"
-      "  --quick            smoke run: qualities 30,80, levels auto, Draco qp 8,11,14 at cl 10,\n"
-      "                     1 run, 50000 samples (explicit options still win)\n"
+      "  --quick            smoke run: targets 60,70, qualities 30,80, levels auto, Draco qp\n"
+      "                     8,11,14 at cl 10, 1 run, 50000 samples (explicit options still win)\n"
       "  --no-svg           do not write plots\n"
       "  --from-csv FILE    no measuring: rebuild summaries, tables and plots from an earlier\n"
       "                     results.csv (parameterization times are not in it)\n"
       "  -v, --verbose      more progress (per-setting timings)\n"
       "  --quiet            no progress on stderr (progress is on by default: runs are long)\n"
       "  -h, --help         this help\n",
-      kDefaultQualities, kDefaultLevels, kDefaultDracoBits, kDefaultDracoLevels, kDefaultRuns, kDefaultSamples);
+      kDefaultTargets, kDefaultQualities, kDefaultLevels, kDefaultDracoBits, kDefaultDracoLevels, kDefaultRuns, kDefaultSamples);
 }
 
 std::vector<std::string> split(const std::string& s) {
@@ -108,6 +114,7 @@ struct LevelSpec {
 
 std::vector<LevelSpec> level_list(const std::string& v) {
   std::vector<LevelSpec> out;
+  if (v == "none") return out;
   for (const std::string& t : split(v)) {
     LevelSpec s;
     s.text = t;
@@ -124,7 +131,7 @@ std::vector<LevelSpec> level_list(const std::string& v) {
     }
     out.push_back(s);
   }
-  if (out.empty()) fail("--levels needs a list");
+  if (out.empty()) fail("--levels needs a list (or none)");
   return out;
 }
 
@@ -201,11 +208,18 @@ struct MeshSummary {
   double read_s = NAN, param_s = NAN;
   size_t base_vertices = 0;
   int auto_levels = -1;
+  // Headline: nmenc's own choices (codec nmsh-auto) vs Draco.
   BdRate bd, bd_pw, bd_cl2;           // nmsh vs Draco at the reference cl (cubic, piecewise), vs the second cl
   BdRate bd_qp8;                      // vs the reference cl at qp >= 8 only (the settings)
   double kg_bpv[4] = {NAN, NAN, NAN, NAN};  // nmsh bits/vertex at the K&G anchor PSNRs
   double ratio[3] = {NAN, NAN, NAN};  // nmsh / Draco(ref cl) bytes at kEqualPsnr
   double nmsh_psnr_lo = NAN, nmsh_psnr_hi = NAN, draco_psnr_lo = NAN, draco_psnr_hi = NAN;
+  int targets = 0, targets_reached = 0;  // --target-psnr sweep
+  double ceiling = NAN;               // highest PSNR the controller reported (from out-of-reach targets)
+  // The oracle: lower envelope of the level x quality grid (codec nmsh).
+  BdRate bd_oracle;
+  double ratio_oracle[3] = {NAN, NAN, NAN};
+  double oracle_psnr_lo = NAN, oracle_psnr_hi = NAN;
   const Row* nmsh_speed = nullptr;    // settings nearest kSpeedPsnr
   const Row* draco_speed = nullptr;
   double seconds = 0;
@@ -326,6 +340,7 @@ bool read_rows_csv(const std::string& path, std::vector<Row>* rows, std::string*
 }
 
 struct Config {
+  std::vector<double> targets;
   std::vector<double> qualities;
   std::vector<LevelSpec> levels;
   std::vector<int> draco_bits, draco_levels;
@@ -396,6 +411,51 @@ void run_draco(const Config& c, const Mesh& input, const DistanceReference& ref,
     }
 }
 
+// Encodes (c.runs times: repeatable bytes, median time), decodes, checks the decoder
+// against the encoder's reconstruction and measures the decoded mesh into *r.
+void encode_and_check(const Config& c, const PreparedInput& in, const EncodeOptions& opt, const Mesh& input,
+                      const DistanceReference& ref, double extra_seconds, Row* r, EncodeResult* res) {
+  std::vector<double> enc_t, dec_t;
+  std::vector<uint8_t> first;
+  std::string err;
+  for (int k = 0; k < c.runs && r->ok(); ++k) {
+    *res = EncodeResult();
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!encode_mesh(in, opt, res, &err)) r->error = err;
+    enc_t.push_back(extra_seconds + seconds_since(t0));
+    if (k == 0) first = res->bytes;
+    else if (r->ok() && res->bytes != first) r->error = "nmsh: encoding is not repeatable";
+  }
+  Mesh decoded;
+  for (int k = 0; k < c.runs && r->ok(); ++k) {
+    std::string detail;
+    const auto t0 = std::chrono::steady_clock::now();
+    const NmshError e = decode_nmsh(res->bytes.data(), res->bytes.size(), -1, &decoded, nullptr, &detail);
+    dec_t.push_back(seconds_since(t0));
+    if (e != NmshError::None)
+      r->error = std::string("nmsh: decode failed: ") + nmsh_error_message(e) + (detail.empty() ? "" : ": " + detail);
+  }
+  if (r->ok() && !res->remesh.levels.empty()) {
+    // The decoder must reproduce the encoder's reconstruction bit for bit.
+    const Mesh& rec = res->remesh.levels.back();
+    bool same = rec.triangles == decoded.triangles && rec.positions.size() == decoded.positions.size();
+    for (size_t i = 0; same && i < rec.positions.size(); ++i)
+      same = rec.positions[i].x == decoded.positions[i].x && rec.positions[i].y == decoded.positions[i].y &&
+             rec.positions[i].z == decoded.positions[i].z;
+    if (!same) r->error = "nmsh: decoded mesh differs from the encoder's reconstruction";
+  }
+  if (r->ok()) {
+    r->bytes = res->bytes.size();
+    r->bpv = 8.0 * res->bytes.size() / input.positions.size();
+    r->encode_s = median(enc_t);
+    r->decode_s = median(dec_t);
+    fill_distance(ref, decoded, r);
+    if (c.verbose)
+      std::fprintf(stderr, "  %s %s: %zu B, %.3f bpv, %.2f dB, enc %.3fs dec %.4fs\n", r->mesh.c_str(),
+                   r->setting.c_str(), res->bytes.size(), r->bpv, r->psnr, r->encode_s, r->decode_s);
+  }
+}
+
 void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const DistanceReference& ref,
               MeshSummary* ms, std::vector<Row>* rows) {
   auto error_row = [&](const std::string& setting, const std::string& e) {
@@ -443,8 +503,35 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
     if (l < 1) continue;  // auto-1 on a mesh whose automatic level is 1
     if (std::find(levels.begin(), levels.end(), l) == levels.end()) levels.push_back(l);
   }
-  if (levels.empty()) error_row("levels", "no valid level count (automatic level " +
-                                              std::to_string(ms->auto_levels) + ")");
+  if (levels.empty() && !c.levels.empty())
+    error_row("levels", "no valid level count (automatic level " + std::to_string(ms->auto_levels) + ")");
+  // Headline: what nmenc --target-psnr P writes (the rate controller chooses levels and
+  // step). Its encode time includes the parameterization, as a user waits for both.
+  for (double P : c.targets) {
+    Row r;
+    r.mesh = ms->mesh;
+    r.codec = "nmsh-auto";
+    r.input_vertices = input.positions.size();
+    r.input_triangles = input.triangles.size();
+    EncodeOptions opt;
+    opt.remesh.method = c.method;
+    opt.target_psnr = P;
+    EncodeResult res;
+    encode_and_check(c, in, opt, input, ref, in.param_seconds, &r, &res);
+    char set[96];
+    std::snprintf(set, sizeof set, "target %g dB: L%d, %zu trials", P, res.rate.levels, res.rate.trials.size());
+    r.setting = set;
+    r.levels = res.rate.levels;
+    ++ms->targets;
+    if (r.ok() && !res.rate.reached) r.error = "out of reach: " + res.rate.message;
+    if (r.ok()) ++ms->targets_reached;
+    if (res.rate.ceiling_psnr > 0) ms->ceiling = std::fmax(std::isfinite(ms->ceiling) ? ms->ceiling : 0, res.rate.ceiling_psnr);
+    if (c.verbose || !r.ok())
+      progress(c, "nmbench: %s: %s\n", ms->mesh, r.setting + ": " + (r.ok() ? fixed(r.psnr, 2) + " dB, " +
+                                                                              std::to_string(r.bytes) + " B" : r.error));
+    rows->push_back(r);
+  }
+  // Oracle: the fixed quality mapping at each level count; the envelope picks afterwards.
   for (int L : levels)
     for (double q : c.qualities) {
       Row r;
@@ -461,47 +548,10 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
       opt.remesh.method = c.method;
       opt.remesh.levels = L;
       opt.quality = q;
-      std::vector<double> enc_t, dec_t;
+      opt.fixed_quality = true;
       EncodeResult res;
-      std::vector<uint8_t> first;
-      for (int k = 0; k < c.runs && r.ok(); ++k) {
-        res = EncodeResult();
-        const auto t0 = std::chrono::steady_clock::now();
-        if (!encode_mesh(in, opt, &res, &err)) r.error = err;
-        enc_t.push_back(seconds_since(t0));
-        if (k == 0) first = res.bytes;
-        else if (r.ok() && res.bytes != first) r.error = "nmsh: encoding is not repeatable";
-      }
-      Mesh decoded;
-      for (int k = 0; k < c.runs && r.ok(); ++k) {
-        std::string detail;
-        const auto t0 = std::chrono::steady_clock::now();
-        const NmshError e = decode_nmsh(res.bytes.data(), res.bytes.size(), -1, &decoded, nullptr, &detail);
-        dec_t.push_back(seconds_since(t0));
-        if (e != NmshError::None)
-          r.error = std::string("nmsh: decode failed: ") + nmsh_error_message(e) + (detail.empty() ? "" : ": " + detail);
-      }
-      if (r.ok() && !res.remesh.levels.empty()) {
-        // The decoder must reproduce the encoder's reconstruction bit for bit.
-        const Mesh& rec = res.remesh.levels.back();
-        bool same = rec.triangles == decoded.triangles && rec.positions.size() == decoded.positions.size();
-        for (size_t i = 0; same && i < rec.positions.size(); ++i)
-          same = rec.positions[i].x == decoded.positions[i].x && rec.positions[i].y == decoded.positions[i].y &&
-                 rec.positions[i].z == decoded.positions[i].z;
-        if (!same) r.error = "nmsh: decoded mesh differs from the encoder's reconstruction";
-      }
-      if (r.ok()) {
-        r.bytes = res.bytes.size();
-        r.bpv = 8.0 * res.bytes.size() / input.positions.size();
-        r.encode_s = median(enc_t);
-        r.decode_s = median(dec_t);
-        fill_distance(ref, decoded, &r);
-        if (c.verbose)
-          std::fprintf(stderr, "  %s %s: %zu B, %.3f bpv, %.2f dB, enc %.3fs dec %.4fs\n", ms->mesh.c_str(), set,
-                       res.bytes.size(), r.bpv, r.psnr, r.encode_s, r.decode_s);
-      } else {
-        progress(c, "nmbench: %s: nmsh failed: %s\n", ms->mesh, r.error);
-      }
+      encode_and_check(c, in, opt, input, ref, 0, &r, &res);
+      if (!r.ok()) progress(c, "nmbench: %s: nmsh failed: %s\n", ms->mesh, r.error);
       rows->push_back(r);
     }
 }
@@ -525,7 +575,17 @@ const Row* nearest_psnr(const std::vector<Row>& rows, const std::string& mesh, c
 
 void summarize(const Config& c, const std::vector<Row>& rows, MeshSummary* ms) {
   const std::string ref = codec_name(c.draco_levels[0]);
-  const std::vector<RdPoint> n = curve(rows, ms->mesh, "nmsh"), d = curve(rows, ms->mesh, ref);
+  const std::vector<RdPoint> n = curve(rows, ms->mesh, "nmsh-auto"), d = curve(rows, ms->mesh, ref);
+  const std::vector<RdPoint> o = curve(rows, ms->mesh, "nmsh");
+  ms->bd_oracle = bd_rate(d, o);
+  for (int k = 0; k < 3; ++k) {
+    const auto ro = rate_at_psnr(o, kEqualPsnr[k]), rd = rate_at_psnr(d, kEqualPsnr[k]);
+    if (ro && rd) ms->ratio_oracle[k] = *ro / *rd;
+  }
+  if (const auto eo = rd_envelope(o); !eo.empty()) ms->oracle_psnr_lo = eo.front().psnr, ms->oracle_psnr_hi = eo.back().psnr;
+  if (ms->targets == 0)  // from a CSV: count the sweep's rows
+    for (const Row& r : rows)
+      if (r.mesh == ms->mesh && r.codec == "nmsh-auto") ++ms->targets, ms->targets_reached += r.ok();
   ms->bd = bd_rate(d, n);
   ms->bd_pw = bd_rate_piecewise(d, n);
   ms->bd_qp8 = bd_rate(curve(rows, ms->mesh, ref, 8), n);
@@ -539,7 +599,7 @@ void summarize(const Config& c, const std::vector<Row>& rows, MeshSummary* ms) {
   const auto en = rd_envelope(n), ed = rd_envelope(d);
   if (!en.empty()) ms->nmsh_psnr_lo = en.front().psnr, ms->nmsh_psnr_hi = en.back().psnr;
   if (!ed.empty()) ms->draco_psnr_lo = ed.front().psnr, ms->draco_psnr_hi = ed.back().psnr;
-  ms->nmsh_speed = nearest_psnr(rows, ms->mesh, "nmsh");
+  ms->nmsh_speed = nearest_psnr(rows, ms->mesh, "nmsh-auto");
   ms->draco_speed = nearest_psnr(rows, ms->mesh, ref);
 }
 
@@ -551,15 +611,26 @@ void write_plot(const Config& c, const std::vector<Row>& rows, const MeshSummary
     std::sort(v.begin(), v.end());
     return v;
   };
+  {
+    PlotSeries s;
+    s.label = "nmsh: nmenc --target-psnr (what users get)";
+    s.color = "#d62728";
+    s.marker = PlotMarker::Circle;
+    for (const Row& r : rows)
+      if (r.mesh == ms.mesh && r.codec == "nmsh-auto" && r.ok()) s.xy.push_back({r.bpv, r.psnr});
+    s.xy = sorted(s.xy);
+    series.push_back(s);
+  }
   std::map<int, std::vector<std::pair<double, double>>> by_level;
   for (const Row& r : rows)
     if (r.mesh == ms.mesh && r.codec == "nmsh" && r.ok()) by_level[r.levels].push_back({r.bpv, r.psnr});
-  int k = 0;
+  int k = 1;
   for (auto& [L, pts] : by_level) {
     PlotSeries s;
-    s.label = "nmsh, " + std::to_string(L) + " levels";
+    s.label = "oracle grid: nmsh -q at " + std::to_string(L) + " levels";
     s.color = kLevelColors[k++ % 5];
     s.xy = sorted(pts);
+    s.dashed = true;
     s.marker = PlotMarker::Circle;
     series.push_back(s);
   }
@@ -606,6 +677,10 @@ std::string summary_json(const Config& c, const MeshSummary& m) {
     o.num("bd_rate_vs_" + codec_name(c.draco_levels[1]) + "_pct", m.bd_cl2.ok ? m.bd_cl2.percent : NAN);
   for (int k = 0; k < 3; ++k) o.num("size_ratio_at_" + num(kEqualPsnr[k]) + "db", m.ratio[k]);
   o.num("nmsh_psnr_lo", m.nmsh_psnr_lo).num("nmsh_psnr_hi", m.nmsh_psnr_hi);
+  o.integer("targets", m.targets).integer("targets_reached", m.targets_reached).num("controller_ceiling_db", m.ceiling);
+  o.num("oracle_bd_rate_pct", m.bd_oracle.ok ? m.bd_oracle.percent : NAN);
+  for (int k = 0; k < 3; ++k) o.num("oracle_size_ratio_at_" + num(kEqualPsnr[k]) + "db", m.ratio_oracle[k]);
+  o.num("oracle_psnr_lo", m.oracle_psnr_lo).num("oracle_psnr_hi", m.oracle_psnr_hi);
   o.num("draco_psnr_lo", m.draco_psnr_lo).num("draco_psnr_hi", m.draco_psnr_hi);
   if (m.nmsh_speed) o.str("nmsh_speed_setting", m.nmsh_speed->setting);
   if (m.draco_speed) o.str("draco_speed_setting", m.draco_speed->setting);
@@ -622,51 +697,68 @@ struct Tables {
 Tables make_tables(const Config& c, const std::vector<MeshSummary>& ms) {
   Tables t;
   const std::string ref = "Draco -cl " + std::to_string(c.draco_levels[0]);
-  t.rd_md = "| mesh | V | BD-rate vs " + ref + " (cubic) | (piecewise) | common PSNR range | BD-rate, Draco qp >= 8 only | its range | size @60 dB | @70 dB | @80 dB | nmsh PSNR range | Draco PSNR range |\n"
-            "|---|---:|---:|---:|---|---:|---|---:|---:|---:|---|---|\n";
+  t.rd_md = "| mesh | V | BD-rate vs " + ref + " | common PSNR range | size @60 dB | @70 dB | @80 dB | targets reached | "
+            "nmsh PSNR range | oracle BD-rate | oracle @60 | @70 | @80 | Draco PSNR range |\n"
+            "|---|---:|---:|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---|\n";
   t.kg_md = "| mesh | V | bpv @45 dB | @54 dB | @62 dB | @75 dB |\n|---|---:|---:|---:|---:|---:|\n"
             "| K&G 2002, dinosaur | 14,000 | 0.31 | 0.70 | 1.74 | 10.3 |\n";
   char line[512];
-  std::snprintf(line, sizeof line, "%-14s %8s %10s %10s %8s %8s %8s  %-13s %-13s\n", "mesh", "V", "BD-rate", "BD(pw)",
-                "@60dB", "@70dB", "@80dB", "nmsh dB", "Draco dB");
+  std::snprintf(line, sizeof line, "%-22s %8s %9s %7s %7s %7s %7s  %-11s | %9s %7s %7s %7s\n", "mesh", "V", "BD-rate",
+                "@60dB", "@70dB", "@80dB", "reached", "nmsh dB", "oracle BD", "@60", "@70", "@80");
   t.rd_txt = line;
-  std::vector<double> bds, bdpw, bd8, rs[3];
+  std::vector<double> bds, bdo, rs[3], ro[3];
   auto range = [](double lo, double hi) {
     return std::isfinite(lo) ? fixed(lo, 1) + "-" + fixed(hi, 1) : std::string("n/a");
   };
+  size_t measured = 0;
+  std::string refused;
   for (const MeshSummary& m : ms) {
+    if (!m.error.empty()) {
+      t.rd_md += "| " + m.mesh + " (**refused** by nmsh) | " + std::to_string(m.vertices) +
+                 " | n/a | | | | | | | | | | | " + range(m.draco_psnr_lo, m.draco_psnr_hi) + " |\n";
+      refused += "- " + m.mesh + ": " + m.error + "\n";
+      std::snprintf(line, sizeof line, "%-22s %8zu  refused: %s\n", m.mesh.c_str(), m.vertices, m.error.c_str());
+      t.rd_txt += line;
+      continue;
+    }
+    ++measured;
     if (m.bd.ok) bds.push_back(m.bd.percent);
-    if (m.bd_pw.ok) bdpw.push_back(m.bd_pw.percent);
-    if (m.bd_qp8.ok) bd8.push_back(m.bd_qp8.percent);
+    if (m.bd_oracle.ok) bdo.push_back(m.bd_oracle.percent);
     t.kg_md += "| " + m.mesh + " | " + std::to_string(m.vertices);
     for (double b : m.kg_bpv) t.kg_md += " | " + fixed(b, 2);
     t.kg_md += " |\n";
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < 3; ++k) {
       if (std::isfinite(m.ratio[k])) rs[k].push_back(m.ratio[k]);
-    const std::string bd = m.bd.ok ? pct(m.bd.percent) : "n/a", bdp = m.bd_pw.ok ? pct(m.bd_pw.percent) : "n/a";
-    t.rd_md += "| " + m.mesh + (m.error.empty() ? "" : " (nmsh failed)") + " | " + std::to_string(m.vertices) + " | " +
-               bd + " | " + bdp + " | " + (m.bd.ok ? range(m.bd.psnr_lo, m.bd.psnr_hi) : m.bd.why) + " | " +
-               (m.bd_qp8.ok ? pct(m.bd_qp8.percent) : "n/a") + " | " +
-               (m.bd_qp8.ok ? range(m.bd_qp8.psnr_lo, m.bd_qp8.psnr_hi) : m.bd_qp8.why) + " | " + ratio_str(m.ratio[0]) + " | " + ratio_str(m.ratio[1]) + " | " + ratio_str(m.ratio[2]) + " | " +
-               range(m.nmsh_psnr_lo, m.nmsh_psnr_hi) + " | " + range(m.draco_psnr_lo, m.draco_psnr_hi) + " |\n";
-    std::snprintf(line, sizeof line, "%-14s %8zu %10s %10s %8s %8s %8s  %-13s %-13s%s\n", m.mesh.c_str(), m.vertices,
-                  bd.c_str(), bdp.c_str(), ratio_str(m.ratio[0]).c_str(), ratio_str(m.ratio[1]).c_str(),
-                  ratio_str(m.ratio[2]).c_str(), range(m.nmsh_psnr_lo, m.nmsh_psnr_hi).c_str(),
-                  range(m.draco_psnr_lo, m.draco_psnr_hi).c_str(), m.error.empty() ? "" : "  nmsh failed");
+      if (std::isfinite(m.ratio_oracle[k])) ro[k].push_back(m.ratio_oracle[k]);
+    }
+    const std::string bd = m.bd.ok ? pct(m.bd.percent) : "n/a", bdor = m.bd_oracle.ok ? pct(m.bd_oracle.percent) : "n/a";
+    const std::string reached = std::to_string(m.targets_reached) + "/" + std::to_string(m.targets);
+    t.rd_md += "| " + m.mesh + " | " + std::to_string(m.vertices) + " | " + bd + " | " +
+               (m.bd.ok ? range(m.bd.psnr_lo, m.bd.psnr_hi) : m.bd.why) + " | " + ratio_str(m.ratio[0]) + " | " +
+               ratio_str(m.ratio[1]) + " | " + ratio_str(m.ratio[2]) + " | " + reached + " | " +
+               range(m.nmsh_psnr_lo, m.nmsh_psnr_hi) + " | " + bdor + " | " + ratio_str(m.ratio_oracle[0]) + " | " +
+               ratio_str(m.ratio_oracle[1]) + " | " + ratio_str(m.ratio_oracle[2]) + " | " +
+               range(m.draco_psnr_lo, m.draco_psnr_hi) + " |\n";
+    std::snprintf(line, sizeof line, "%-22s %8zu %9s %7s %7s %7s %7s  %-11s | %9s %7s %7s %7s\n", m.mesh.c_str(),
+                  m.vertices, bd.c_str(), ratio_str(m.ratio[0]).c_str(), ratio_str(m.ratio[1]).c_str(),
+                  ratio_str(m.ratio[2]).c_str(), reached.c_str(), range(m.nmsh_psnr_lo, m.nmsh_psnr_hi).c_str(),
+                  bdor.c_str(), ratio_str(m.ratio_oracle[0]).c_str(), ratio_str(m.ratio_oracle[1]).c_str(),
+                  ratio_str(m.ratio_oracle[2]).c_str());
     t.rd_txt += line;
   }
   auto count = [](const std::vector<double>& v, size_t n) {
     return " (" + std::to_string(v.size()) + "/" + std::to_string(n) + ")";
   };
-  const size_t n = ms.size();
-  t.rd_md += "| **median** | | **" + pct(median(bds)) + "**" + count(bds, n) + " | " + pct(median(bdpw)) + " | | " +
-             pct(median(bd8)) + count(bd8, n) + " | | " +
-             ratio_str(median(rs[0])) + count(rs[0], n) + " | **" + ratio_str(median(rs[1])) + "**" + count(rs[1], n) +
-             " | " + ratio_str(median(rs[2])) + count(rs[2], n) + " | | |\n";
-  std::snprintf(line, sizeof line, "%-14s %8s %10s %10s %8s %8s %8s  (meshes with a value: BD %zu, @60 %zu, @70 %zu, @80 %zu of %zu)\n",
-                "median", "", pct(median(bds)).c_str(), pct(median(bdpw)).c_str(), ratio_str(median(rs[0])).c_str(),
-                ratio_str(median(rs[1])).c_str(), ratio_str(median(rs[2])).c_str(), bds.size(), rs[0].size(),
-                rs[1].size(), rs[2].size(), n);
+  const size_t n = measured;
+  t.rd_md += "| **median** | | **" + pct(median(bds)) + "**" + count(bds, n) + " | | " + ratio_str(median(rs[0])) +
+             count(rs[0], n) + " | **" + ratio_str(median(rs[1])) + "**" + count(rs[1], n) + " | " +
+             ratio_str(median(rs[2])) + count(rs[2], n) + " | | | " + pct(median(bdo)) + count(bdo, n) + " | " +
+             ratio_str(median(ro[0])) + " | " + ratio_str(median(ro[1])) + " | " + ratio_str(median(ro[2])) + " | |\n";
+  if (!refused.empty()) t.rd_md += "\nRefused by nmsh (Draco still measured; no nmsh figures):\n\n" + refused;
+  std::snprintf(line, sizeof line, "%-22s %8s %9s %7s %7s %7s %7s  %-11s | %9s %7s %7s %7s\n", "median", "",
+                pct(median(bds)).c_str(), ratio_str(median(rs[0])).c_str(), ratio_str(median(rs[1])).c_str(),
+                ratio_str(median(rs[2])).c_str(), "", "", pct(median(bdo)).c_str(), ratio_str(median(ro[0])).c_str(),
+                ratio_str(median(ro[1])).c_str(), ratio_str(median(ro[2])).c_str());
   t.rd_txt += line;
 
   t.speed_md = "| mesh | param s | nmsh setting | PSNR | encode s | decode s | Mtri/s | " + ref +
@@ -676,6 +768,7 @@ Tables make_tables(const Config& c, const std::vector<MeshSummary>& ms) {
                 "nmsh", "dB", "enc s", "dec s", "Mtri/s", "draco", "dB", "enc s", "dec s", "Mtri/s");
   t.speed_txt = line;
   for (const MeshSummary& m : ms) {
+    if (!m.error.empty()) continue;
     const Row *a = m.nmsh_speed, *b = m.draco_speed;
     auto cells = [](const Row* r) -> std::vector<std::string> {
       if (!r) return {"n/a", "n/a", "n/a", "n/a", "n/a"};
@@ -709,9 +802,9 @@ bool write_text(const fs::path& p, const std::string& s) {
 int main(int argc, char** argv) {
   cli::program_name() = "nmbench";
   Config c;
-  std::string qualities = kDefaultQualities, levels = kDefaultLevels, bits = kDefaultDracoBits,
+  std::string targets = kDefaultTargets, qualities = kDefaultQualities, levels = kDefaultLevels, bits = kDefaultDracoBits,
               cls = kDefaultDracoLevels, out_dir = "nmbench-out";
-  bool quick = false, set_q = false, set_l = false, set_b = false, set_cl = false, set_runs = false,
+  bool quick = false, set_t = false, set_q = false, set_l = false, set_b = false, set_cl = false, set_runs = false,
        set_samples = false;
   std::vector<std::string> args;
   std::string from_csv;
@@ -725,6 +818,7 @@ int main(int argc, char** argv) {
     };
     if (a == "-h" || a == "--help") { usage(); return 0; }
     else if (a == "--out" || a == "-o") out_dir = value();
+    else if (a == "--targets") { targets = value(); set_t = true; }
     else if (a == "--rates") { qualities = value(); set_q = true; }
     else if (a == "--levels") { levels = value(); set_l = true; }
     else if (a == "--method") { if (!parse_method(value(), &c.method)) fail("--method must be inm, vnm or vvm"); }
@@ -741,12 +835,17 @@ int main(int argc, char** argv) {
     else args.push_back(a);
   }
   if (quick) {
+    if (!set_t) targets = "60,70";
     if (!set_q) qualities = "30,80";
     if (!set_l) levels = "auto";
     if (!set_b) bits = "8,11,14";
     if (!set_cl) cls = "10";
     if (!set_runs) c.runs = 1;
     if (!set_samples) c.samples = 50000;
+  }
+  for (double p : number_list("--targets", targets)) {
+    if (!(p > 0 && p <= 200)) fail("--targets: PSNRs must be in (0, 200] dB, got " + num(p));
+    c.targets.push_back(p);
   }
   for (double q : number_list("--rates", qualities)) {
     if (q < 0 || q > 100) fail("--rates: qualities must be in 0..100, got " + num(q));
@@ -870,8 +969,13 @@ int main(int argc, char** argv) {
   std::string md = "# nmbench results\n\nGenerated " + std::string(date) + " by\n\n    " + command +
                    "\n\nin " + fixed(seconds_since(t_all), 0) + " s. Rates are bits per input vertex; sizes at equal PSNR are nmsh / Draco -cl " +
                    std::to_string(c.draco_levels[0]) + " (interpolated on both curves, n/a where a curve does not reach that PSNR).\n\n"
+                   "nmsh remeshes: its output is a new mesh (semi-regular connectivity over a simplified base), "
+                   "not the input's connectivity. The headline columns come from the files nmenc chooses itself "
+                   "(--target-psnr at each of the sweep's targets; a target out of reach writes nothing and is no point); "
+                   "the oracle columns are the lower envelope of a level x quality grid under the fixed quality "
+                   "mapping, a choice made after measuring every setting, which nmenc never makes for a user.\n\n"
                    "## Rate-distortion\n\n" + t.rd_md + "\n## Speed at the settings nearest " + num(kSpeedPsnr) +
-                   " dB\n\nnmsh encode = remesh + quantize + entropy coding (parameterization separate); median of " +
+                   " dB\n\nnmsh encode = the whole nmenc --target-psnr run: parameterization + every rate-control trial (remesh, quantize, entropy coding, distance); \"param s\" is the parameterization's share. Median of " +
                    std::to_string(c.runs) + " runs; decode to an indexed mesh in memory.\n\n" + t.speed_md +
                    "\n## nmsh against the Khodakovsky & Guskov 2002 anchors\n\nnmsh bits/vertex needed for each anchor PSNR "
                    "(interpolated; n/a: the curve does not reach it). Their figures are for one other mesh.\n\n" + t.kg_md +
@@ -887,7 +991,7 @@ int main(int argc, char** argv) {
 
   std::printf("Rate-distortion: nmsh vs Draco -cl %d (BD-rate over the common PSNR range; size nmsh/Draco at equal PSNR)\n%s\n",
               c.draco_levels[0], t.rd_txt.c_str());
-  std::printf("Speed at the settings nearest %g dB (nmsh encode excludes parameterization; median of %d runs)\n%s",
+  std::printf("Speed at the settings nearest %g dB (nmsh encode = the whole nmenc --target-psnr run, parameterization included; median of %d runs)\n%s",
               kSpeedPsnr, c.runs, t.speed_txt.c_str());
   progress(c, "nmbench: wrote %s/{results,summary}.{csv,json}, summary.md, plots (%s)\n", out_dir,
            fixed(seconds_since(t_all), 0) + " s");
