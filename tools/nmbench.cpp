@@ -45,6 +45,7 @@ namespace {
 // 8..16 so that both curves share a PSNR range at all.
 const char* kDefaultQualities = "0,10,20,30,40,50,60,75,90";
 const char* kDefaultTargets = "55,60,65,70,75,80,85";
+const char* kDefaultQSweep = "20,40,60,80";
 const char* kDefaultLevels = "auto-1,auto";
 const char* kDefaultDracoBits = "6,7,8,9,10,11,12,14,16";
 const char* kDefaultDracoLevels = "10,7";
@@ -67,6 +68,8 @@ void usage() {
       "  --out DIR          output folder (default nmbench-out): results.csv/.json,\n"
       "                     summary.csv/.json, summary.md, MESH.svg\n"
       "  --targets LIST     nmenc --target-psnr sweep, dB: the headline curve (default %s)\n"
+      "  --q-sweep LIST     nmenc -q values checked against their nominal PSNR (default %s;\n"
+      "                     none = skip)\n"
       "  --rates LIST       oracle grid: qualities 0..100 under the fixed mapping (default %s)\n"
       "  --levels LIST      oracle grid: refinement levels, numbers or auto, auto-K, auto+K\n"
       "                     (default %s; auto = finest level about the input's triangles;\n"
@@ -79,12 +82,14 @@ void usage() {
       "  --quick            smoke run: targets 60,70, qualities 30,80, levels auto, Draco qp\n"
       "                     8,11,14 at cl 10, 1 run, 50000 samples (explicit options still win)\n"
       "  --no-svg           do not write plots\n"
+      "  --oracle-from FILE take the oracle grid's rows of the meshes in an earlier results.csv\n"
+      "                     from it instead of encoding them (default: encode the grid)\n"
       "  --from-csv FILE    no measuring: rebuild summaries, tables and plots from an earlier\n"
       "                     results.csv (parameterization times are not in it)\n"
       "  -v, --verbose      more progress (per-setting timings)\n"
       "  --quiet            no progress on stderr (progress is on by default: runs are long)\n"
       "  -h, --help         this help\n",
-      kDefaultTargets, kDefaultQualities, kDefaultLevels, kDefaultDracoBits, kDefaultDracoLevels, kDefaultRuns, kDefaultSamples);
+      kDefaultTargets, kDefaultQSweep, kDefaultQualities, kDefaultLevels, kDefaultDracoBits, kDefaultDracoLevels, kDefaultRuns, kDefaultSamples);
 }
 
 std::vector<std::string> split(const std::string& s) {
@@ -215,7 +220,6 @@ struct MeshSummary {
   double ratio[3] = {NAN, NAN, NAN};  // nmsh / Draco(ref cl) bytes at kEqualPsnr
   double nmsh_psnr_lo = NAN, nmsh_psnr_hi = NAN, draco_psnr_lo = NAN, draco_psnr_hi = NAN;
   int targets = 0, targets_reached = 0;  // --target-psnr sweep
-  double ceiling = NAN;               // highest PSNR the controller reported (from out-of-reach targets)
   // The oracle: lower envelope of the level x quality grid (codec nmsh).
   BdRate bd_oracle;
   double ratio_oracle[3] = {NAN, NAN, NAN};
@@ -340,7 +344,7 @@ bool read_rows_csv(const std::string& path, std::vector<Row>* rows, std::string*
 }
 
 struct Config {
-  std::vector<double> targets;
+  std::vector<double> targets, q_sweep;
   std::vector<double> qualities;
   std::vector<LevelSpec> levels;
   std::vector<int> draco_bits, draco_levels;
@@ -348,6 +352,8 @@ struct Config {
   int runs = kDefaultRuns;
   size_t samples = kDefaultSamples;
   bool svg = true, progress = true, verbose = false;
+  std::string oracle_from;        // take the oracle grid's rows from this earlier results.csv
+  std::vector<Row> oracle_rows;   // ... read from it
 };
 
 void progress(const Config& c, const char* fmt_, const std::string& a, const std::string& b = "") {
@@ -507,7 +513,14 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
     error_row("levels", "no valid level count (automatic level " + std::to_string(ms->auto_levels) + ")");
   // Headline: what nmenc --target-psnr P writes (the rate controller chooses levels and
   // step). Its encode time includes the parameterization, as a user waits for both.
-  for (double P : c.targets) {
+  // The sweep shares its ceiling probes (one per level count); the target nearest the speed
+  // PSNR runs first, cold, so that its time is a whole nmenc run.
+  RateProbeCache probes;
+  std::vector<double> targets = c.targets;
+  std::stable_sort(targets.begin(), targets.end(), [](double a, double b) {
+    return std::fabs(a - kSpeedPsnr) < std::fabs(b - kSpeedPsnr) && std::fabs(a - kSpeedPsnr) < 1e-9;
+  });
+  for (double P : targets) {
     Row r;
     r.mesh = ms->mesh;
     r.codec = "nmsh-auto";
@@ -516,22 +529,60 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
     EncodeOptions opt;
     opt.remesh.method = c.method;
     opt.target_psnr = P;
+    opt.probe_cache = &probes;
     EncodeResult res;
     encode_and_check(c, in, opt, input, ref, in.param_seconds, &r, &res);
     char set[96];
-    std::snprintf(set, sizeof set, "target %g dB: L%d, %zu trials", P, res.rate.levels, res.rate.trials.size());
+    size_t encoded = 0;
+    for (const RateTrial& t : res.rate.trials) encoded += !t.cached;
+    std::snprintf(set, sizeof set, "target %g dB: L%d, %zu trials", P, res.rate.levels, encoded);
     r.setting = set;
     r.levels = res.rate.levels;
     ++ms->targets;
     if (r.ok() && !res.rate.reached) r.error = "out of reach: " + res.rate.message;
     if (r.ok()) ++ms->targets_reached;
-    if (res.rate.ceiling_psnr > 0) ms->ceiling = std::fmax(std::isfinite(ms->ceiling) ? ms->ceiling : 0, res.rate.ceiling_psnr);
     if (c.verbose || !r.ok())
       progress(c, "nmbench: %s: %s\n", ms->mesh, r.setting + ": " + (r.ok() ? fixed(r.psnr, 2) + " dB, " +
                                                                               std::to_string(r.bytes) + " B" : r.error));
     rows->push_back(r);
   }
+  // What -q delivers against its nominal PSNR (the same probes).
+  for (double q : c.q_sweep) {
+    Row r;
+    r.mesh = ms->mesh;
+    r.codec = "nmsh-q";
+    r.quality = q;
+    r.input_vertices = input.positions.size();
+    r.input_triangles = input.triangles.size();
+    EncodeOptions opt;
+    opt.remesh.method = c.method;
+    opt.quality = q;
+    opt.probe_cache = &probes;
+    EncodeResult res;
+    encode_and_check(c, in, opt, input, ref, in.param_seconds, &r, &res);
+    size_t encoded = 0;
+    for (const RateTrial& t : res.rate.trials) encoded += !t.cached;
+    char set[128];
+    std::snprintf(set, sizeof set, "q %g: L%d, %zu trials", q, res.rate.levels, encoded);
+    r.setting = set;
+    if (res.rate.at_ceiling) {
+      std::snprintf(set, sizeof set, ", ceiling %.2f dB", res.rate.ceiling_psnr);
+      r.setting += set;
+    }
+    r.levels = res.rate.levels;
+    rows->push_back(r);
+  }
   // Oracle: the fixed quality mapping at each level count; the envelope picks afterwards.
+  bool reused = false;
+  for (const Row& r : c.oracle_rows)
+    if (r.mesh == ms->mesh && r.codec == "nmsh") {
+      rows->push_back(r);
+      reused = true;
+    }
+  if (reused) {
+    progress(c, "nmbench: %s: oracle grid rows taken from %s\n", ms->mesh, c.oracle_from);
+    return;
+  }
   for (int L : levels)
     for (double q : c.qualities) {
       Row r;
@@ -677,7 +728,7 @@ std::string summary_json(const Config& c, const MeshSummary& m) {
     o.num("bd_rate_vs_" + codec_name(c.draco_levels[1]) + "_pct", m.bd_cl2.ok ? m.bd_cl2.percent : NAN);
   for (int k = 0; k < 3; ++k) o.num("size_ratio_at_" + num(kEqualPsnr[k]) + "db", m.ratio[k]);
   o.num("nmsh_psnr_lo", m.nmsh_psnr_lo).num("nmsh_psnr_hi", m.nmsh_psnr_hi);
-  o.integer("targets", m.targets).integer("targets_reached", m.targets_reached).num("controller_ceiling_db", m.ceiling);
+  o.integer("targets", m.targets).integer("targets_reached", m.targets_reached);
   o.num("oracle_bd_rate_pct", m.bd_oracle.ok ? m.bd_oracle.percent : NAN);
   for (int k = 0; k < 3; ++k) o.num("oracle_size_ratio_at_" + num(kEqualPsnr[k]) + "db", m.ratio_oracle[k]);
   o.num("oracle_psnr_lo", m.oracle_psnr_lo).num("oracle_psnr_hi", m.oracle_psnr_hi);
@@ -790,6 +841,55 @@ Tables make_tables(const Config& c, const std::vector<MeshSummary>& ms) {
   return t;
 }
 
+// What -q delivered (the benchmark's own distance) against 40 + 0.6 q dB: within 1.5 dB,
+// or at the ceiling the controller reported (within 1.5 dB of it); and rising with q.
+std::string q_table(const Config& c, const std::vector<Row>& rows, const std::vector<MeshSummary>& ms) {
+  if (c.q_sweep.empty()) return "";
+  std::string md = "| mesh |";
+  for (double q : c.q_sweep) md += " -q " + num(q) + " (" + num(nominal_psnr(q)) + " dB) |";
+  md += " within 1.5 dB or at ceiling | rises with q |\n|---|";
+  for (size_t k = 0; k < c.q_sweep.size(); ++k) md += "---:|";
+  md += "---|---|\n";
+  int ok_meshes = 0, rise_meshes = 0, n = 0;
+  for (const MeshSummary& m : ms) {
+    if (!m.error.empty()) continue;
+    ++n;
+    md += "| " + m.mesh + " |";
+    int within = 0, cells = 0;
+    bool rises = true;
+    double prev = -1;
+    for (double q : c.q_sweep) {
+      const Row* r = nullptr;
+      for (const Row& x : rows)
+        if (x.mesh == m.mesh && x.codec == "nmsh-q" && x.quality == q) r = &x;
+      if (!r || !r->ok()) {
+        md += " failed |";
+        rises = false;
+        continue;
+      }
+      ++cells;
+      double ceiling = NAN;
+      if (const size_t at = r->setting.find("ceiling "); at != std::string::npos)
+        ceiling = std::strtod(r->setting.c_str() + at + 8, nullptr);
+      const bool good = std::fabs(r->psnr - nominal_psnr(q)) <= 1.5 ||
+                        (std::isfinite(ceiling) && std::fabs(r->psnr - ceiling) <= 1.5);
+      within += good;
+      if (prev >= 0 && r->psnr < prev) rises = false;
+      prev = r->psnr;
+      md += " " + fixed(r->psnr, 1) + (std::isfinite(ceiling) ? " (ceiling " + fixed(ceiling, 1) + ")" : "") +
+            (good ? "" : " **miss**") + " |";
+    }
+    ok_meshes += within == cells && cells > 0;
+    rise_meshes += rises;
+    md += " " + std::to_string(within) + "/" + std::to_string(cells) + " | " + (rises ? "yes" : "**no**") + " |\n";
+  }
+  md += "| **meshes** |";
+  for (size_t k = 0; k < c.q_sweep.size(); ++k) md += " |";
+  md += " " + std::to_string(ok_meshes) + "/" + std::to_string(n) + " | " + std::to_string(rise_meshes) + "/" +
+        std::to_string(n) + " |\n";
+  return md;
+}
+
 bool write_text(const fs::path& p, const std::string& s) {
   FILE* f = std::fopen(p.string().c_str(), "wb");
   if (!f) return false;
@@ -802,7 +902,7 @@ bool write_text(const fs::path& p, const std::string& s) {
 int main(int argc, char** argv) {
   cli::program_name() = "nmbench";
   Config c;
-  std::string targets = kDefaultTargets, qualities = kDefaultQualities, levels = kDefaultLevels, bits = kDefaultDracoBits,
+  std::string targets = kDefaultTargets, q_sweep = kDefaultQSweep, qualities = kDefaultQualities, levels = kDefaultLevels, bits = kDefaultDracoBits,
               cls = kDefaultDracoLevels, out_dir = "nmbench-out";
   bool quick = false, set_t = false, set_q = false, set_l = false, set_b = false, set_cl = false, set_runs = false,
        set_samples = false;
@@ -819,6 +919,7 @@ int main(int argc, char** argv) {
     if (a == "-h" || a == "--help") { usage(); return 0; }
     else if (a == "--out" || a == "-o") out_dir = value();
     else if (a == "--targets") { targets = value(); set_t = true; }
+    else if (a == "--q-sweep") q_sweep = value();
     else if (a == "--rates") { qualities = value(); set_q = true; }
     else if (a == "--levels") { levels = value(); set_l = true; }
     else if (a == "--method") { if (!parse_method(value(), &c.method)) fail("--method must be inm, vnm or vvm"); }
@@ -829,6 +930,7 @@ int main(int argc, char** argv) {
     else if (a == "--quick") quick = true;
     else if (a == "--no-svg") c.svg = false;
     else if (a == "--from-csv") from_csv = value();
+    else if (a == "--oracle-from") c.oracle_from = value();
     else if (a == "-v" || a == "--verbose") c.verbose = true;
     else if (a == "--quiet") c.progress = false;
     else if (a.size() > 1 && a[0] == '-') fail("unknown option " + a + " (see --help)");
@@ -836,6 +938,7 @@ int main(int argc, char** argv) {
   }
   if (quick) {
     if (!set_t) targets = "60,70";
+    if (q_sweep == kDefaultQSweep) q_sweep = "40,80";
     if (!set_q) qualities = "30,80";
     if (!set_l) levels = "auto";
     if (!set_b) bits = "8,11,14";
@@ -847,6 +950,11 @@ int main(int argc, char** argv) {
     if (!(p > 0 && p <= 200)) fail("--targets: PSNRs must be in (0, 200] dB, got " + num(p));
     c.targets.push_back(p);
   }
+  if (q_sweep != "none")
+    for (double q : number_list("--q-sweep", q_sweep)) {
+      if (q < 0 || q > 100) fail("--q-sweep: qualities must be in 0..100, got " + num(q));
+      c.q_sweep.push_back(q);
+    }
   for (double q : number_list("--rates", qualities)) {
     if (q < 0 || q > 100) fail("--rates: qualities must be in 0..100, got " + num(q));
     c.qualities.push_back(q);
@@ -869,6 +977,10 @@ int main(int argc, char** argv) {
     args.push_back(d);
   }
   const std::vector<std::string> files = from_csv.empty() ? collect_inputs(args) : std::vector<std::string>();
+  if (!c.oracle_from.empty()) {
+    std::string err;
+    if (!read_rows_csv(c.oracle_from, &c.oracle_rows, &err)) fail(err);
+  }
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir)) fail(out_dir + ": cannot create output folder");
@@ -973,8 +1085,16 @@ int main(int argc, char** argv) {
                    "not the input's connectivity. The headline columns come from the files nmenc chooses itself "
                    "(--target-psnr at each of the sweep's targets; a target out of reach writes nothing and is no point); "
                    "the oracle columns are the lower envelope of a level x quality grid under the fixed quality "
-                   "mapping, a choice made after measuring every setting, which nmenc never makes for a user.\n\n"
-                   "## Rate-distortion\n\n" + t.rd_md + "\n## Speed at the settings nearest " + num(kSpeedPsnr) +
+                   "mapping, a choice made after measuring every setting, which nmenc never makes for a user." +
+                   (c.oracle_from.empty() ? std::string() : " Oracle rows of the meshes in " + c.oracle_from +
+                                                                " were taken from that earlier run, not re-encoded.") +
+                   "\n\n"
+                   "## Rate-distortion\n\n" + t.rd_md +
+                   (c.q_sweep.empty() ? std::string()
+                                      : "\n## What -q delivers\n\nPSNR of nmenc -q Q (this benchmark's distance) "
+                                        "against the nominal 40 + 0.6 Q dB; (ceiling C): the controller reported "
+                                        "that the mesh does not reach the nominal PSNR and wrote its ceiling file.\n\n" +
+                                            q_table(c, rows, summaries)) + "\n## Speed at the settings nearest " + num(kSpeedPsnr) +
                    " dB\n\nnmsh encode = the whole nmenc --target-psnr run: parameterization + every rate-control trial (remesh, quantize, entropy coding, distance); \"param s\" is the parameterization's share. Median of " +
                    std::to_string(c.runs) + " runs; decode to an indexed mesh in memory.\n\n" + t.speed_md +
                    "\n## nmsh against the Khodakovsky & Guskov 2002 anchors\n\nnmsh bits/vertex needed for each anchor PSNR "

@@ -32,6 +32,7 @@ struct EncodeOptions {
   bool level_errors = false;  // measure every level against the input (stats)
   int format_version = 2;     // 1: for old decoders (forces the midpoint predictor)
   bool verbose = false;
+  RateProbeCache* probe_cache = nullptr;  // optional: reuse ceiling probes across runs (not owned)
 };
 
 struct EncodeLevelStats {

@@ -66,9 +66,11 @@ class Controller {
   int min_levels_ = 1, max_levels_ = 1;
   std::map<int, double> ceiling_;  // PSNR of a probe at L levels
   std::map<int, double> lower_;    // lower bounds on the ceiling of L from longer probes' levels
+  std::map<int, double> prefix_psnr_;  // the last probe's shorter prefixes
   std::set<int> failed_;           // level counts whose remesh failed
   std::vector<uint64_t> finest_;   // finest-level vertices of L levels, L = 0..11
   std::string last_error_;
+  int encodes_ = 0;  // trials encoded by this run (cached probes not counted)
   // Kept results: the goal's best so far and the fallback when the goal is out of reach
   // (highest PSNR; for size goals the smallest file).
   ResultPtr best_, fallback_;
@@ -127,7 +129,8 @@ bool Controller::limits(std::string* error) {
 }
 
 ResultPtr Controller::trial(int L, double step, bool probe, bool measure) {
-  if (failed_.count(L) || static_cast<int>(rep_.trials.size()) >= kMaxTrials) return nullptr;
+  if (failed_.count(L) || encodes_ >= kMaxTrials) return nullptr;
+  ++encodes_;
   auto r = std::make_shared<EncodeResult>();
   std::string err;
   if (!encode_fixed(in_, opt_, L, step, r.get(), &err)) {
@@ -145,7 +148,11 @@ ResultPtr Controller::trial(int L, double step, bool probe, bool measure) {
   if (probe) {
     ceiling_[L] = t.psnr;
     // Level k of this pyramid is a k-level stream at a finer step than any trial would use.
-    for (int k = 1; k < L; ++k) lower_[k] = std::max(bound(k), ref_.measure(r->remesh.levels[k]).psnr);
+    prefix_psnr_.clear();
+    for (int k = 1; k < L; ++k) {
+      prefix_psnr_[k] = ref_.measure(r->remesh.levels[k]).psnr;
+      lower_[k] = std::max(bound(k), prefix_psnr_[k]);
+    }
   }
   rep_.trials.push_back(t);
   if (opt_.verbose) {
@@ -183,7 +190,25 @@ void Controller::offer(const RateTrial& t, const ResultPtr& r) {
 
 bool Controller::probe(int L) {
   if (ceiling_.count(L)) return true;
-  return trial(L, step_of_nominal(kProbeNominal, diag_), true, true) != nullptr;
+  RateProbeCache* cache = opt_.probe_cache;
+  if (cache && cache->probes.count(L)) {
+    const RateProbeCache::Probe& p = cache->probes.at(L);
+    RateTrial t = p.trial;
+    t.cached = true;
+    ceiling_[L] = t.psnr;
+    for (const auto& [k, psnr] : p.lower) lower_[k] = std::max(bound(k), psnr);
+    rep_.trials.push_back(t);
+    offer(t, p.result);
+    return true;
+  }
+  const ResultPtr r = trial(L, step_of_nominal(kProbeNominal, diag_), true, true);
+  if (r && cache) {
+    RateProbeCache::Probe& p = cache->probes[L];
+    p.trial = rep_.trials.back();
+    p.result = r;
+    p.lower = prefix_psnr_;
+  }
+  return r != nullptr;
 }
 
 // The fewest levels whose (bound on the) ceiling clears `psnr` by the margin; -1 if none.
@@ -420,7 +445,9 @@ bool Controller::run(EncodeResult* out, std::string* error) {
                                               : nominal_psnr(opt_.quality);
   if (!limits(error)) return false;
   if (!(rep_.goal == RateGoal::Size ? size_goal(error) : psnr_goal(error))) return false;
-  const ResultPtr& chosen = best_ ? best_ : fallback_;
+  ResultPtr chosen = best_ ? best_ : fallback_;
+  // A cached probe's result is shared with the cache: hand out a copy.
+  if (chosen && opt_.probe_cache && chosen.use_count() > 1) chosen = std::make_shared<EncodeResult>(*chosen);
   const RateTrial& t = best_ ? best_t_ : fallback_t_;
   if (!chosen) {
     *error = last_error_.empty() ? "rate control found no file" : last_error_;

@@ -26,6 +26,8 @@
 // within the size.
 #pragma once
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,19 @@ struct RateTrial {
   uint64_t bytes = 0;
   double psnr = -1;       // finest level vs the input; -1: not measured (size trials)
   bool probe = false;     // a ceiling probe
+  bool cached = false;    // a probe taken from a RateProbeCache, not encoded again
+};
+
+// Ceiling probes of one prepared input, kept across controller runs: a sweep of targets
+// over one mesh (nmbench) probes each level count once. Valid only for the same input and
+// the same options apart from the goal (method, format, vertex cap, samples).
+struct RateProbeCache {
+  struct Probe {
+    RateTrial trial;
+    std::shared_ptr<EncodeResult> result;
+    std::map<int, double> lower;  // PSNR of each shorter prefix of the probe
+  };
+  std::map<int, Probe> probes;
 };
 
 struct RateReport {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# nmbench CLI: a tiny run on corpus/fandisk.obj (2 nmsh rates, 2 Draco settings) writes
-# every output with the documented columns, one row per setting; errors are one line.
+# nmbench CLI: a tiny run on corpus/fandisk.obj (one nmenc --target-psnr point, one -q point,
+# 2 oracle-grid qualities, 2 Draco settings) writes every output with the documented columns,
+# one row per setting; errors are one line.
 # usage: nmbench.sh BUILD_DIR SOURCE_DIR
 set -u
 build=$1
@@ -9,7 +10,7 @@ source "$(dirname "$0")/lib/common.sh"
 cli_setup nmbench fandisk.obj
 
 # 1. Smoke run: 2 qualities x 1 level count, Draco qp 8 and 11 at cl 10.
-if "$tool" "$mesh" --quick --rates 30,60 --draco-qp 8,11 --samples 20000 --out "$tmp/out" \
+if "$tool" "$mesh" --quick --targets 62 --q-sweep 40 --rates 30,60 --draco-qp 8,11 --samples 20000 --out "$tmp/out" \
     >"$tmp/stdout" 2>"$tmp/stderr"; then
   for f in results.csv results.json summary.csv summary.json summary.md fandisk.svg; do
     [ -s "$tmp/out/$f" ] || fail "missing output $f"
@@ -24,7 +25,10 @@ want = ["mesh", "codec", "setting", "input_vertices", "input_triangles", "levels
 got = list(rows[0].keys())
 assert got == want, "columns %s" % got
 codecs = sorted(r["codec"] for r in rows)
-assert codecs == ["draco-cl10", "draco-cl10", "nmsh", "nmsh", "nmsh-param"], codecs
+assert codecs == ["draco-cl10", "draco-cl10", "nmsh", "nmsh", "nmsh-auto", "nmsh-param", "nmsh-q"], codecs
+auto = [r for r in rows if r["codec"] == "nmsh-auto"][0]
+assert auto["setting"].startswith("target 62 dB: L") and "trials" in auto["setting"], auto
+assert auto["error"] or float(auto["psnr_db"]) > 61.5, auto  # reached (measured with other samples), or said why not
 param = [r for r in rows if r["codec"] == "nmsh-param"][0]
 assert float(param["encode_s"]) > 0 and int(param["out_vertices"]) > 3 and int(param["levels"]) >= 1, param
 rows = [r for r in rows if r["codec"] != "nmsh-param"]
@@ -50,7 +54,8 @@ top = json.load(open(os.path.join(d, "results.json")))
 assert len(top["rows"]) == len(rows) + 1 and top["command"].startswith("nmbench") and top["date"]
 s = json.load(open(os.path.join(d, "summary.json")))
 assert len(s) == 1 and s[0]["mesh"] == "fandisk"
-for k in ("bd_rate_pct", "size_ratio_at_60db", "size_ratio_at_70db", "size_ratio_at_80db", "param_s"):
+for k in ("bd_rate_pct", "size_ratio_at_60db", "size_ratio_at_70db", "size_ratio_at_80db", "param_s",
+          "oracle_bd_rate_pct", "oracle_size_ratio_at_70db", "targets", "targets_reached"):
     assert k in s[0], k
 svg = open(os.path.join(d, "fandisk.svg")).read()
 assert svg.startswith("<?xml") and svg.rstrip().endswith("</svg>") and "Draco -cl 10" in svg and "K&amp;G" in svg
@@ -89,7 +94,7 @@ check_csv_error "$tmp/cut.csv"
 mkdir -p "$tmp/dir"
 cp "$src/corpus/fandisk.obj" "$tmp/dir/a.obj"
 printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n' >"$tmp/dir/b.ply"
-if "$tool" "$tmp/dir" --quick --rates 40 --draco-qp 10 --samples 10000 --no-svg --out "$tmp/out2" --quiet \
+if "$tool" "$tmp/dir" --quick --targets 60 --q-sweep none --rates 40 --draco-qp 10 --samples 10000 --no-svg --out "$tmp/out2" --quiet \
     >"$tmp/stdout2" 2>"$tmp/stderr2"; then
   grep -q '^b,input,read,' "$tmp/out2/results.csv" || fail "broken mesh has no error row"
   grep -q '^a,draco-cl10,' "$tmp/out2/results.csv" || fail "good mesh has no Draco row"
@@ -101,6 +106,7 @@ fi
 # 3. Errors: one line on stderr starting with "nmbench: error:", exit 1.
 check_error "missing input" "no_such.ply" "$tmp/no_such.ply" --out "$tmp/o3"
 check_error "bad quality" "--rates" "$mesh" --rates 30,200 --out "$tmp/o3"
+check_error "bad target" "--targets" "$mesh" --targets 60,-1 --out "$tmp/o3"
 check_error "bad level" "--levels" "$mesh" --levels autox --out "$tmp/o3"
 check_error "bad qp" "--draco-qp" "$mesh" --draco-qp 8.5 --out "$tmp/o3"
 check_error "unknown option" "--frobnicate" "$mesh" --frobnicate
@@ -108,7 +114,7 @@ check_error "missing value" "--runs" "$mesh" --runs
 
 # 4. --help: stdout, exit 0, every option.
 help=$("$tool" --help) || fail "--help exit non-zero"
-for opt in --from-csv --out --rates --levels --method --draco-qp --draco-cl --runs --samples --quick --no-svg -v --quiet --help; do
+for opt in --from-csv --oracle-from --targets --q-sweep --out --rates --levels --method --draco-qp --draco-cl --runs --samples --quick --no-svg -v --quiet --help; do
   echo "$help" | grep -qF -- "$opt" || fail "--help does not list $opt"
 done
 

@@ -20,6 +20,7 @@ TEST_CASE("decoded levels are bit-identical to the encoder's reconstruction") {
     opt.remesh.method = m;
     opt.remesh.levels = 4;
     opt.quality = 50;
+    opt.fixed_quality = true;  // one encode: this is about bit-exactness, not rate
     EncodeResult res;
     REQUIRE(encode_mesh(in, opt, &res, &err));
     REQUIRE(res.remesh.levels.size() == 5);
@@ -104,6 +105,7 @@ TEST_CASE("every corpus mesh: the decoder rebuilds the encoder's levels bit for 
     REQUIRE(prepare_input(path, PrepareOptions{}, &in, &err));
     EncodeOptions opt;
     opt.quality = 55;
+    opt.fixed_quality = true;  // one encode per mesh: this is about bit-exactness, not rate
     EncodeResult res;
     REQUIRE(encode_mesh(in, opt, &res, &err));
     NmshStreamDecoder dec;
@@ -134,6 +136,7 @@ TEST_CASE("a cube that cannot be simplified keeps its quality under VNM (folded 
   for (int i = 0; i < 2; ++i) {
     EncodeOptions opt;
     opt.quality = 60;
+    opt.fixed_quality = true;  // the same step for both methods
     opt.level_errors = true;
     if (i == 1) opt.remesh.method = RemeshMethod::INM;
     EncodeResult r;

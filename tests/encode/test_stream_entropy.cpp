@@ -152,6 +152,7 @@ TEST_CASE("coefficientStreamsAgainstEntropyAndZstd") {
     opt.remesh.method = m;
     opt.remesh.levels = 4;
     opt.quality = 60;
+    opt.fixed_quality = true;  // the table is of this exact setting, not of a rate-controlled one
     EncodeResult res;
     REQUIRE_MESSAGE(encode_mesh(in, opt, &res, &err), err);
     const char* name = m == RemeshMethod::INM ? "INM" : m == RemeshMethod::VNM ? "VNM" : "VVM";

@@ -1,0 +1,156 @@
+// The rate controller (codec/encode/rate_control.h): -q delivers its nominal PSNR or the
+// mesh's ceiling and rises with q; a target PSNR is reached or reported out of reach with
+// the best PSNR; a target size is kept; the vertex cap holds. Measured independently of the
+// controller's own numbers (another sampling seed).
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "codec/encode/encoder.h"
+#include "codec/geometry/distance.h"
+#include "format/nmsh_decoder.h"
+
+using namespace nmsh;
+
+namespace {
+
+// PSNR of the decoded file against the input, with a sampling of its own.
+double decoded_psnr(const PreparedInput& in, const EncodeResult& r) {
+  Mesh decoded;
+  std::string detail;
+  REQUIRE(decode_nmsh(r.bytes.data(), r.bytes.size(), -1, &decoded, nullptr, &detail) == NmshError::None);
+  DistanceOptions d;
+  d.samples = 200000;
+  d.seed = 7;
+  return mesh_distance(in.input(), decoded, d).psnr;
+}
+
+PreparedInput prepare(const std::string& path) {
+  PreparedInput in;
+  std::string err;
+  REQUIRE_MESSAGE(prepare_input(path, PrepareOptions{}, &in, &err), err);
+  return in;
+}
+
+EncodeResult encode(const PreparedInput& in, const EncodeOptions& opt) {
+  EncodeResult r;
+  std::string err;
+  REQUIRE_MESSAGE(encode_mesh(in, opt, &r, &err), err);
+  REQUIRE(!r.rate.trials.empty());
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("-q: PSNR rises with q and lands within 1.5 dB of nominal or at the reported ceiling") {
+  for (const std::string path : {std::string("zone-sphere:5"), std::string(NMSH_CORPUS_DIR) + "/spot.obj"}) {
+    CAPTURE(path);
+    const PreparedInput in = prepare(path);
+    double prev = 0;
+    for (double q : {20.0, 40.0, 60.0, 80.0}) {
+      CAPTURE(q);
+      EncodeOptions opt;
+      opt.quality = q;
+      const EncodeResult r = encode(in, opt);
+      const double p = decoded_psnr(in, r);
+      CAPTURE(p);
+      CAPTURE(r.rate.ceiling_psnr);
+      CHECK(std::fabs(r.rate.psnr - p) < 0.5);  // the controller's measurement agrees
+      if (r.rate.at_ceiling) {
+        CHECK(nominal_psnr(q) > r.rate.ceiling_psnr - kCeilingBackoff);
+        CHECK(p > r.rate.ceiling_psnr - 1.5);
+      } else {
+        CHECK(std::fabs(p - nominal_psnr(q)) <= 1.5);
+      }
+      CHECK(p > prev - 0.25);  // rises, or stays at the ceiling
+      prev = p;
+    }
+  }
+}
+
+TEST_CASE("-q above the ceiling writes the same file: no bytes for nothing") {
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
+  EncodeOptions a, b;
+  a.quality = 90;
+  b.quality = 100;
+  const EncodeResult ra = encode(in, a), rb = encode(in, b);
+  REQUIRE(ra.rate.at_ceiling);
+  CHECK(ra.bytes == rb.bytes);
+}
+
+TEST_CASE("--target-psnr: reached on generated and real meshes, or out of reach with the best PSNR") {
+  for (const auto& [path, target] : {std::pair<std::string, double>{"zone-sphere:5", 62},
+                                     {std::string(NMSH_CORPUS_DIR) + "/fandisk.obj", 66}}) {
+    CAPTURE(path);
+    const PreparedInput in = prepare(path);
+    EncodeOptions opt;
+    opt.target_psnr = target;
+    const EncodeResult r = encode(in, opt);
+    CHECK(r.rate.reached);
+    CHECK(r.rate.message.empty());
+    CHECK(r.rate.psnr >= target);
+    CHECK(decoded_psnr(in, r) >= target - 0.3);  // another sampling: within its noise
+    // The smallest file reaching it: no setting the controller tried reaches it with fewer bytes.
+    for (const RateTrial& t : r.rate.trials)
+      if (t.psnr >= target) CHECK(t.bytes >= r.bytes.size());
+  }
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
+  EncodeOptions opt;
+  opt.target_psnr = 95;
+  const EncodeResult r = encode(in, opt);
+  CHECK_FALSE(r.rate.reached);
+  CHECK(r.rate.message.find("highest PSNR reached is") != std::string::npos);
+  CHECK(r.rate.ceiling_psnr < 95);
+  // The file kept is the best one: the highest PSNR of every trial.
+  for (const RateTrial& t : r.rate.trials) CHECK(t.psnr <= r.rate.psnr);
+  CHECK(r.rate.psnr == doctest::Approx(r.rate.ceiling_psnr));
+}
+
+TEST_CASE("--target-size: the file fits, and a larger budget buys no lower PSNR") {
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj");
+  double prev = 0;
+  for (uint64_t budget : {1200u, 3000u}) {
+    CAPTURE(budget);
+    EncodeOptions opt;
+    opt.target_size = budget;
+    const EncodeResult r = encode(in, opt);
+    CHECK(r.rate.reached);
+    CHECK(r.bytes.size() <= budget);
+    CHECK(r.bytes.size() > budget / 2);  // it uses the budget
+    const double p = decoded_psnr(in, r);
+    CHECK(p > prev);
+    prev = p;
+  }
+  EncodeOptions tiny;
+  tiny.target_size = 10;
+  const EncodeResult r = encode(in, tiny);
+  CHECK_FALSE(r.rate.reached);
+  CHECK(r.rate.message.find("smallest file is") != std::string::npos);
+}
+
+TEST_CASE("--max-vertices caps the finest level; the automatic cap keeps output near the input's size") {
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fertility.off");
+  EncodeOptions opt;
+  opt.quality = 95;  // would like every level it can get
+  opt.max_vertices = 8000;
+  const EncodeResult r = encode(in, opt);
+  CHECK(r.remesh.levels.back().positions.size() <= 8000);
+  CHECK(r.rate.vertex_cap == 8000);
+  EncodeOptions dflt;
+  dflt.quality = 95;
+  const EncodeResult d = encode(in, dflt);
+  CHECK(d.remesh.levels.back().positions.size() <= std::max<size_t>(4 * in.mesh.positions.size(), kMinVertexCap));
+  EncodeOptions impossible;
+  impossible.max_vertices = 10;
+  EncodeResult x;
+  std::string err;
+  CHECK_FALSE(encode_mesh(in, impossible, &x, &err));
+  CHECK(err.find("max-vertices") != std::string::npos);
+}
+
+TEST_CASE("finest_vertices follows the 1-to-4 refinement") {
+  // An octahedron: 6 vertices, 12 edges, 8 faces -> 18 -> 66 vertices.
+  CHECK(finest_vertices(6, 12, 8, 0) == 6);
+  CHECK(finest_vertices(6, 12, 8, 1) == 18);
+  CHECK(finest_vertices(6, 12, 8, 2) == 66);
+}
