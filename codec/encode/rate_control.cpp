@@ -388,8 +388,8 @@ bool Controller::psnr_goal(std::string* error) {
     }
   } else {
     rep_.aimed_psnr = P;
-    if (fallback_t_.psnr >= P && !(best_ && best_t_.psnr <= P + kPsnrOvershoot))
-      search_psnr(L, P + 0.35 * kPsnrOvershoot, P, P + kPsnrOvershoot);
+    // Even when a probe already reaches P, a coarser step (at the chosen level count) is smaller.
+    if (fallback_t_.psnr >= P) search_psnr(L, P + 0.35 * kPsnrOvershoot, P, P + kPsnrOvershoot);
     if (!best_) {
       char b[256];
       std::snprintf(b, sizeof b, "cannot reach %.2f dB: the highest PSNR reached is %.2f dB (%d level%s, step %.3g)", P,
