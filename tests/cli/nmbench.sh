@@ -33,10 +33,10 @@ param = [r for r in rows if r["codec"] == "nmsh-param"][0]
 assert float(param["encode_s"]) > 0 and int(param["out_vertices"]) > 3 and int(param["levels"]) >= 1, param
 rows = [r for r in rows if r["codec"] != "nmsh-param"]
 assert sorted(r["quality"] for r in rows if r["codec"] == "nmsh") == ["30", "60"]
-assert sorted(r["setting"] for r in rows if r["codec"] != "nmsh") == ["qp11 cl10", "qp8 cl10"]
+assert sorted(r["setting"] for r in rows if r["codec"].startswith("draco")) == ["qp11 cl10", "qp8 cl10"]
 for r in rows:
     assert r["mesh"] == "fandisk" and r["input_vertices"] == "6475" and r["input_triangles"] == "12946", r
-    if r["codec"] == "nmsh" and r["error"]:
+    if r["codec"].startswith("nmsh") and r["error"]:
         continue  # an encoder failure is recorded, not fatal
     assert r["error"] == "", r
     b, bpv = int(r["bytes"]), float(r["bits_per_vertex"])
