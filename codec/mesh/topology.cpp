@@ -5,19 +5,11 @@
 #include <numeric>
 
 namespace nmsh {
-namespace {
-
-inline uint64_t edge_key(uint32_t a, uint32_t b) {
-  return a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a);
-}
-
-}  // namespace
-
 void build_edge_table(const Mesh& m, EdgeTable& table) {
   const size_t nh = m.triangles.size() * 3;
   struct Rec { uint64_t key; uint32_t h; };
   std::vector<Rec> recs(nh);
-  for (uint32_t h = 0; h < nh; ++h) recs[h] = {edge_key(half_edge_from(m, h), half_edge_to(m, h)), h};
+  for (uint32_t h = 0; h < nh; ++h) recs[h] = {undirected_edge_key(half_edge_from(m, h), half_edge_to(m, h)), h};
   // (key, h) order makes the table, and so every message, deterministic.
   std::sort(recs.begin(), recs.end(), [](const Rec& x, const Rec& y) { return x.key != y.key ? x.key < y.key : x.h < y.h; });
   table.half_edges.resize(nh);

@@ -11,6 +11,11 @@
 
 namespace nmsh {
 
+// Key of the undirected edge {a, b}: the same for (a, b) and (b, a).
+inline uint64_t undirected_edge_key(uint32_t a, uint32_t b) {
+  return a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a);
+}
+
 // Union-find over 0..n-1 with path halving; a set's root is its smallest member.
 struct UnionFind {
   std::vector<uint32_t> parent;

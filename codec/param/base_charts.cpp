@@ -6,7 +6,6 @@
 
 namespace nmsh {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }
 
 std::array<double, 3> planar_barycentrics(const std::array<Vec2, 3>& c, const Vec2& q) {
@@ -537,72 +536,6 @@ Chart BaseCharts::hinge_chart(uint32_t center) const {
     ch.uv.push_back(c);
   }
   return ch;
-}
-
-bool BaseCharts::star_chart(uint32_t v, Chart* chart) const {
-  if (v >= vertex_faces_.size() || vertex_faces_[v].empty()) return false;
-  const auto& fs = vertex_faces_[v];
-  const size_t k = fs.size();
-  // Order the star: face (v, a, b) is followed by the face whose a is this b.
-  std::vector<uint32_t> a(k), b(k);
-  for (size_t i = 0; i < k; ++i) {
-    const Tri& t = tris_[fs[i]];
-    const int c = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
-    a[i] = t[(c + 1) % 3];
-    b[i] = t[(c + 2) % 3];
-  }
-  size_t start = 0;
-  bool open = false;
-  for (size_t i = 0; i < k; ++i)
-    if (std::find(b.begin(), b.end(), a[i]) == b.end()) {
-      start = i;
-      open = true;
-    }
-  std::vector<size_t> order;
-  std::vector<uint8_t> used(k, 0);
-  for (size_t cur = start; order.size() < k;) {
-    order.push_back(cur);
-    used[cur] = 1;
-    size_t nxt = k;
-    for (size_t j = 0; j < k; ++j)
-      if (!used[j] && a[j] == b[cur]) nxt = j;
-    if (nxt == k) break;
-    cur = nxt;
-  }
-  if (order.size() != k) return false;
-  std::vector<double> theta(k);
-  double total = 0, rmean = 0;
-  for (size_t i = 0; i < k; ++i) {
-    const Vec3 da = pos_[a[order[i]]] - pos_[v], db = pos_[b[order[i]]] - pos_[v];
-    theta[i] = std::atan2(norm(cross(da, db)), dot(da, db));
-    total += theta[i];
-    rmean += norm(da);
-  }
-  rmean /= double(k);
-  if (!(total > 0) || !(rmean > 0)) return false;
-  const double alpha = (open ? kPi : 2 * kPi) / total;
-  chart->faces.clear();
-  chart->uv.clear();
-  double phi = 0;
-  auto at = [&](uint32_t w, double ang) {
-    const double rho = std::pow(norm(pos_[w] - pos_[v]) / rmean, alpha);
-    return Vec2{rho * std::cos(ang), rho * std::sin(ang)};
-  };
-  for (size_t i = 0; i < k; ++i) {
-    const uint32_t f = fs[order[i]];
-    const Vec2 ua = at(a[order[i]], phi);
-    const double phi2 = (i + 1 == k && !open) ? 2 * kPi : phi + alpha * theta[i];
-    const Vec2 ub = at(b[order[i]], phi2);
-    std::array<Vec2, 3> c;
-    for (int j = 0; j < 3; ++j) {
-      const uint32_t w = tris_[f][j];
-      c[j] = w == v ? Vec2{0, 0} : (w == a[order[i]] ? ua : ub);
-    }
-    chart->faces.push_back(f);
-    chart->uv.push_back(c);
-    phi = phi2;
-  }
-  return true;
 }
 
 }  // namespace nmsh

@@ -1,6 +1,6 @@
 // Planar charts of a base mesh: the hinge chart of a face (the face and its three edge
-// neighbours unfolded isometrically around its edges) and the conformally flattened star
-// of a vertex. Hinge charts use the true 3D shapes of the base triangles, so two hinge
+// neighbours unfolded isometrically around its edges), fans around a vertex and trees,
+// all isometric unfoldings. Hinge charts use the true 3D shapes of the base triangles, so two hinge
 // charts that share faces agree on them up to a rigid motion: straight lines, midpoints
 // and distances do not depend on which hinge chart computed them.
 #pragma once
@@ -59,8 +59,6 @@ class BaseCharts {
   int hinge_faces(uint32_t center, uint32_t out[4]) const;
 
   Chart hinge_chart(uint32_t center) const;
-  // Conformal flattening (z^a) of the star of base vertex v; false if v has no faces.
-  bool star_chart(uint32_t v, Chart* chart) const;
   // Isometric unfolding of the consecutive faces around base vertex w (cut open at the
   // widest gap) that hold all n points; it agrees with every hinge chart on each pair of
   // adjacent faces. False if some point is in no face around w.

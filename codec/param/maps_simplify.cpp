@@ -8,28 +8,23 @@
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
+#include <numbers>
+
+#include "codec/mesh/topology.h"
+#include "codec/param/base_charts.h"
 
 namespace nmsh {
 namespace {
 
 constexpr uint32_t kNone = UINT32_MAX;
-constexpr double kPi = 3.14159265358979323846;
-
-inline uint64_t edge_key(uint32_t a, uint32_t b) {
-  if (a > b) std::swap(a, b);
-  return (uint64_t(a) << 32) | b;
-}
-
-inline double orient(const Vec2& a, const Vec2& b, const Vec2& c) {
-  return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-}
+constexpr double kPi = std::numbers::pi;
 
 // Clearly positive: points that rounding put a hair off a common line count as folded.
 inline bool positive(const Vec2& a, const Vec2& b, const Vec2& c) {
   const double s = std::max({(b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y),
                              (c.x - a.x) * (c.x - a.x) + (c.y - a.y) * (c.y - a.y),
                              (c.x - b.x) * (c.x - b.x) + (c.y - b.y) * (c.y - b.y)});
-  return orient(a, b, c) > 1e-12 * s;
+  return orient2(a, b, c) > 1e-12 * s;
 }
 
 inline double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }
@@ -406,7 +401,7 @@ bool Simplifier::try_remove(uint32_t u) {
   int cons[2] = {-1, -1};
   int ncons = 0;
   for (size_t j = 0; j < r.n.size(); ++j)
-    if (features_.count(edge_key(u, r.n[j]))) {
+    if (features_.count(undirected_edge_key(u, r.n[j]))) {
       if (r.open || ncons == 2) return false;
       cons[ncons++] = int(j);
     }
@@ -516,7 +511,7 @@ bool Simplifier::try_remove(uint32_t u) {
     for (size_t j = 0; j < nf && ok; ++j) {
       const size_t j1 = (j + 1) % m;
       if (j == t || j1 == t) continue;
-      if (orient(U[t], U[j], U[j1]) <= plane_eps) ok = false;
+      if (orient2(U[t], U[j], U[j1]) <= plane_eps) ok = false;
       if (!ok) break;
       const Vec3 nn = face_normal(v, r.n[j], r.n[j1]);
       const double ln = norm(nn), lo = norm(old_normal[j]);
@@ -594,8 +589,8 @@ bool Simplifier::try_remove(uint32_t u) {
     double best_min = -1e300;
     for (size_t i = 0; i < uv.size(); ++i) {
       const auto& c = uv[i];
-      const double d = orient(c[0], c[1], c[2]);
-      std::array<double, 3> b{orient(q, c[1], c[2]) / d, orient(c[0], q, c[2]) / d, orient(c[0], c[1], q) / d};
+      const double d = orient2(c[0], c[1], c[2]);
+      std::array<double, 3> b{orient2(q, c[1], c[2]) / d, orient2(c[0], q, c[2]) / d, orient2(c[0], c[1], q) / d};
       const double mn = std::min({b[0], b[1], b[2]});
       if (mn > best_min) best_min = mn, best = i, *bary = b;
     }
@@ -694,9 +689,9 @@ bool Simplifier::try_remove(uint32_t u) {
   --alive_count_;
   if (!r.open && ncons == 2) {
     const uint32_t other = r.n[t == size_t(cons[0]) ? cons[1] : cons[0]];
-    features_.erase(edge_key(u, r.n[cons[0]]));
-    features_.erase(edge_key(u, r.n[cons[1]]));
-    features_.insert(edge_key(v, other));
+    features_.erase(undirected_edge_key(u, r.n[cons[0]]));
+    features_.erase(undirected_edge_key(u, r.n[cons[1]]));
+    features_.insert(undirected_edge_key(v, other));
   }
   for (size_t j = 0; j < m; ++j) {
     stamp_[r.n[j]] = round_;
@@ -719,7 +714,7 @@ void Simplifier::detect_features() {
   for (uint32_t f = 0; f < in_.triangles.size(); ++f) {
     const Tri& t = in_.triangles[f];
     for (int e = 0; e < 3; ++e) {
-      const uint64_t k = edge_key(t[e], t[(e + 1) % 3]);
+      const uint64_t k = undirected_edge_key(t[e], t[(e + 1) % 3]);
       auto it = first_face.find(k);
       if (it == first_face.end()) {
         first_face.emplace(k, f);
@@ -744,7 +739,7 @@ void Simplifier::detect_features() {
   std::unordered_map<uint32_t, int> count;
   for (auto [a, b] : cand) ++count[find(a)];
   for (auto [a, b] : cand)
-    if (count[find(a)] >= opt_.min_feature_chain) features_.insert(edge_key(a, b));
+    if (count[find(a)] >= opt_.min_feature_chain) features_.insert(undirected_edge_key(a, b));
 }
 
 bool Simplifier::run(SimplifyResult& out, std::string& error) {
@@ -800,7 +795,7 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
       }
       if (r.open) out.constrained[w] = 1;
       for (uint32_t x : r.n)
-        if (features_.count(edge_key(w, x))) out.constrained[w] = 1;
+        if (features_.count(undirected_edge_key(w, x))) out.constrained[w] = 1;
     }
   }
   out.feature_edges = features_.size();
