@@ -61,10 +61,11 @@ if(NOT NMSH_DECODER_ONLY)
   find_package(zstd REQUIRED)
   find_package(draco REQUIRED)
   find_package(Threads REQUIRED)
+  find_package(TBB REQUIRED)  # common/parallel.h: the one task pool
 
   # codec/: the encoder side, one library per stage.
   nmsh_module(nmsh_mesh codec/mesh nmsh_common)                    # validation, repair, topology, generators
-  nmsh_module(nmsh_geometry codec/geometry nmsh_common Threads::Threads)  # BVH, sampling, Metro distance
+  nmsh_module(nmsh_geometry codec/geometry nmsh_common TBB::tbb Threads::Threads)  # BVH, sampling, Metro distance
   nmsh_module(nmsh_param codec/param nmsh_mesh nmsh_geometry nmsh_decoder Eigen3::Eigen OpenMeshCore)  # MAPS
   nmsh_module(nmsh_remesh codec/remesh nmsh_param nmsh_decoder Eigen3::Eigen)  # INM / VNM / VVM
   nmsh_module(nmsh_encode codec/encode nmsh_remesh nmsh_decoder zstd::libzstd_shared)  # quantize, entropy code

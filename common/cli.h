@@ -27,4 +27,12 @@ inline double number(const std::string& opt, const std::string& v) {
   return x;
 }
 
+// --threads N: worker threads, 0 (every core, the tools' default) .. 1024. Checked
+// before the cast; the output never depends on it.
+inline int threads(const std::string& opt, const std::string& v) {
+  const double x = number(opt, v);
+  if (!(x >= 0 && x <= 1024) || x != std::floor(x)) fail(opt + " must be an integer in 0..1024 (0: every core)");
+  return static_cast<int>(x);
+}
+
 }  // namespace nmsh::cli

@@ -24,6 +24,7 @@
 #include "codec/baseline/draco_codec.h"
 #include "codec/baseline/svg_plot.h"
 #include "codec/encode/encoder.h"
+#include "common/parallel.h"
 #include "codec/geometry/distance.h"
 #include "common/cli.h"
 #include "common/json.h"
@@ -75,6 +76,7 @@ void usage() {
       "  --no-svg           do not write plots\n"
       "  --from-csv FILE    no measuring: rebuild summaries, tables and plots from an earlier\n"
       "                     results.csv (parameterization times are not in it)\n"
+      "  --threads N        worker threads (default 0 = every core); same output for any N\n"
       "  -v, --verbose      more progress (per-setting timings)\n"
       "  --quiet            no progress on stderr (progress is on by default: runs are long)\n"
       "  -h, --help         this help\n",
@@ -715,6 +717,7 @@ int main(int argc, char** argv) {
        set_samples = false;
   std::vector<std::string> args;
   std::string from_csv;
+  int threads = 0;
   std::string command = "nmbench";
   for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
   for (int i = 1; i < argc; ++i) {
@@ -737,6 +740,7 @@ int main(int argc, char** argv) {
     else if (a == "--from-csv") from_csv = value();
     else if (a == "-v" || a == "--verbose") c.verbose = true;
     else if (a == "--quiet") c.progress = false;
+    else if (a == "--threads") threads = cli::threads(a, value());
     else if (a.size() > 1 && a[0] == '-') fail("unknown option " + a + " (see --help)");
     else args.push_back(a);
   }
@@ -763,6 +767,7 @@ int main(int argc, char** argv) {
   }
   if (c.runs < 1 || c.runs > 100) fail("--runs must be 1..100");
   if (c.samples < 1000 || c.samples > 100000000) fail("--samples must be 1000..100000000");
+  const ThreadLimit thread_limit(threads);
   if (!from_csv.empty() && !args.empty()) fail("give either inputs or --from-csv, not both");
   if (args.empty() && from_csv.empty()) {
     const std::string d = default_input_dir(argv[0]);

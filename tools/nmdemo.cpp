@@ -13,6 +13,7 @@
 #include "common/mesh_io.h"
 #include "format/nmsh_decoder.h"
 #include "common/cli.h"
+#include "common/parallel.h"
 
 using namespace nmsh;
 using cli::fail;
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   EncodeOptions opt;
   opt.quality = 60;
   size_t piece = 512;
+  int threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -52,16 +54,19 @@ int main(int argc, char** argv) {
           "  -q Q          quality 0..100 (default 60)\n"
           "  --method M    inm | vnm | vvm (default vnm)\n"
           "  --piece N     bytes per piece fed to the streaming decoder (default 512)\n"
+          "  --threads N   worker threads (default 0 = every core); same output for any N\n"
           "  -h, --help    this help\n");
       return 0;
     } else if (a == "--out") out_dir = value();
     else if (a == "-q") opt.quality = std::atof(value().c_str());
     else if (a == "--method") { if (!parse_method(value(), &opt.remesh.method)) fail("--method must be inm, vnm or vvm"); }
     else if (a == "--piece") piece = std::strtoull(value().c_str(), nullptr, 10);
+    else if (a == "--threads") threads = cli::threads(a, value());
     else if (a[0] == '-') fail("unknown option " + a + " (see --help)");
     else input = a;
   }
   if (piece == 0) fail("--piece must be positive");
+  const ThreadLimit thread_limit(threads);
   ::mkdir(out_dir.c_str(), 0755);
 
   std::printf("== nmsh demo: %s\n", input.c_str());

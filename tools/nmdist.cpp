@@ -27,7 +27,7 @@ const char* kUsage =
     "options:\n"
     "  --samples N    area samples per surface (default 1000000)\n"
     "  --seed S       sampling seed (default 1); same inputs and seed give identical numbers\n"
-    "  --threads T    worker threads (default 2); does not change the numbers\n"
+    "  --threads T    worker threads (default 0 = every core); does not change the numbers\n"
     "  --json         print one JSON object on stdout: rms, mean, hausdorff (symmetric,\n"
     "                 fractions of the diagonal), psnr (null when the meshes coincide, i.e.\n"
     "                 infinite), diagonal, samples (requested), seconds, and a_to_b / b_to_a\n"
@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
       if (!value(v, 0, UINT64_MAX)) return fail("--seed needs a non-negative integer");
       opt.seed = v;
     } else if (arg == "--threads") {
-      if (!value(v, 1, 256)) return fail("--threads needs an integer in [1, 256]");
+      if (!value(v, 0, 1024)) return fail("--threads needs an integer in [0, 1024] (0: every core)");
       opt.threads = static_cast<int>(v);
     } else if (arg == "--json") {
       json = true;

@@ -10,6 +10,7 @@
 #include "format/coefficient_coding.h"
 #include "common/cli.h"
 #include "common/json.h"
+#include "common/parallel.h"
 #include "tools/remesh_flags.h"
 
 using namespace nmsh;
@@ -44,6 +45,7 @@ void usage() {
       "  --step S            expert: quantization step in model units (overrides -q)\n"
       "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
       "                      Hausdorff vs the input, time (measuring errors takes time)\n"
+      "  --threads N         worker threads (default 0 = every core); same output for any N\n"
       "  -v, --verbose       progress and per-level figures on stderr\n"
       "  --quiet             print nothing but errors\n"
       "  -h, --help          this help\n",
@@ -59,6 +61,7 @@ int main(int argc, char** argv) {
   opt.quality = kDefaultQuality;
   PrepareOptions popt;
   bool force = false, quiet = false;
+  int threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -86,11 +89,13 @@ int main(int argc, char** argv) {
     else if (a == "--stats") stats_path = value();
     else if (a == "-v" || a == "--verbose") { opt.verbose = true; popt.verbose = true; }
     else if (a == "--quiet") quiet = true;
+    else if (a == "--threads") threads = cli::threads(a, value());
     else if (a.size() > 1 && a[0] == '-') fail("unknown option " + a + " (see --help)");
     else if (input.empty()) input = a;
     else fail("more than one input given");
   }
   if (input.empty()) fail("no input mesh (see --help)");
+  const ThreadLimit thread_limit(threads);
   if (output.empty()) fail("no output: give -o OUT.nmsh (or -o - for stdout)");
   if (opt.quality < 0 || opt.quality > 100) fail("-q must be in 0..100");
   cli::check_remesh_flags(opt.remesh, opt.vnm_levels);

@@ -12,6 +12,7 @@
 #include "codec/remesh/remesher.h"
 #include "common/cli.h"
 #include "common/json.h"
+#include "common/parallel.h"
 #include "tools/remesh_flags.h"
 #include "common/mesh_io.h"
 
@@ -40,6 +41,7 @@ void usage() {
       "  --colors           write vertex colours: base blue, normal grey, non-normal red\n"
       "  --stats FILE.json  per-level figures as JSON (top-level key \"levels\")\n"
       "  --samples N        distance samples per surface (default 300000)\n"
+      "  --threads N        worker threads (default 0 = every core); same output for any N\n"
       "  -v, --verbose      progress per level on stderr\n"
       "  --quiet            no table on stdout\n"
       "  -h, --help         this help\n");
@@ -61,6 +63,7 @@ int main(int argc, char** argv) {
   PrepareOptions popt;
   bool all_levels = false, quiet = false, colors = false;
   size_t samples = 300000;
+  int threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -76,6 +79,7 @@ int main(int argc, char** argv) {
     else if (a == "--samples") samples = std::strtoull(value().c_str(), nullptr, 10);
     else if (a == "-v" || a == "--verbose") { ropt.verbose = true; popt.verbose = true; }
     else if (a == "--quiet") quiet = true;
+    else if (a == "--threads") threads = cli::threads(a, value());
     else if (!a.empty() && a[0] == '-') fail("unknown option " + a + " (see --help)");
     else if (input.empty()) input = a;
     else fail("more than one input given");
@@ -83,6 +87,7 @@ int main(int argc, char** argv) {
   if (input.empty()) fail("no input mesh (see --help)");
   if (output.empty() && stats_path.empty()) fail("nothing to do: give -o OUT or --stats FILE");
   cli::check_remesh_flags(ropt, ropt.vnm_levels);
+  const ThreadLimit thread_limit(threads);
 
   PreparedInput in;
   std::string err;

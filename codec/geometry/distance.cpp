@@ -1,18 +1,17 @@
-// Metro distance: sampling, BVH closest points in Morton order, chunked 2-thread reduction.
+// Metro distance: sampling, BVH closest points in Morton order, chunked reduction on the task pool.
 #include "codec/geometry/distance.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cfloat>
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <thread>
 #include <vector>
 
 #include "codec/geometry/bvh.h"
 #include "codec/geometry/sampling.h"
+#include "common/parallel.h"
 
 namespace nmsh {
 
@@ -62,16 +61,10 @@ void measure_chunk(const std::vector<Vec3>& points, size_t begin, size_t end, co
 Sums measure(const std::vector<Vec3>& points, const TriangleBVH& target, double floor, double tiny2, int threads) {
   const size_t chunks = (points.size() + kChunk - 1) / kChunk;
   std::vector<Sums> partial(chunks);
-  std::atomic<size_t> next{0};
-  auto worker = [&] {
-    for (size_t c; (c = next.fetch_add(1)) < chunks;)
+  parallel_for(chunks, threads, [&](size_t b, size_t e) {
+    for (size_t c = b; c < e; ++c)
       measure_chunk(points, c * kChunk, std::min(points.size(), (c + 1) * kChunk), target, floor, tiny2, partial[c]);
-  };
-  const size_t nthreads = std::clamp<size_t>(threads, 1, std::max<size_t>(chunks, 1));
-  std::vector<std::thread> pool;
-  for (size_t t = 1; t < nthreads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+  }, 1);
   Sums total;
   for (const Sums& s : partial) {  // chunk order: bit-identical for any thread count
     total.max = std::max(total.max, s.max);
@@ -83,23 +76,21 @@ Sums measure(const std::vector<Vec3>& points, const TriangleBVH& target, double 
 }
 
 // One surface prepared for measuring: its BVH (as target) and its samples (as source).
-// The BVH builds on a second thread while the surface is sampled.
+// The BVH builds while the surface is sampled.
 struct Side {
   const Mesh& mesh;
   std::unique_ptr<TriangleBVH> bvh;
   std::vector<Vec3> samples, vertices;
   double max_coordinate = 0;
   Side(const Mesh& m, size_t n, uint64_t seed, int threads) : mesh(m) {
-    std::thread builder;
-    if (threads > 1) builder = std::thread([&] { bvh = std::make_unique<TriangleBVH>(m); });
-    else bvh = std::make_unique<TriangleBVH>(m);
-    sample_surface(m, n, seed, samples);
-    sort_morton(samples);
-    vertices = referenced_vertices(m);
-    for (const Vec3& p : vertices)
-      max_coordinate = std::max({max_coordinate, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
-    sort_morton(vertices);
-    if (builder.joinable()) builder.join();
+    parallel_invoke(threads, [&] { bvh = std::make_unique<TriangleBVH>(m); }, [&] {
+      sample_surface(m, n, seed, samples);
+      sort_morton(samples);
+      vertices = referenced_vertices(m);
+      for (const Vec3& p : vertices)
+        max_coordinate = std::max({max_coordinate, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+      sort_morton(vertices);
+    });
   }
 };
 
@@ -148,7 +139,7 @@ struct DistanceReference::Impl {
   DistanceOptions options;
   Side side;
   Impl(const Mesh& a, const DistanceOptions& o)
-      : options(o), side(a, o.samples, o.seed, std::max(1, o.threads)) {}
+      : options(o), side(a, o.samples, o.seed, resolve_threads(o.threads)) {}
 };
 
 DistanceReference::DistanceReference(const Mesh& a, const DistanceOptions& options)
@@ -160,14 +151,14 @@ double DistanceReference::diagonal() const { return bounding_box(impl_->side.ver
 
 DistanceReport DistanceReference::measure(const Mesh& b) const {
   const auto t0 = Clock::now();
-  const int threads = std::max(1, impl_->options.threads);
+  const int threads = resolve_threads(impl_->options.threads);
   const Side side_b(b, impl_->options.samples, seed_of_b(impl_->options.seed), threads);
   return compare(impl_->side, side_b, threads, t0);
 }
 
 DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options) {
   const auto t0 = Clock::now();
-  const int threads = std::max(1, options.threads);
+  const int threads = resolve_threads(options.threads);
   const Side side_a(a, options.samples, options.seed, threads);
   const Side side_b(b, options.samples, seed_of_b(options.seed), threads);
   return compare(side_a, side_b, threads, t0);

@@ -24,7 +24,7 @@ namespace nmsh {
 struct DistanceOptions {
   size_t samples = 1000000;  // area samples per surface (expected count)
   uint64_t seed = 1;
-  int threads = 2;
+  int threads = 0;  // 0: every core (common/parallel.h)
 };
 
 struct DirectedDistance {

@@ -1,5 +1,6 @@
 #include "codec/remesh/pierce.h"
 
+#include <atomic>
 #include <cmath>
 
 namespace nmsh {
@@ -17,7 +18,6 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
   out->point.assign(E, Vec3{});
   out->t.assign(E, 0.0);
   const double reach = bounding_box(param.input().positions).diagonal();
-  std::vector<size_t> no_chart_per_thread(std::max(threads, 1), 0);
 
   // Fallback: a non-normal vertex at the point of R closest to the prediction.
   auto place_at_closest = [&](size_t e) {
@@ -105,13 +105,15 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       param.evaluate(m, nullptr, &out->point[e]);
     }
   };
-  const int T = std::max(threads, 1);
-  const size_t chunk = (E + T - 1) / T;
-  parallel_for(T, T, [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i) work(i * chunk, std::min<size_t>(E, (i + 1) * chunk), &no_chart_per_thread[i]);
-  }, 0);
-  out->no_chart = 0;
-  for (size_t c : no_chart_per_thread) out->no_chart += c;
+  // Load-balanced pieces of edges (hit counts vary a lot); each edge's result depends on
+  // that edge only, so any split gives the same output.
+  std::atomic<size_t> no_chart{0};
+  parallel_for(E, threads, [&](size_t b, size_t e) {
+    size_t n = 0;
+    work(b, e, &n);
+    no_chart += n;
+  }, 64);
+  out->no_chart = no_chart;
 }
 
 }  // namespace nmsh

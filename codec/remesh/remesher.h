@@ -41,7 +41,7 @@ struct RemeshOptions {
   double base_step = 0;              // base grid step; <= 0: same as the level-1 step
   int max_quadrature_side = 12;      // quadrature: m x m sub-triangles per triangle,
   int min_quadrature_side = 2;       // m from the input/remesh triangle-count ratio
-  int threads = 2;
+  int threads = 0;  // 0: every core; the output does not depend on it
   bool verbose = false;
 };
 

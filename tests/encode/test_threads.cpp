@@ -1,0 +1,64 @@
+// Threads never change the output: the task pool splits work differently on every run
+// and for every thread count, yet the bytes are the same.
+#include <doctest/doctest.h>
+
+#include "codec/encode/encoder.h"
+#include "codec/geometry/distance.h"
+
+using namespace nmsh;
+
+namespace {
+
+const PreparedInput& fandisk() {
+  static PreparedInput in;
+  static bool ready = false;
+  if (!ready) {
+    std::string err;
+    REQUIRE_MESSAGE(prepare_input(NMSH_CORPUS_DIR "/fandisk.obj", PrepareOptions{}, &in, &err), err);
+    ready = true;
+  }
+  return in;
+}
+
+EncodeResult encode(const PreparedInput& in, RemeshMethod method, int threads, double rounding_offset = 0.5) {
+  EncodeOptions opt;
+  opt.quality = 60;
+  opt.remesh.method = method;
+  opt.vnm_levels = 0;  // the variational solve on every level
+  opt.remesh.threads = threads;
+  opt.remesh.rounding_offset = rounding_offset;
+  EncodeResult res;
+  std::string err;
+  REQUIRE_MESSAGE(encode_mesh(in, opt, &res, &err), err);
+  return res;
+}
+
+}  // namespace
+
+TEST_CASE("encoded bytes do not depend on the thread count") {
+  for (RemeshMethod m : {RemeshMethod::VNM, RemeshMethod::VVM, RemeshMethod::INM}) {
+    CAPTURE(method_name(m));
+    const EncodeResult one = encode(fandisk(), m, 1);
+    REQUIRE(one.bytes.size() > 100);
+    for (int t : {2, 3, 4}) {
+      CAPTURE(t);
+      const EncodeResult many = encode(fandisk(), m, t);
+      CHECK(many.bytes == one.bytes);
+      CHECK(many.remesh.levels.back().positions == one.remesh.levels.back().positions);
+    }
+  }
+}
+
+TEST_CASE("distance numbers do not depend on the thread count") {
+  const EncodeResult r = encode(fandisk(), RemeshMethod::VNM, 2);
+  DistanceOptions one, many;
+  one.threads = 1;
+  many.threads = 4;
+  one.samples = many.samples = 300000;  // several fixed chunks
+  const DistanceReport a = mesh_distance(fandisk().input(), r.remesh.levels.back(), one);
+  const DistanceReport b = mesh_distance(fandisk().input(), r.remesh.levels.back(), many);
+  REQUIRE(a.rms > 0);
+  CHECK(a.rms == b.rms);
+  CHECK(a.hausdorff == b.hausdorff);
+  CHECK(a.mean == b.mean);
+}
