@@ -261,8 +261,9 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     if (method == RemeshMethod::VVM) st.non_normal = E;
     st.seconds = now_seconds() - t0;
     if (opt.verbose)
-      std::fprintf(stderr, "level %d: %zu vertices, %zu non-normal, %zu no-chart, %zu skipped, cg %d, %.2fs\n", level,
-                   st.vertices, st.non_normal, st.no_chart, st.quadrature_skipped, st.cg_iterations, st.seconds);
+      std::fprintf(stderr, "level %d: %zu vertices, %zu non-normal, %zu no-chart, %zu skipped, cg %d%s (%.2fs), %.2fs\n",
+                   level, st.vertices, st.non_normal, st.no_chart, st.quadrature_skipped, st.cg_iterations,
+                   ss.factorizations ? " + LDLT" : ss.unconverged ? " (not converged)" : "", ss.solve_seconds, st.seconds);
     out->stats.push_back(st);
   }
   out->finest_params = std::move(U);

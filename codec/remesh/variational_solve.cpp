@@ -1,7 +1,11 @@
 #include "codec/remesh/variational_solve.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
 
 #include "common/parallel.h"
 
@@ -35,149 +39,161 @@ std::vector<Sample> quadrature_pattern(int side) {
   return s;
 }
 
-void integrate(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
-               const std::vector<Vec3>& X, int side, int threads, std::vector<TriMoments>* out, size_t* skipped) {
-  const std::vector<Sample> pattern = quadrature_pattern(side);
-  const size_t F = topo.triangles.size();
-  out->resize(F);
-  std::vector<size_t> skip_count(F, 0);
-  parallel_for(F, threads, [&](size_t begin, size_t end) {
-    Chart chart;
-    for (size_t t = begin; t < end; ++t) {
-      TriMoments& tm = (*out)[t];
-      tm = TriMoments{};
-      tm.valid = false;
-      const Tri& f = topo.triangles[t];
-      const ParamPoint corners[3] = {U[f[0]], U[f[1]], U[f[2]]};
-      Vec2 q[3];
-      if (!param.chart_for(corners, 3, &chart) || !param.to_plane(chart, corners[0], &q[0]) ||
-          !param.to_plane(chart, corners[1], &q[1]) || !param.to_plane(chart, corners[2], &q[2])) {
-        skip_count[t] = 1;
-        continue;
-      }
-      // A triangle whose parameter image is folded or degenerate (the pierced
-      // parameterization p folds there) tells nothing about R: its samples land on the
-      // wrong side of a base vertex (a cube corner: residuals of half an edge, corners
-      // pulled 70 quantization steps off the surface).
-      const double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
-      if (!(orient > 0)) {
-        skip_count[t] = 1;
-        continue;
-      }
-      const double area = 0.5 * norm(cross(X[f[1]] - X[f[0]], X[f[2]] - X[f[0]]));
-      const double A = area / pattern.size();
-      // Samples of R farther from the remesh triangle than twice its longest edge come
-      // from a distorted chart, not from the surface the triangle approximates.
-      const double longest2 = std::max({norm2(X[f[1]] - X[f[0]]), norm2(X[f[2]] - X[f[1]]), norm2(X[f[0]] - X[f[2]])});
-      const double reject2 = 4.0 * longest2;
-      int used = 0;
-      for (const Sample& s : pattern) {
-        const Vec2 p{s.w[0] * q[0].x + s.w[1] * q[1].x + s.w[2] * q[2].x,
-                     s.w[0] * q[0].y + s.w[1] * q[1].y + s.w[2] * q[2].y};
-        ParamPoint u;
-        Vec3 r;
-        if (!param.from_plane(chart, p, &u) || !param.evaluate(u, nullptr, &r)) continue;
-        const Vec3 x = X[f[0]] * s.w[0] + X[f[1]] * s.w[1] + X[f[2]] * s.w[2];
-        if (norm2(r - x) > reject2) continue;
-        ++used;
-        for (int j = 0; j < 3; ++j) {
-          tm.m[j] += r * (A * s.w[j]);
-          for (int k = 0; k < 3; ++k) tm.M[j][k] += A * s.w[j] * s.w[k];
-        }
-      }
-      tm.valid = used > 0;
-      if (!tm.valid) skip_count[t] = 1;
+// Quadrature of one triangle (false: skipped, its corners share no chart, its parameter
+// image is folded, or no sample maps).
+bool triangle_moments(const Parameterization& param, const Tri& f, const std::vector<ParamPoint>& U,
+                      const std::vector<Vec3>& X, const std::vector<Sample>& pattern, Chart& chart, TriMoments& tm) {
+  tm = TriMoments{};
+  tm.valid = false;
+  const ParamPoint corners[3] = {U[f[0]], U[f[1]], U[f[2]]};
+  Vec2 q[3];
+  if (!param.chart_for(corners, 3, &chart) || !param.to_plane(chart, corners[0], &q[0]) ||
+      !param.to_plane(chart, corners[1], &q[1]) || !param.to_plane(chart, corners[2], &q[2]))
+    return false;
+  // A triangle whose parameter image is folded or degenerate (the pierced
+  // parameterization p folds there) tells nothing about R: its samples land on the
+  // wrong side of a base vertex (a cube corner: residuals of half an edge, corners
+  // pulled 70 quantization steps off the surface).
+  const double orient = (q[1].x - q[0].x) * (q[2].y - q[0].y) - (q[1].y - q[0].y) * (q[2].x - q[0].x);
+  if (!(orient > 0)) return false;
+  const double area = 0.5 * norm(cross(X[f[1]] - X[f[0]], X[f[2]] - X[f[0]]));
+  const double A = area / pattern.size();
+  // Samples of R farther from the remesh triangle than twice its longest edge come
+  // from a distorted chart, not from the surface the triangle approximates.
+  const double longest2 = std::max({norm2(X[f[1]] - X[f[0]]), norm2(X[f[2]] - X[f[1]]), norm2(X[f[0]] - X[f[2]])});
+  const double reject2 = 4.0 * longest2;
+  int used = 0;
+  for (const Sample& s : pattern) {
+    const Vec2 p{s.w[0] * q[0].x + s.w[1] * q[1].x + s.w[2] * q[2].x,
+                 s.w[0] * q[0].y + s.w[1] * q[1].y + s.w[2] * q[2].y};
+    ParamPoint u;
+    Vec3 r;
+    if (!param.from_plane(chart, p, &u) || !param.evaluate(u, nullptr, &r)) continue;
+    const Vec3 x = X[f[0]] * s.w[0] + X[f[1]] * s.w[1] + X[f[2]] * s.w[2];
+    if (norm2(r - x) > reject2) continue;
+    ++used;
+    for (int j = 0; j < 3; ++j) {
+      tm.m[j] += r * (A * s.w[j]);
+      for (int k = 0; k < 3; ++k) tm.M[j][k] += A * s.w[j] * s.w[k];
     }
-  });
-  *skipped = 0;
-  for (size_t s : skip_count) *skipped += s;
+  }
+  tm.valid = used > 0;
+  return tm.valid;
 }
 
 // Sparse symmetric matrix on a mesh: one diagonal entry per vertex, one per edge.
 struct MeshMatrix {
   std::vector<double> diag, edge;
-  const LevelTopology* topo;
-  void multiply(const std::vector<double>& x, std::vector<double>& y) const {
-    const size_t V = diag.size();
-    for (size_t i = 0; i < V; ++i) y[i] = diag[i] * x[i];
-    for (size_t e = 0; e < edge.size(); ++e) {
-      const uint32_t a = topo->edge_vertices[e][0], b = topo->edge_vertices[e][1];
-      y[a] += edge[e] * x[b];
-      y[b] += edge[e] * x[a];
-    }
-  }
 };
-
-// Jacobi-preconditioned CG on (K + lambda I) x = b + lambda x0, x0 = initial x.
-int conjugate_gradient(MeshMatrix& K, const std::vector<double>& b, std::vector<double>& x) {
-  const size_t n = x.size();
-  double mean_diag = 0;
-  for (double d : K.diag) mean_diag += d;
-  mean_diag = n ? mean_diag / n : 1;
-  if (!(mean_diag > 0)) return 0;
-  const double lambda = 1e-9 * mean_diag;
-  std::vector<double> rhs(b);
-  for (size_t i = 0; i < n; ++i) {
-    K.diag[i] += lambda;
-    rhs[i] += lambda * x[i];
-  }
-  std::vector<double> r(n), z(n), p(n), Ap(n);
-  K.multiply(x, Ap);
-  double rhs_norm = 0;
-  for (size_t i = 0; i < n; ++i) {
-    r[i] = rhs[i] - Ap[i];
-    rhs_norm += rhs[i] * rhs[i];
-  }
-  rhs_norm = std::sqrt(rhs_norm);
-  for (size_t i = 0; i < n; ++i) z[i] = r[i] / K.diag[i];
-  p = z;
-  double rz = 0;
-  for (size_t i = 0; i < n; ++i) rz += r[i] * z[i];
-  int it = 0;
-  for (; it < 500; ++it) {
-    double rn = 0;
-    for (size_t i = 0; i < n; ++i) rn += r[i] * r[i];
-    if (std::sqrt(rn) <= 1e-12 * rhs_norm) break;
-    K.multiply(p, Ap);
-    double pAp = 0;
-    for (size_t i = 0; i < n; ++i) pAp += p[i] * Ap[i];
-    if (!(pAp > 0)) break;
-    const double alpha = rz / pAp;
-    for (size_t i = 0; i < n; ++i) {
-      x[i] += alpha * p[i];
-      r[i] -= alpha * Ap[i];
-      z[i] = r[i] / K.diag[i];
-    }
-    double rz_new = 0;
-    for (size_t i = 0; i < n; ++i) rz_new += r[i] * z[i];
-    const double beta = rz_new / rz;
-    rz = rz_new;
-    for (size_t i = 0; i < n; ++i) p[i] = z[i] + beta * p[i];
-  }
-  return it;
-}
 
 // Normal equations from the per-triangle moments: K_ij = sum M_ij (times n_i . n_j when
 // the unknowns are positions along lines `dir`), rhs_i = sum (m_i - sum_k M_ik o_k).
-void assemble(const LevelTopology& topo, const std::vector<TriMoments>& tm, const std::vector<Vec3>& origin,
-              const std::vector<Vec3>* dir, MeshMatrix* K, std::vector<Vec3>* rhs) {
+// The quadrature runs on the task pool a block of triangles at a time and each block is
+// added in triangle order: memory stays one block of moments (not one per triangle), and
+// the sums are the same for any thread count.
+void assemble(const Parameterization& param, const LevelTopology& topo, const std::vector<ParamPoint>& U,
+              const std::vector<Vec3>& X, int side, int threads, const std::vector<Vec3>& origin,
+              const std::vector<Vec3>* dir, MeshMatrix* K, std::vector<Vec3>* rhs, size_t* skipped) {
+  const std::vector<Sample> pattern = quadrature_pattern(side);
   K->diag.assign(topo.vertex_count, 0.0);
   K->edge.assign(topo.edge_count(), 0.0);
-  K->topo = &topo;
   rhs->assign(topo.vertex_count, Vec3{});
-  for (size_t t = 0; t < topo.triangles.size(); ++t) {
-    if (!tm[t].valid) continue;
-    const Tri& f = topo.triangles[t];
-    for (int j = 0; j < 3; ++j) {
-      Vec3 r = tm[t].m[j];
-      for (int k = 0; k < 3; ++k) r -= origin[f[k]] * tm[t].M[j][k];
-      (*rhs)[f[j]] += r;
-      K->diag[f[j]] += tm[t].M[j][j];
-      const int k = (j + 1) % 3;
-      const double w = dir ? dot((*dir)[f[j]], (*dir)[f[k]]) : 1.0;
-      K->edge[topo.face_edges[t][j]] += tm[t].M[j][k] * w;
+  *skipped = 0;
+  constexpr size_t kBlock = 1 << 15;
+  const size_t F = topo.triangles.size();
+  std::vector<TriMoments> tm(std::min(F, kBlock));
+  for (size_t b0 = 0; b0 < F; b0 += kBlock) {
+    const size_t n = std::min(kBlock, F - b0);
+    parallel_for(n, threads, [&](size_t begin, size_t end) {
+      Chart chart;
+      for (size_t i = begin; i < end; ++i)
+        triangle_moments(param, topo.triangles[b0 + i], U, X, pattern, chart, tm[i]);
+    }, 64);
+    for (size_t i = 0; i < n; ++i) {
+      const size_t t = b0 + i;
+      if (!tm[i].valid) {
+        ++*skipped;
+        continue;
+      }
+      const Tri& f = topo.triangles[t];
+      for (int j = 0; j < 3; ++j) {
+        Vec3 r = tm[i].m[j];
+        for (int k = 0; k < 3; ++k) r -= origin[f[k]] * tm[i].M[j][k];
+        (*rhs)[f[j]] += r;
+        K->diag[f[j]] += tm[i].M[j][j];
+        const int k = (j + 1) % 3;
+        const double w = dir ? dot((*dir)[f[j]], (*dir)[f[k]]) : 1.0;
+        K->edge[topo.face_edges[t][j]] += tm[i].M[j][k] * w;
+      }
     }
   }
+}
+
+// Solves (K + lambda I) x = b + lambda x0 for each column of b, x0 = the initial x (a
+// weak pull towards the initial values for vertices the quadrature does not see).
+// Jacobi-preconditioned CG (Eigen), converged to 1e-12 of |rhs|: a mass matrix is well
+// conditioned, so the iterations do not grow with the mesh (horse, igea: about 30).
+// A column that does not converge is solved again by a sparse LDL^T factorization, up
+// to kMaxFactorized unknowns (its fill-in grows faster than linearly: igea's 475k-vertex
+// level takes 219 s to factor against 2.6 s of CG); above that CG's last iterate stays.
+constexpr Eigen::Index kMaxFactorized = 200000;
+
+void solve_spd(const LevelTopology& topo, const MeshMatrix& K, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
+               int threads, SolveStats* stats) {
+  const auto t0 = std::chrono::steady_clock::now();
+  struct Timer {  // solve_seconds on every return
+    std::chrono::steady_clock::time_point t0;
+    SolveStats* stats;
+    ~Timer() { stats->solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+  } timer{t0, stats};
+  const Eigen::Index n = static_cast<Eigen::Index>(K.diag.size());
+  double mean_diag = 0;
+  for (double d : K.diag) mean_diag += d;
+  mean_diag = n ? mean_diag / n : 1;
+  stats->iterations = 0;
+  if (!(mean_diag > 0)) return;
+  const double lambda = 1e-9 * mean_diag;
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(K.diag.size() + 2 * K.edge.size());
+  for (Eigen::Index i = 0; i < n; ++i) entries.emplace_back(i, i, K.diag[i] + lambda);
+  for (uint32_t e = 0; e < K.edge.size(); ++e) {
+    if (K.edge[e] == 0) continue;
+    const uint32_t a = topo.edge_vertices[e][0], c = topo.edge_vertices[e][1];
+    entries.emplace_back(a, c, K.edge[e]);
+    entries.emplace_back(c, a, K.edge[e]);
+  }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.setFromTriplets(entries.begin(), entries.end());
+  entries = {};
+  const Eigen::MatrixXd rhs = b + lambda * x;
+  std::vector<int> iterations(b.cols(), 0), failed(b.cols(), 0);
+  parallel_for(b.cols(), threads, [&](size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) {
+      // Each column is its own solve (Eigen's CG is serial): same result on any thread.
+      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> solver;
+      solver.setTolerance(1e-12);
+      solver.setMaxIterations(1000);
+      solver.compute(A);
+      const Eigen::VectorXd xj = solver.solveWithGuess(rhs.col(j), x.col(j));
+      iterations[j] = static_cast<int>(solver.iterations());
+      if (solver.info() == Eigen::Success && xj.allFinite()) x.col(j) = xj;
+      else failed[j] = 1;
+      if (solver.info() != Eigen::Success && xj.allFinite() && n > kMaxFactorized) x.col(j) = xj;  // best iterate
+    }
+  }, 1);
+  for (Eigen::Index j = 0; j < b.cols(); ++j) {
+    stats->iterations = std::max(stats->iterations, iterations[j]);
+    stats->unconverged += failed[j];
+  }
+  if (stats->unconverged == 0 || n > kMaxFactorized) return;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  ++stats->factorizations;
+  if (ldlt.info() != Eigen::Success) return;  // x keeps the initial values
+  for (Eigen::Index j = 0; j < b.cols(); ++j)
+    if (failed[j]) {
+      const Eigen::VectorXd xj = ldlt.solve(rhs.col(j));
+      if (ldlt.info() == Eigen::Success && xj.allFinite()) x.col(j) = xj;
+    }
 }
 
 }  // namespace
@@ -188,31 +204,33 @@ void solve_normal_lines(const Parameterization& param, const LevelTopology& topo
   const size_t V = topo.vertex_count;
   std::vector<Vec3> X(V);
   for (size_t i = 0; i < V; ++i) X[i] = origin[i] + dir[i] * (*c)[i];
-  std::vector<TriMoments> tm;
-  integrate(param, topo, U, X, quad_side, threads, &tm, &stats->skipped_triangles);
-
   MeshMatrix K;
   std::vector<Vec3> rhs;
-  assemble(topo, tm, origin, &dir, &K, &rhs);
+  assemble(param, topo, U, X, quad_side, threads, origin, &dir, &K, &rhs, &stats->skipped_triangles);
   // b_i = n_i . (m_i - sum_k M_ik o_k)
-  std::vector<double> b(V);
-  for (size_t i = 0; i < V; ++i) b[i] = dot(dir[i], rhs[i]);
+  Eigen::MatrixXd b(V, 1), x(V, 1);
+  for (size_t i = 0; i < V; ++i) {
+    b(i, 0) = dot(dir[i], rhs[i]);
+    x(i, 0) = (*c)[i];
+  }
+  rhs = {};
   const std::vector<double> c0 = *c;
   if (fixed) {
     // Dirichlet rows: K_ii = 1, b_i = c_i; a fixed neighbour's term moves to the right side.
     for (uint32_t e = 0; e < topo.edge_count(); ++e) {
       const uint32_t a = topo.edge_vertices[e][0], bb = topo.edge_vertices[e][1];
-      if ((*fixed)[a] && !(*fixed)[bb]) b[bb] -= K.edge[e] * c0[a];
-      if ((*fixed)[bb] && !(*fixed)[a]) b[a] -= K.edge[e] * c0[bb];
+      if ((*fixed)[a] && !(*fixed)[bb]) b(bb, 0) -= K.edge[e] * c0[a];
+      if ((*fixed)[bb] && !(*fixed)[a]) b(a, 0) -= K.edge[e] * c0[bb];
       if ((*fixed)[a] || (*fixed)[bb]) K.edge[e] = 0;
     }
     for (size_t i = 0; i < V; ++i)
       if ((*fixed)[i]) {
         K.diag[i] = 1;
-        b[i] = c0[i];
+        b(i, 0) = c0[i];
       }
   }
-  stats->iterations = conjugate_gradient(K, b, *c);
+  solve_spd(topo, K, b, x, threads, stats);
+  for (size_t i = 0; i < V; ++i) (*c)[i] = x(i, 0);
   // The variational step is a correction along the line; a move beyond half the
   // longest incident edge means the quadrature saw a bad chart, not the surface.
   std::vector<double> reach(V, 0.0);
@@ -235,24 +253,19 @@ void solve_free(const Parameterization& param, const LevelTopology& topo, const 
   const size_t V = topo.vertex_count;
   std::vector<Vec3> X(V);
   for (size_t i = 0; i < V; ++i) X[i] = origin[i] + (*c)[i];
-  std::vector<TriMoments> tm;
-  integrate(param, topo, U, X, quad_side, threads, &tm, &stats->skipped_triangles);
-
   MeshMatrix K;
-  std::vector<Vec3> b;
-  assemble(topo, tm, origin, nullptr, &K, &b);
-  // The three coordinates share the matrix.
-  stats->iterations = 0;
-  for (int axis = 0; axis < 3; ++axis) {
-    MeshMatrix Ka = K;
-    std::vector<double> x(V), bb(V);
-    for (size_t i = 0; i < V; ++i) {
-      x[i] = (*c)[i][axis];
-      bb[i] = b[i][axis];
+  std::vector<Vec3> rhs;
+  assemble(param, topo, U, X, quad_side, threads, origin, nullptr, &K, &rhs, &stats->skipped_triangles);
+  // The three coordinates share the matrix: three right-hand sides of one system.
+  Eigen::MatrixXd b(V, 3), x(V, 3);
+  for (size_t i = 0; i < V; ++i)
+    for (int axis = 0; axis < 3; ++axis) {
+      b(i, axis) = rhs[i][axis];
+      x(i, axis) = (*c)[i][axis];
     }
-    stats->iterations = std::max(stats->iterations, conjugate_gradient(Ka, bb, x));
-    for (size_t i = 0; i < V; ++i) (*c)[i][axis] = x[i];
-  }
+  rhs = {};
+  solve_spd(topo, K, b, x, threads, stats);
+  for (size_t i = 0; i < V; ++i) (*c)[i] = Vec3{x(i, 0), x(i, 1), x(i, 2)};
 }
 
 }  // namespace nmsh

@@ -4,7 +4,8 @@
 // sub-triangles, the parameter point of each sample interpolated in a common chart).
 // VNM restricts x_i = origin_i + c_i * dir_i (normal lines); VVM frees x_i.
 // The mass matrix lives on the mesh's vertices and edges (flat arrays); the SPD system
-// is solved by Jacobi-preconditioned conjugate gradients, which converges fast
+// is solved by Eigen's Jacobi-preconditioned conjugate gradients, with checked
+// convergence (a sparse LDL^T factorization when it fails), which converges fast
 // because a mass matrix is well conditioned.
 #pragma once
 #include <vector>
@@ -16,7 +17,10 @@ namespace nmsh {
 
 struct SolveStats {
   size_t skipped_triangles = 0;  // no common chart for a triangle's corners
-  int iterations = 0;
+  int iterations = 0;             // CG iterations (the most of any right-hand side)
+  int unconverged = 0;            // right-hand sides CG did not converge on (1000 iterations)
+  int factorizations = 0;         // ... solved again by sparse LDL^T
+  double solve_seconds = 0;       // the linear solve (not the quadrature)
 };
 
 // VNM. `c` holds the initial coefficients on entry (also the weak regularization
