@@ -40,24 +40,26 @@ namespace {
 
 // Uniform quantizer with a dead zone: |x| rounds up from `offset` of a step (0.5 is
 // plain rounding; less zeroes more small coefficients, which the entropy coder sells
-// cheaply, at a small distortion cost).
-double g_rounding_offset = 0.5;
-int32_t quantize(double x, double step) {
-  const double a = std::floor(std::fabs(x) / step + g_rounding_offset);
-  const double q = std::copysign(a, x);
-  const double lim = 1073741823.0;  // 2^30 - 1: far beyond any sane coefficient
-  return static_cast<int32_t>(std::fmax(-lim, std::fmin(lim, q)));
-}
+// cheaply, at a small distortion cost). A value per remesh() call, never shared state:
+// two encodes may run at once with different options.
+struct Quantizer {
+  double offset = 0.5;
+  int32_t operator()(double x, double step) const {
+    const double a = std::floor(std::fabs(x) / step + offset);
+    const double q = std::copysign(a, x);
+    const double lim = 1073741823.0;  // 2^30 - 1: far beyond any sane coefficient
+    return static_cast<int32_t>(std::fmax(-lim, std::fmin(lim, q)));
+  }
+  IVec3 in_frame(const Vec3& v, const Vec3& n, const Vec3& t, double step, double tstep) const {
+    const Vec3 u = cross(n, t);
+    return {(*this)(dot(v, n), step), (*this)(dot(v, t), tstep), (*this)(dot(v, u), tstep)};
+  }
+};
 
 // Bits of an Exp-Golomb-like code of q: a rough stand-in for the entropy coder's cost.
 double coefficient_bits(int32_t q) {
   if (q == 0) return 1;
   return 2.0 * std::floor(std::log2(std::fabs(double(q)))) + 3;
-}
-
-IVec3 quantize_in_frame(const Vec3& v, const Vec3& n, const Vec3& t, double step, double tstep) {
-  const Vec3 u = cross(n, t);
-  return {quantize(dot(v, n), step), quantize(dot(v, t), tstep), quantize(dot(v, u), tstep)};
 }
 
 // The base mesh in the stream's traversal order (format/base_coding.h): the writer
@@ -85,7 +87,7 @@ double now_seconds() {
 bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshOptions& opt, RemeshResult* out,
             std::string* error) {
   const double t_start = now_seconds();
-  g_rounding_offset = opt.rounding_offset;
+  const Quantizer quantize{opt.rounding_offset};
   const Mesh& input = param.input();
   const double diag = bounding_box(input.positions).diagonal();
   if (!(diag > 0)) {
@@ -172,11 +174,11 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
       q.even_vector.resize(V);
       for (uint32_t i = 0; i < V; ++i) {
         const Vec3& n = geom.normals[i];
-        q.even_vector[i] = quantize_in_frame(c[i], n, even_tangent(n), s, ts);
+        q.even_vector[i] = quantize.in_frame(c[i], n, even_tangent(n), s, ts);
       }
       for (uint32_t e = 0; e < E; ++e) {
         q.non_normal[e] = 1;
-        q.odd_vector[e] = quantize_in_frame(c[V + e] - pred.normal[e] * pred.offset[e], pred.normal[e], pred.tangent[e], s, ts);
+        q.odd_vector[e] = quantize.in_frame(c[V + e] - pred.normal[e] * pred.offset[e], pred.normal[e], pred.tangent[e], s, ts);
       }
     } else {
       // Normal lines: even vertices keep theirs; a normal odd vertex's line is the
@@ -227,7 +229,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
           q.odd_scalar[e] = quantize(c[V + e] - pred.offset[e], s);
         } else {
           const Vec3 target = origin[V + e] + dir[V + e] * c[V + e];
-          const IVec3 v = quantize_in_frame(target - pred.point[e] - pred.normal[e] * pred.offset[e], pred.normal[e],
+          const IVec3 v = quantize.in_frame(target - pred.point[e] - pred.normal[e] * pred.offset[e], pred.normal[e],
                                             pred.tangent[e], s, ts);
           if (v[1] == 0 && v[2] == 0) {
             // Its tangential part is below the quantizer's resolution: a scalar says the

@@ -1,6 +1,9 @@
 // Threads never change the output: the task pool splits work differently on every run
-// and for every thread count, yet the bytes are the same.
+// and for every thread count, yet the bytes are the same; and two encodes running at
+// once in one process (different options) give what each gives alone.
 #include <doctest/doctest.h>
+
+#include <thread>
 
 #include "codec/encode/encoder.h"
 #include "codec/geometry/distance.h"
@@ -61,4 +64,21 @@ TEST_CASE("distance numbers do not depend on the thread count") {
   CHECK(a.rms == b.rms);
   CHECK(a.hausdorff == b.hausdorff);
   CHECK(a.mean == b.mean);
+}
+
+TEST_CASE("two encodes at once give what each gives alone") {
+  // Different quantizer dead zones: an encoder keeping any option in shared mutable
+  // state would mix them up while both run.
+  const EncodeResult serial_a = encode(fandisk(), RemeshMethod::VNM, 2, 0.5);
+  const EncodeResult serial_b = encode(fandisk(), RemeshMethod::VNM, 2, 0.3);
+  REQUIRE(serial_a.bytes != serial_b.bytes);
+  for (int round = 0; round < 2; ++round) {
+    EncodeResult a, b;
+    std::thread ta([&] { a = encode(fandisk(), RemeshMethod::VNM, 2, 0.5); });
+    std::thread tb([&] { b = encode(fandisk(), RemeshMethod::VNM, 2, 0.3); });
+    ta.join();
+    tb.join();
+    CHECK(a.bytes == serial_a.bytes);
+    CHECK(b.bytes == serial_b.bytes);
+  }
 }
