@@ -11,6 +11,7 @@
 #include "common/cli.h"
 #include "common/json.h"
 #include "common/parallel.h"
+#include "common/progress.h"
 #include "tools/remesh_flags.h"
 
 using namespace nmsh;
@@ -104,19 +105,32 @@ int main(int argc, char** argv) {
     fail("give at most one of --target-psnr and --target-size");
   struct stat st;
   if (output != "-" && !force && stat(output.c_str(), &st) == 0) fail(output + " exists (use -f to overwrite)");
-  const bool progress = opt.verbose || (!quiet && isatty(STDERR_FILENO));
-  if (progress) std::fprintf(stderr, "nmenc: parameterizing %s ...\n", input.c_str());
+  // Progress: stage shares measured on igea (2 cores): reading 3 %, validating 2 %,
+  // parameterizing 65 %, remeshing 27 % (every search pass alike), writing 3 %.
+  Progress progress("nmenc", !quiet && (opt.verbose || isatty(STDERR_FILENO)));
+  const int passes = opt.target_psnr > 0 || opt.target_size > 0 ? 10 : 1;
+  const double remesh_end = stats_path.empty() ? 0.97 : 0.85;
+  int pass = -1;
+  progress.stage("reading " + input, 0);
+  popt.on_stage = [&](const char* stage) { progress.stage(stage, std::string(stage) == "validating" ? 0.03 : 0.05); };
+  opt.remesh.on_level = [&](int level, int levels) {
+    if (level == 1) pass = std::min(pass + 1, passes - 1);
+    const double span = (remesh_end - 0.7) / passes;
+    progress.stage("remesh level " + std::to_string(level) + "/" + std::to_string(levels) +
+                       (passes > 1 ? " (search pass " + std::to_string(pass + 1) + ")" : ""),
+                   0.7 + span * (pass + Progress::level_share(level, levels)));
+  };
 
   PreparedInput in;
   std::string err;
   if (!prepare_input(input, popt, &in, &err)) fail(err);
   for (const std::string& r : in.report.repairs)
     if (!quiet) std::fprintf(stderr, "nmenc: repaired: %s\n", r.c_str());
-  if (progress) std::fprintf(stderr, "nmenc: remeshing and coding ...\n");
   opt.level_errors = !stats_path.empty();
   EncodeResult res;
   if (!encode_mesh(in, opt, &res, &err)) fail(input + ": " + err);
 
+  progress.stage("writing " + output, remesh_end);
   if (output == "-") {
     if (std::fwrite(res.bytes.data(), 1, res.bytes.size(), stdout) != res.bytes.size()) fail("write to stdout failed");
   } else {

@@ -35,10 +35,12 @@ bool prepare_input(const std::string& path, const PrepareOptions& opt, PreparedI
     }
   }
   if (!read_mesh(path, out->mesh, *error)) return false;
+  if (opt.on_stage) opt.on_stage("validating");
   if (!validate_mesh(path, out->mesh, ValidationOptions{}, out->report, *error)) return false;
   out->read_seconds = seconds_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   std::string perr;
+  if (opt.on_stage) opt.on_stage("parameterizing");
   out->param = build_maps_parameterization(out->mesh, opt.param, perr);
   if (!out->param) {
     *error = path + ": " + perr;

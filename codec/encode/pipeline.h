@@ -1,6 +1,7 @@
 // The encoder-side pipeline shared by the tools and benchmarks: read and validate a
 // mesh, parameterize it over a base mesh, build the BVH the remesher pierces with.
 #pragma once
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -23,6 +24,7 @@ struct PreparedInput {
 struct PrepareOptions {
   ParamOptions param;
   bool verbose = false;
+  std::function<void(const char* stage)> on_stage;  // "validating", "parameterizing" (progress)
 };
 
 // Read `path` and prepare it. "zone-sphere:N" / "sphere:N" name generated inputs with an

@@ -128,6 +128,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
   out->stats.clear();
 
   for (int level = 1; level <= L; ++level) {
+    if (opt.on_level) opt.on_level(level, L);
     const double t0 = now_seconds();
     RemeshLevelStats st;
     st.level = level;

@@ -6,6 +6,7 @@
 //   VNM  variational normal mesh: least squares along fixed normal lines (Eq. 2)
 //   VVM  unconstrained variational mesh: 3-vector offsets everywhere (the error floor)
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,7 @@ struct RemeshOptions {
   int min_quadrature_side = 2;       // m from the input/remesh triangle-count ratio
   int threads = 0;  // 0: every core; the output does not depend on it
   bool verbose = false;
+  std::function<void(int level, int levels)> on_level;  // called as each level starts (progress)
 };
 
 struct RemeshLevelStats {
