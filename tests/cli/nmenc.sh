@@ -11,7 +11,7 @@ fails=0
 check() { if ! eval "$2"; then echo "FAIL: $1"; fails=$((fails + 1)); fi; }
 
 [ -x "$NMENC" ] || { echo "nmenc not built"; exit 1; }
-for opt in -o -f -q --target-psnr --target-size --method --levels --aperture --foot-reach --vnm-levels --base-size --predictor --format-version --step --stats -v --quiet --help; do
+for opt in -o -f -q --target-psnr --target-size --method --levels --aperture --foot-reach --vnm-levels --base-size --predictor --format-version --step --stats --threads -v --quiet --help; do
   check "--help lists $opt" '$NMENC --help | grep -qE -- "[ ,]$opt( |,|$)"'
 done
 check "no input: exit 1, one line" '[ "$($NMENC 2>&1 | wc -l)" = 1 ] && ! $NMENC 2>/dev/null'
@@ -27,6 +27,10 @@ check "stats JSON has per-level figures" 'python3 -c "import json,sys; d=json.lo
 check "stdout output equals the file" '$NMENC $M -o - --quiet -q 40 > $T/b.nmsh && cmp -s $T/a.nmsh $T/b.nmsh'
 check "nmdec decodes it" '$NMDEC $T/a.nmsh -o $T/a.ply --quiet && [ -s $T/a.ply ]'
 check "higher quality is larger" '$NMENC $M -o $T/c.nmsh --quiet -q 80 && [ $(stat -c %s $T/c.nmsh) -gt $(stat -c %s $T/a.nmsh) ]'
+check "--threads 1 gives the bytes of every core" '$NMENC $M -o $T/t1.nmsh --quiet -q 40 --threads 1 && cmp -s $T/a.nmsh $T/t1.nmsh'
+check "bad --threads is an error" '! $NMENC $M -o $T/x.nmsh --threads -1 2>/dev/null && ! $NMENC $M -o $T/x.nmsh --threads 1.5 2>/dev/null'
+check "-v: a progress line per stage, with ETA" '$NMENC $M -o $T/p.nmsh -v -q 40 2>&1 | grep -E "^nmenc: +[0-9]+% remesh level 1/" | grep -q ETA'
+check "--quiet: nothing on stderr" '[ -z "$($NMENC $M -o $T/q.nmsh --quiet -q 40 2>&1)" ]'
 
 echo "nmenc cli: $fails failures"
 [ $fails = 0 ]
