@@ -57,8 +57,6 @@ nmsh_tool(nmdec nmsh_decoder)
 
 if(NOT NMSH_DECODER_ONLY)
   find_package(Eigen3 REQUIRED NO_MODULE)
-  find_package(OpenMesh REQUIRED)
-  find_package(zstd REQUIRED)
   find_package(draco REQUIRED)
   find_package(Threads REQUIRED)
   find_package(TBB REQUIRED)  # common/parallel.h: the one task pool
@@ -66,9 +64,9 @@ if(NOT NMSH_DECODER_ONLY)
   # codec/: the encoder side, one library per stage.
   nmsh_module(nmsh_mesh codec/mesh nmsh_common)                    # validation, repair, topology, generators
   nmsh_module(nmsh_geometry codec/geometry nmsh_common TBB::tbb Threads::Threads)  # BVH, sampling, Metro distance
-  nmsh_module(nmsh_param codec/param nmsh_mesh nmsh_geometry nmsh_decoder Eigen3::Eigen OpenMeshCore)  # MAPS
-  nmsh_module(nmsh_remesh codec/remesh nmsh_param nmsh_decoder Eigen3::Eigen)  # INM / VNM / VVM
-  nmsh_module(nmsh_encode codec/encode nmsh_remesh nmsh_decoder zstd::libzstd_shared)  # quantize, entropy code
+  nmsh_module(nmsh_param codec/param nmsh_mesh nmsh_geometry nmsh_decoder Eigen3::Eigen)  # MAPS
+  nmsh_module(nmsh_remesh codec/remesh nmsh_param nmsh_decoder Eigen3::Eigen)  # INM / VNM / VVM (Eigen: sparse solves)
+  nmsh_module(nmsh_encode codec/encode nmsh_remesh nmsh_decoder)  # quantize, entropy code
   nmsh_module(nmsh_baseline codec/baseline nmsh_geometry draco::draco)  # Draco, the comparison baseline
   add_library(nmsh_codec INTERFACE)
   target_link_libraries(nmsh_codec INTERFACE nmsh_encode nmsh_remesh nmsh_param nmsh_geometry nmsh_mesh nmsh_decoder)

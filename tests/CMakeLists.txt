@@ -26,6 +26,10 @@ foreach(module common format mesh geometry param remesh encode)
   endforeach()
 endforeach()
 
+# zstd is a test-only dependency: the entropy test compares the range coder against it.
+find_package(zstd REQUIRED)
+target_link_libraries(test_stream_entropy PRIVATE zstd::libzstd_shared)
+
 # Shell-level tests of the CLIs (exit codes, one-line errors): tests/cli/*.sh <build> <src>
 file(GLOB NMSH_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(cli_test ${NMSH_CLI_TESTS})
