@@ -141,8 +141,11 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     LevelTopology fine;
     refine_topology(topo, &fine);
     const uint32_t V = topo.vertex_count, E = topo.edge_count(), FV = fine.vertex_count;
-    std::vector<ParamPoint> FU(U);
+    std::vector<ParamPoint> FU;
+    FU.reserve(FV);
+    FU.insert(FU.end(), U.begin(), U.end());
     FU.insert(FU.end(), pr.param.begin(), pr.param.end());
+    pr.param = {};  // memory: the finest level is the peak, free what is done with
 
     QuantizedLevel q;
     q.params.step = step_of(level);
@@ -195,6 +198,8 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
         origin[V + e] = pr.normal[e] ? pred.point[e] : pr.point[e];
         c[V + e] = pr.normal[e] ? pr.t[e] : 0.0;
       }
+      pr.point = {};
+      pr.t = {};
       if (method == RemeshMethod::VNM) {
         q.params.even = EvenUpdate::Scalar;
         // Boundary vertices stay where they are, on the input's boundary: moving them along

@@ -138,7 +138,8 @@ void assemble(const Parameterization& param, const LevelTopology& topo, const st
 // level takes 219 s to factor against 2.6 s of CG); above that CG's last iterate stays.
 constexpr Eigen::Index kMaxFactorized = 200000;
 
-void solve_spd(const LevelTopology& topo, const MeshMatrix& K, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
+// K is released once the matrix is built.
+void solve_spd(const LevelTopology& topo, MeshMatrix& K, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
                int threads, SolveStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   struct Timer {  // solve_seconds on every return
@@ -153,18 +154,26 @@ void solve_spd(const LevelTopology& topo, const MeshMatrix& K, const Eigen::Matr
   stats->iterations = 0;
   if (!(mean_diag > 0)) return;
   const double lambda = 1e-9 * mean_diag;
-  std::vector<Eigen::Triplet<double>> entries;
-  entries.reserve(K.diag.size() + 2 * K.edge.size());
-  for (Eigen::Index i = 0; i < n; ++i) entries.emplace_back(i, i, K.diag[i] + lambda);
+  // Filled column by column into exactly reserved space (no triplet list: that would
+  // be 16 bytes per entry more at the peak of the finest level).
+  Eigen::VectorXi per_column = Eigen::VectorXi::Ones(n);
+  for (uint32_t e = 0; e < K.edge.size(); ++e)
+    if (K.edge[e] != 0) {
+      ++per_column[topo.edge_vertices[e][0]];
+      ++per_column[topo.edge_vertices[e][1]];
+    }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.reserve(per_column);
+  per_column = {};
+  for (Eigen::Index i = 0; i < n; ++i) A.insert(i, i) = K.diag[i] + lambda;
   for (uint32_t e = 0; e < K.edge.size(); ++e) {
     if (K.edge[e] == 0) continue;
     const uint32_t a = topo.edge_vertices[e][0], c = topo.edge_vertices[e][1];
-    entries.emplace_back(a, c, K.edge[e]);
-    entries.emplace_back(c, a, K.edge[e]);
+    A.coeffRef(a, c) += K.edge[e];  // += : two edges on one vertex pair add up, as triplets would
+    A.coeffRef(c, a) += K.edge[e];
   }
-  Eigen::SparseMatrix<double> A(n, n);
-  A.setFromTriplets(entries.begin(), entries.end());
-  entries = {};
+  A.makeCompressed();
+  K = MeshMatrix{};
   const Eigen::MatrixXd rhs = b + lambda * x;
   std::vector<int> iterations(b.cols(), 0), failed(b.cols(), 0);
   parallel_for(b.cols(), threads, [&](size_t begin, size_t end) {
@@ -229,8 +238,6 @@ void solve_normal_lines(const Parameterization& param, const LevelTopology& topo
         b(i, 0) = c0[i];
       }
   }
-  solve_spd(topo, K, b, x, threads, stats);
-  for (size_t i = 0; i < V; ++i) (*c)[i] = x(i, 0);
   // The variational step is a correction along the line; a move beyond half the
   // longest incident edge means the quadrature saw a bad chart, not the surface.
   std::vector<double> reach(V, 0.0);
@@ -240,6 +247,9 @@ void solve_normal_lines(const Parameterization& param, const LevelTopology& topo
     reach[a] = std::max(reach[a], 0.5 * len);
     reach[bb] = std::max(reach[bb], 0.5 * len);
   }
+  X = {};
+  solve_spd(topo, K, b, x, threads, stats);
+  for (size_t i = 0; i < V; ++i) (*c)[i] = x(i, 0);
   for (size_t i = 0; i < V; ++i) {
     const double d = (*c)[i] - c0[i];
     if (std::fabs(d) > reach[i]) (*c)[i] = c0[i] + std::copysign(reach[i], d);
@@ -264,6 +274,7 @@ void solve_free(const Parameterization& param, const LevelTopology& topo, const 
       x(i, axis) = (*c)[i][axis];
     }
   rhs = {};
+  X = {};
   solve_spd(topo, K, b, x, threads, stats);
   for (size_t i = 0; i < V; ++i) (*c)[i] = Vec3{x(i, 0), x(i, 1), x(i, 2)};
 }

@@ -7,6 +7,7 @@
 
 #include "codec/encode/encoder.h"
 #include "codec/geometry/distance.h"
+#include "common/parallel.h"
 
 using namespace nmsh;
 
@@ -39,6 +40,7 @@ EncodeResult encode(const PreparedInput& in, RemeshMethod method, int threads, d
 }  // namespace
 
 TEST_CASE("encoded bytes do not depend on the thread count") {
+  const ThreadLimit allow(4);  // really 4 workers on a 2-core machine
   for (RemeshMethod m : {RemeshMethod::VNM, RemeshMethod::VVM, RemeshMethod::INM}) {
     CAPTURE(method_name(m));
     const EncodeResult one = encode(fandisk(), m, 1);
