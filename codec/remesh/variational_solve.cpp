@@ -1,6 +1,7 @@
 #include "codec/remesh/variational_solve.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 
@@ -8,6 +9,90 @@
 #include <Eigen/SparseCholesky>
 
 #include "common/parallel.h"
+
+// K + lambda I on a mesh (one diagonal entry per vertex, one per edge) as an Eigen
+// matrix-free operator, for ConjugateGradient: y = (diag + lambda) x, then each edge adds
+// its two off-diagonal terms, in edge order (deterministic).
+namespace nmsh {
+class MeshOperator;
+}
+namespace Eigen::internal {
+template <>
+struct traits<nmsh::MeshOperator> : public traits<Eigen::SparseMatrix<double>> {};
+}  // namespace Eigen::internal
+
+namespace nmsh {
+class MeshOperator : public Eigen::EigenBase<MeshOperator> {
+ public:
+  using Scalar = double;
+  using RealScalar = double;
+  using StorageIndex = int;
+  enum { ColsAtCompileTime = Eigen::Dynamic, MaxColsAtCompileTime = Eigen::Dynamic, IsRowMajor = false };
+  MeshOperator(const std::vector<double>& diag, const std::vector<double>& edge,
+               const std::vector<std::array<uint32_t, 2>>& edge_vertices, double lambda)
+      : diag_(diag), edge_(edge), ev_(edge_vertices), lambda_(lambda) {}
+  Eigen::Index rows() const { return static_cast<Eigen::Index>(diag_.size()); }
+  Eigen::Index cols() const { return rows(); }
+  double diagonal(size_t i) const { return diag_[i] + lambda_; }
+  template <class Rhs>
+  Eigen::Product<MeshOperator, Rhs, Eigen::AliasFreeProduct> operator*(const Eigen::MatrixBase<Rhs>& x) const {
+    return Eigen::Product<MeshOperator, Rhs, Eigen::AliasFreeProduct>(*this, x.derived());
+  }
+  template <class Dest, class Rhs>
+  void add_product(Dest& y, const Rhs& x, double alpha) const {
+    const size_t n = diag_.size();
+    for (size_t i = 0; i < n; ++i) y[i] += alpha * (diagonal(i) * x[i]);
+    for (size_t e = 0; e < edge_.size(); ++e) {
+      const uint32_t a = ev_[e][0], b = ev_[e][1];
+      y[a] += alpha * (edge_[e] * x[b]);
+      y[b] += alpha * (edge_[e] * x[a]);
+    }
+  }
+
+ private:
+  const std::vector<double>& diag_;
+  const std::vector<double>& edge_;
+  const std::vector<std::array<uint32_t, 2>>& ev_;
+  double lambda_;
+};
+
+// Jacobi preconditioner for MeshOperator (Eigen's needs matrix coefficients).
+class MeshJacobi {
+ public:
+  MeshJacobi() = default;
+  template <class M>
+  explicit MeshJacobi(const M& m) { compute(m); }
+  MeshJacobi& analyzePattern(const MeshOperator&) { return *this; }
+  MeshJacobi& factorize(const MeshOperator& m) { return compute(m); }
+  MeshJacobi& compute(const MeshOperator& m) {
+    inv_.resize(m.rows());
+    for (Eigen::Index i = 0; i < m.rows(); ++i) {
+      const double d = m.diagonal(size_t(i));
+      inv_[i] = d != 0 ? 1.0 / d : 1.0;
+    }
+    return *this;
+  }
+  template <class Rhs>
+  auto solve(const Eigen::MatrixBase<Rhs>& b) const {
+    return inv_.cwiseProduct(b.derived());
+  }
+  Eigen::ComputationInfo info() const { return Eigen::Success; }
+
+ private:
+  Eigen::VectorXd inv_;
+};
+}  // namespace nmsh
+
+namespace Eigen::internal {
+template <class Rhs>
+struct generic_product_impl<nmsh::MeshOperator, Rhs, SparseShape, DenseShape, GemvProduct>
+    : generic_product_impl_base<nmsh::MeshOperator, Rhs, generic_product_impl<nmsh::MeshOperator, Rhs>> {
+  template <class Dest>
+  static void scaleAndAddTo(Dest& dst, const nmsh::MeshOperator& lhs, const Rhs& rhs, const double& alpha) {
+    lhs.add_product(dst, rhs, alpha);
+  }
+};
+}  // namespace Eigen::internal
 
 namespace nmsh {
 
@@ -133,13 +218,35 @@ void assemble(const Parameterization& param, const LevelTopology& topo, const st
 // weak pull towards the initial values for vertices the quadrature does not see).
 // Jacobi-preconditioned CG (Eigen), converged to 1e-12 of |rhs|: a mass matrix is well
 // conditioned, so the iterations do not grow with the mesh (horse, igea: about 30).
+// CG runs matrix-free on the mesh arrays (MeshOperator): no sparse matrix copy, which
+// would be 88 bytes per vertex more at the finest level's memory peak.
 // A column that does not converge is solved again by a sparse LDL^T factorization, up
 // to kMaxFactorized unknowns (its fill-in grows faster than linearly: igea's 475k-vertex
 // level takes 219 s to factor against 2.6 s of CG); above that CG's last iterate stays.
 constexpr Eigen::Index kMaxFactorized = 200000;
 
-// K is released once the matrix is built.
-void solve_spd(const LevelTopology& topo, MeshMatrix& K, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
+Eigen::SparseMatrix<double> to_sparse(const LevelTopology& topo, const MeshMatrix& K, double lambda) {
+  const Eigen::Index n = static_cast<Eigen::Index>(K.diag.size());
+  Eigen::VectorXi per_column = Eigen::VectorXi::Ones(n);
+  for (uint32_t e = 0; e < K.edge.size(); ++e)
+    if (K.edge[e] != 0) {
+      ++per_column[topo.edge_vertices[e][0]];
+      ++per_column[topo.edge_vertices[e][1]];
+    }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.reserve(per_column);
+  for (Eigen::Index i = 0; i < n; ++i) A.insert(i, i) = K.diag[i] + lambda;
+  for (uint32_t e = 0; e < K.edge.size(); ++e) {
+    if (K.edge[e] == 0) continue;
+    const uint32_t a = topo.edge_vertices[e][0], c = topo.edge_vertices[e][1];
+    A.coeffRef(a, c) += K.edge[e];  // += : two edges on one vertex pair add up
+    A.coeffRef(c, a) += K.edge[e];
+  }
+  A.makeCompressed();
+  return A;
+}
+
+void solve_spd(const LevelTopology& topo, const MeshMatrix& K, const Eigen::MatrixXd& b, Eigen::MatrixXd& x,
                int threads, SolveStats* stats) {
   const auto t0 = std::chrono::steady_clock::now();
   struct Timer {  // solve_seconds on every return
@@ -154,32 +261,13 @@ void solve_spd(const LevelTopology& topo, MeshMatrix& K, const Eigen::MatrixXd& 
   stats->iterations = 0;
   if (!(mean_diag > 0)) return;
   const double lambda = 1e-9 * mean_diag;
-  // Filled column by column into exactly reserved space (no triplet list: that would
-  // be 16 bytes per entry more at the peak of the finest level).
-  Eigen::VectorXi per_column = Eigen::VectorXi::Ones(n);
-  for (uint32_t e = 0; e < K.edge.size(); ++e)
-    if (K.edge[e] != 0) {
-      ++per_column[topo.edge_vertices[e][0]];
-      ++per_column[topo.edge_vertices[e][1]];
-    }
-  Eigen::SparseMatrix<double> A(n, n);
-  A.reserve(per_column);
-  per_column = {};
-  for (Eigen::Index i = 0; i < n; ++i) A.insert(i, i) = K.diag[i] + lambda;
-  for (uint32_t e = 0; e < K.edge.size(); ++e) {
-    if (K.edge[e] == 0) continue;
-    const uint32_t a = topo.edge_vertices[e][0], c = topo.edge_vertices[e][1];
-    A.coeffRef(a, c) += K.edge[e];  // += : two edges on one vertex pair add up, as triplets would
-    A.coeffRef(c, a) += K.edge[e];
-  }
-  A.makeCompressed();
-  K = MeshMatrix{};
+  const MeshOperator A(K.diag, K.edge, topo.edge_vertices, lambda);
   const Eigen::MatrixXd rhs = b + lambda * x;
   std::vector<int> iterations(b.cols(), 0), failed(b.cols(), 0);
   parallel_for(b.cols(), threads, [&](size_t begin, size_t end) {
     for (size_t j = begin; j < end; ++j) {
       // Each column is its own solve (Eigen's CG is serial): same result on any thread.
-      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> solver;
+      Eigen::ConjugateGradient<MeshOperator, Eigen::Lower | Eigen::Upper, MeshJacobi> solver;
       solver.setTolerance(1e-12);
       solver.setMaxIterations(1000);
       solver.compute(A);
@@ -195,7 +283,7 @@ void solve_spd(const LevelTopology& topo, MeshMatrix& K, const Eigen::MatrixXd& 
     stats->unconverged += failed[j];
   }
   if (stats->unconverged == 0 || n > kMaxFactorized) return;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(to_sparse(topo, K, lambda));
   ++stats->factorizations;
   if (ldlt.info() != Eigen::Success) return;  // x keeps the initial values
   for (Eigen::Index j = 0; j < b.cols(); ++j)
