@@ -11,6 +11,8 @@
 #include "format/coefficient_coding.h"
 #include "common/cli.h"
 #include "common/json.h"
+#include "common/parallel.h"
+#include "common/progress.h"
 #include "tools/remesh_flags.h"
 
 using namespace nmsh;
@@ -61,6 +63,7 @@ void usage() {
       "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
       "                      Hausdorff vs the input, time (measuring errors takes time),\n"
       "                      the rate controller's trials, counts of the input repairs\n"
+      "  --threads N         worker threads (default 0 = every core); same output for any N\n"
       "  -v, --verbose       progress, the rate controller's trials, per-level figures\n"
       "  --quiet             print nothing but errors\n"
       "  -h, --help          this help\n",
@@ -76,6 +79,7 @@ int main(int argc, char** argv) {
   opt.quality = kDefaultQuality;
   PrepareOptions popt;
   bool force = false, quiet = false, best_effort = false, set_q = false;
+  int threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -111,11 +115,13 @@ int main(int argc, char** argv) {
     else if (a == "--stats") stats_path = value();
     else if (a == "-v" || a == "--verbose") { opt.verbose = true; popt.verbose = true; }
     else if (a == "--quiet") quiet = true;
+    else if (a == "--threads") threads = cli::threads(a, value());
     else if (a.size() > 1 && a[0] == '-') fail("unknown option " + a + " (see --help)");
     else if (input.empty()) input = a;
     else fail("more than one input given");
   }
   if (input.empty()) fail("no input mesh (see --help)");
+  const ThreadLimit thread_limit(threads);
   if (output.empty()) fail("no output: give -o OUT.nmsh (or -o - for stdout)");
   if (opt.quality < 0 || opt.quality > 100) fail("-q must be in 0..100");
   cli::check_remesh_flags(opt.remesh, opt.vnm_levels);
@@ -126,15 +132,27 @@ int main(int argc, char** argv) {
     fail("--step fixes the quantization: it cannot be combined with -q, --target-psnr or --target-size");
   struct stat st;
   if (output != "-" && !force && stat(output.c_str(), &st) == 0) fail(output + " exists (use -f to overwrite)");
-  const bool progress = opt.verbose || (!quiet && isatty(STDERR_FILENO));
-  if (progress) std::fprintf(stderr, "nmenc: parameterizing %s ...\n", input.c_str());
+  // Progress: stage shares measured on igea (2 cores): reading 3 %, validating 2 %,
+  // parameterizing 65 %, remeshing 27 % (every search pass alike), writing 3 %.
+  Progress progress("nmenc", !quiet && (opt.verbose || isatty(STDERR_FILENO)));
+  const int passes = opt.target_psnr > 0 || opt.target_size > 0 ? 10 : 1;
+  const double remesh_end = stats_path.empty() ? 0.97 : 0.85;
+  int pass = -1;
+  progress.stage("reading " + input, 0);
+  popt.on_stage = [&](const char* stage) { progress.stage(stage, std::string(stage) == "validating" ? 0.03 : 0.05); };
+  opt.remesh.on_level = [&](int level, int levels) {
+    if (level == 1) pass = std::min(pass + 1, passes - 1);
+    const double span = (remesh_end - 0.7) / passes;
+    progress.stage("remesh level " + std::to_string(level) + "/" + std::to_string(levels) +
+                       (passes > 1 ? " (search pass " + std::to_string(pass + 1) + ")" : ""),
+                   0.7 + span * (pass + Progress::level_share(level, levels)));
+  };
 
   PreparedInput in;
   std::string err;
   if (!prepare_input(input, popt, &in, &err)) fail(err);
   for (const std::string& r : in.report.repairs)
     if (!quiet) std::fprintf(stderr, "nmenc: repaired: %s\n", r.c_str());
-  if (progress) std::fprintf(stderr, "nmenc: remeshing and coding ...\n");
   opt.level_errors = !stats_path.empty();
   EncodeResult res;
   if (!encode_mesh(in, opt, &res, &err)) fail(input + ": " + err);
@@ -147,6 +165,7 @@ int main(int argc, char** argv) {
                  "wrote %.2f dB\n", opt.quality, rate.target, rate.ceiling_psnr, rate.ceiling_levels, rate.psnr);
   }
 
+  progress.stage("writing " + output, remesh_end);
   if (output == "-") {
     if (std::fwrite(res.bytes.data(), 1, res.bytes.size(), stdout) != res.bytes.size()) fail("write to stdout failed");
   } else {
