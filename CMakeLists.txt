@@ -53,6 +53,13 @@ nmsh_module(nmsh_common common)
 # format/: the .nmsh bitstream, entropy decoding, normative reconstruction, streaming
 # decoder. Depends on nmsh_common only: no OpenMesh, Eigen or Draco.
 nmsh_module(nmsh_decoder format nmsh_common)
+# Usage requirements of the normative arithmetic (its sources also pin it themselves,
+# common/strict_fp.h): whoever builds against the decoder gets no contraction and, on
+# 32-bit x86, SSE2 doubles instead of x87 excess precision.
+target_compile_options(nmsh_decoder PUBLIC -ffp-contract=off)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(i.86|x86)$" OR (CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_SIZEOF_VOID_P EQUAL 4))
+  target_compile_options(nmsh_decoder PUBLIC -msse2 -mfpmath=sse)
+endif()
 nmsh_tool(nmdec nmsh_decoder)
 
 if(NOT NMSH_DECODER_ONLY)

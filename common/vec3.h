@@ -3,6 +3,11 @@
 #include <cmath>
 #include <cstdint>
 
+#include "common/strict_fp.h"
+
+// The reconstruction (spec section 10) runs these: no contraction, whatever the flags.
+NMSH_STRICT_FP_BEGIN
+
 namespace nmsh {
 
 struct Vec3 {
@@ -42,3 +47,5 @@ inline Vec3 normalized_or(const Vec3& a, const Vec3& fallback) {
 }
 
 }  // namespace nmsh
+
+NMSH_STRICT_FP_END

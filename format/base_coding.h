@@ -28,16 +28,18 @@ namespace detail {
 inline uint64_t edge_key(uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; }
 }  // namespace detail
 
-// Connectivity. Encoder: `tris` holds the input (any order) on entry. Both sides: `tris`
+// Connectivity. Encoder: `tris` holds the input (any order) on entry; decoder: F is
+// `decoded_triangles`, and every array grows as triangles decode. Both sides: `tris`
 // holds the triangles in traversal order and numbering on exit, `new_to_old` the input
 // vertex of each traversal vertex (encoder; decoder: identity), `births` how each
 // vertex was introduced. False on invalid data (decoder) or input the traversal cannot
 // describe (non-manifold, unused vertices).
 template <class C>
 bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& tris,
-                            std::vector<uint32_t>* new_to_old, std::vector<VertexBirth>* births) {
+                            std::vector<uint32_t>* new_to_old, std::vector<VertexBirth>* births,
+                            size_t decoded_triangles = 0) {
   constexpr bool enc = C::kEncoding;
-  const size_t F = tris.size();
+  const size_t F = enc ? tris.size() : decoded_triangles;
   c.stream(Stream::BaseConnectivity);
   // Encoder only: the input, its directed edges, and which input triangles are coded.
   std::vector<Tri> in;
@@ -67,12 +69,16 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
   std::vector<Gate> gates;
   std::vector<uint32_t> queue;
   std::unordered_map<uint64_t, uint32_t> gate_of;
-  std::vector<std::vector<uint32_t>> in_gates(V), out_gates(V);
-  gates.reserve(3 * F);
-  queue.reserve(3 * F);
-  gate_of.reserve(3 * F);
+  std::vector<std::vector<uint32_t>> in_gates, out_gates;  // per vertex, grown as vertices appear
   std::vector<Tri> out;
-  out.reserve(F);
+  if constexpr (enc) {  // trusted counts: reserve; the decoder grows with what decodes
+    gates.reserve(3 * F);
+    queue.reserve(3 * F);
+    gate_of.reserve(3 * F);
+    out.reserve(F);
+    in_gates.reserve(V);
+    out_gates.reserve(V);
+  }
   uint32_t seen = 0;
 
   auto add_triangle = [&](const Tri& t) {
@@ -109,6 +115,8 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       new_to_old->push_back(seen);
     }
     births->push_back(birth);
+    in_gates.emplace_back();
+    out_gates.emplace_back();
     return seen++;
   };
   auto explicit_index = [&](uint32_t id) -> uint32_t {
@@ -239,12 +247,15 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
   return true;
 }
 
-// The whole version-2 base chunk payload after its fixed fields.
+// The whole version-2 base chunk payload after its fixed fields. The decoder passes
+// `decoded_triangles` (the header's F) and gets `tris` and `grid` filled.
 template <class C>
 bool code_base_v2(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& tris, std::vector<IVec3>& grid,
-                  std::vector<uint32_t>* new_to_old) {
+                  std::vector<uint32_t>* new_to_old, size_t decoded_triangles = 0) {
   std::vector<VertexBirth> births;
-  if (!code_base_connectivity(c, M, V, tris, new_to_old, &births)) return false;
+  if (!code_base_connectivity(c, M, V, tris, new_to_old, &births, decoded_triangles)) return false;
+  // Every vertex appeared in a decoded triangle: V is now backed by data.
+  if constexpr (!C::kEncoding) grid.assign(V, IVec3{0, 0, 0});
   return code_base_positions(c, M, tris, births, grid);
 }
 

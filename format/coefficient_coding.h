@@ -130,11 +130,14 @@ bool code_grid_point(C& c, IntModels& mg, int cls, const int64_t pred[3], IVec3&
   return true;
 }
 
-// Connectivity then grid positions (spec "Base chunk"). The decoder passes triangles
-// and grid sized and zeroed; false when a decoded field is invalid (index out of
-// range, grid value out of range, order too large) or the decoder ran out of data.
+// Connectivity then grid positions (spec "Base chunk"). The encoder passes its
+// triangles and grid; the decoder passes `decoded_triangles` (the header's F) and gets
+// both vectors filled, grown as the data decodes (nothing is sized from the header's
+// counts before the bytes back them). False when a decoded field is invalid (index out
+// of range, grid value out of range, order too large) or the decoder ran out of data.
 template <class C>
-bool code_base(C& c, ChunkModels& M, uint32_t vertex_count, std::vector<Tri>& tris, std::vector<IVec3>& grid) {
+bool code_base(C& c, ChunkModels& M, uint32_t vertex_count, std::vector<Tri>& tris, std::vector<IVec3>& grid,
+               size_t decoded_triangles = 0) {
   bool bad = false;
   IntModels& mi = M.kinds[kBaseIndex];
   c.stream(Stream::BaseConnectivity);
@@ -143,7 +146,11 @@ bool code_base(C& c, ChunkModels& M, uint32_t vertex_count, std::vector<Tri>& tr
   // any locally coherent order share vertices, which then cost a few bits.
   uint32_t cache[kBaseCacheSize];
   int cached = 0;
-  for (Tri& t : tris) {
+  const size_t F = C::kEncoding ? tris.size() : decoded_triangles;
+  if constexpr (!C::kEncoding) tris.clear();
+  for (size_t i = 0; i < F; ++i) {
+    if constexpr (!C::kEncoding) tris.push_back(Tri{0, 0, 0});
+    Tri& t = tris[i];
     for (int k = 0; k < 3; ++k) {
       int pos = 0;
       while (pos < cached && cache[pos] != t[k]) ++pos;  // encoder side
@@ -170,6 +177,8 @@ bool code_base(C& c, ChunkModels& M, uint32_t vertex_count, std::vector<Tri>& tr
     }
     if (!c.ok()) return false;
   }
+  // Every triangle decoded: V <= 3F (header check) vertices are now backed by data.
+  if constexpr (!C::kEncoding) grid.assign(vertex_count, IVec3{0, 0, 0});
   // Predictor of vertex v: the other corners of the first triangle using v that have
   // smaller indices (their midpoint, rounded down, or the one), else vertex v-1.
   std::vector<uint32_t> first_use(vertex_count, 0xFFFFFFFFu);

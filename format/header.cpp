@@ -1,3 +1,6 @@
+#include "common/strict_fp.h"
+NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
+
 #include "format/header.h"
 
 #include <cmath>
@@ -52,6 +55,9 @@ void append_chunk(uint8_t type, const uint8_t* payload, size_t size, std::vector
 }
 
 namespace {
+// Spec section 12: V, E and F are below 2^31 at every level (indices are u32).
+constexpr uint64_t kIndexLimit = uint64_t(1) << 31;
+
 // Bounds-checked little reader over the header payload.
 struct Reader {
   const uint8_t* p;
@@ -117,19 +123,22 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
     return NmshError::LimitExceeded;
   }
   if (F < 1 || V < 3 || E < 3) return malformed("base mesh needs at least 3 vertices, 3 edges and 1 triangle");
-  if (uint64_t(E) > 3 * uint64_t(F) || uint64_t(V) > 3 * uint64_t(F) || uint64_t(3) * F > 2 * uint64_t(E))
+  // Spec section 5: each edge has one or two triangles (E <= 3F, 3F <= 2E), every vertex
+  // is in a triangle (V <= 3F), two vertices share at most one edge (E <= V(V-1)/2), and
+  // the Euler bound V - E + F <= 2V/3 (at most 2 per component of 3 or more vertices).
+  // Together they bound F by V^2: 3 vertices carry at most 2 triangles.
+  const uint64_t v = V, e = E, f = F;
+  if (e > 3 * f || 3 * f > 2 * e || v > 3 * f || e > v * (v - 1) / 2 || v + 3 * f > 3 * e)
     return malformed("base counts are inconsistent (V=" + std::to_string(V) + ", E=" + std::to_string(E) +
                      ", F=" + std::to_string(F) + ")");
   info->level_count = L;
   info->levels.assign(size_t(L) + 1, NmshLevelInfo{});
   for (int l = 0; l <= L; ++l) {
     const LevelCounts c = level_counts(V, E, F, l);
-    const uint64_t kIndexLimit = uint64_t(1) << 31;  // 32-bit indices everywhere
-    if (c.vertices > limits.max_vertices || c.vertices > kIndexLimit || c.edges > kIndexLimit ||
-        c.triangles > kIndexLimit) {
+    if (c.vertices >= kIndexLimit || c.edges >= kIndexLimit || c.triangles >= kIndexLimit) {
       *detail = "header chunk: level " + std::to_string(l) + " would have " + std::to_string(c.vertices) +
-                " vertices and " + std::to_string(c.triangles) + " triangles, beyond the limit of " +
-                std::to_string(std::min(limits.max_vertices, kIndexLimit)) + " vertices";
+                " vertices, " + std::to_string(c.edges) + " edges and " + std::to_string(c.triangles) +
+                " triangles, beyond the format's limit of 2^31 - 1 each";
       return NmshError::LimitExceeded;
     }
     info->levels[l].vertices = c.vertices;

@@ -49,9 +49,16 @@ void put_varint(uint32_t v, std::vector<uint8_t>* out);
 void append_chunk(uint8_t type, const uint8_t* payload, size_t size, std::vector<uint8_t>* out);
 
 // Parses a header chunk payload into *info (counts per level from format/refine.h's
-// level_counts, checked against `limits` and the format's own limits). None, or the
+// level_counts, checked against each other, the format's limits and
+// limits.max_levels; the decoder's other limits are checked by check_decoder_limits(). None, or the
 // error with a one-line *detail.
 NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& limits, NmshInfo* info,
+                               std::string* detail);
+
+// The decoder's own limits (NmshLimits) on levels 0..last_level (-1: all) of a parsed
+// header: vertices, triangles and decoder_memory_bytes(). None, or LimitExceeded with a
+// one-line *detail naming the limit ("... beyond the limit max_vertices = 1000").
+NmshError check_decoder_limits(const NmshInfo& info, const NmshLimits& limits, int last_level, bool keep_pyramid,
                                std::string* detail);
 
 // The header payload for `info` (levels[0] counts, levels[1..L] params, source fields).

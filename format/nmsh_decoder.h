@@ -7,9 +7,11 @@
 // format/refine.h: the vertices of level k-1 first, then one per edge of level k-1.
 //
 // Safety: every function here is safe on untrusted bytes. Nothing throws (allocation
-// failure is reported as OutOfMemory), nothing reads outside the given buffers, and
-// every allocation is sized from header counts that were checked against limits
-// (NmshLimits) before anything is allocated. Decoded positions are IEEE doubles that
+// failure is reported as OutOfMemory), nothing reads outside the given buffers, the
+// header's counts are checked against each other and against the limits (NmshLimits)
+// before anything is allocated, and no array is sized from a count the bytes have not
+// yet backed: the base grows as it decodes, a level's arrays are bounded by its
+// chunk's length. Decoded positions are finite IEEE doubles (else NonFinite) that
 // are bit-identical to format/reconstruct.h's reconstruct_pyramid on the same
 // coefficients (the normative reconstruction).
 //
@@ -55,6 +57,7 @@ enum class NmshError : uint8_t {
   Truncated,           // the data ended before what was asked for (one-shot calls, finish())
   OutOfMemory,         // an allocation within the limits failed
   InvalidArgument,     // e.g. asking for a level the stream does not have
+  NonFinite,           // the reconstruction of a level yields an infinite or NaN coordinate
 };
 
 // Static, one-line, lower-case description ("checksum mismatch").
@@ -95,13 +98,23 @@ struct NmshInfo {
   uint64_t header_bytes = 0;  // magic, version and header chunk
 };
 
-// Decoder-side limits on what a stream may ask for; streams beyond them fail with
-// LimitExceeded before anything is allocated. The defaults accept every stream the
-// format allows up to 2^28 vertices at the finest level.
+// Decoder-side limits on what a stream may ask for, for the levels the decoder will
+// decode (0..stop_after_level, or all): a stream beyond them fails with LimitExceeded
+// from its header, before anything is allocated, with a detail naming the limit. The
+// defaults fit a desktop: the largest stream they accept decodes in about 4 GiB.
 struct NmshLimits {
-  uint64_t max_vertices = uint64_t(1) << 28;  // at any level
+  uint64_t max_vertices = uint64_t(1) << 25;   // at any decoded level
+  uint64_t max_triangles = uint64_t(1) << 26;  // at any decoded level
+  // Peak working memory of the decoder (the mesh it returns included), estimated from
+  // the header's counts by decoder_memory_bytes().
+  uint64_t max_memory = uint64_t(4) << 30;
   int max_levels = 16;
 };
+
+// Estimated peak heap bytes of decoding levels 0..level of a stream with these counts
+// (keep_pyramid: NmshStreamDecoder::set_keep_pyramid). An upper bound for the
+// reference decoder, measured against its peak RSS (tests/format/test_hostile_header.cpp).
+uint64_t decoder_memory_bytes(const NmshInfo& info, int level, bool keep_pyramid = false);
 
 // Reads the header only. HeaderReady with *info filled, NeedMoreData when `size` bytes
 // do not yet hold the whole header chunk, or Error. Never allocates more than the

@@ -1,3 +1,6 @@
+#include "common/strict_fp.h"
+NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
+
 #include "format/refine.h"
 
 #include <algorithm>

@@ -1,5 +1,8 @@
 // The push-model decoder: a state machine over the chunks of spec/nmsh-format.md,
 // each state named after the spec section of what it expects next.
+#include "common/strict_fp.h"
+NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -50,6 +53,17 @@ std::string chunk_name(Expect e, int level) {
   }
 }
 
+// The first vertex with an infinite or NaN coordinate, or positions.size().
+size_t first_non_finite(const std::vector<Vec3>& positions) {
+  for (size_t i = 0; i < positions.size(); ++i)
+    if (!is_finite(positions[i])) return i;
+  return positions.size();
+}
+
+std::string non_finite_detail(const std::string& name, size_t vertex) {
+  return name + ": vertex " + std::to_string(vertex) + " has a non-finite coordinate (the format allows finite output only)";
+}
+
 char hex_digit(unsigned v) { return "0123456789abcdef"[v & 15]; }
 std::string hex32(uint32_t v) {
   std::string s = "0x";
@@ -71,6 +85,7 @@ const char* nmsh_error_message(NmshError e) {
     case NmshError::Truncated: return "truncated stream";
     case NmshError::OutOfMemory: return "out of memory";
     case NmshError::InvalidArgument: return "invalid argument";
+    case NmshError::NonFinite: return "non-finite coordinate in the decoded mesh";
   }
   return "unknown error";
 }
@@ -223,7 +238,9 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
     NmshResult result{NmshStatus::NeedMoreData, level_, NmshError::None};
     switch (S.expect) {
       case Expect::HeaderChunk: {
-        const NmshError e = wire::parse_header_payload(payload, length, limits_, &info_, &detail_);
+        NmshError e = wire::parse_header_payload(payload, length, limits_, &info_, &detail_);
+        if (e == NmshError::None)
+          e = wire::check_decoder_limits(info_, limits_, stop_after_level_, keep_pyramid_, &detail_);
         if (e != NmshError::None) return done(fail(e, detail_));
         info_.header_bytes = wire::kPreambleBytes + total;
         header_read_ = true;
@@ -249,8 +266,6 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         if (L0.vertices + L0.triangles > max_elements_for_payload(coded))
           return done(fail(NmshError::MalformedField, name + ": " + std::to_string(coded) +
                                                           " coded bytes cannot hold the header's base counts"));
-        B.triangles.assign(L0.triangles, Tri{0, 0, 0});
-        B.grid.assign(L0.vertices, IVec3{0, 0, 0});
         RangeDecoder rc;
         if (!rc.init(payload + fixed, coded))
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
@@ -258,8 +273,9 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         DecodingCoder c{rc};
         std::vector<uint32_t> order;
         const bool base_ok =
-            info_.version == 1 ? coding::code_base(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid)
-                               : coding::code_base_v2(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid, &order);
+            info_.version == 1
+                ? coding::code_base(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid, L0.triangles)
+                : coding::code_base_v2(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid, &order, L0.triangles);
         if (!base_ok)
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
@@ -279,6 +295,8 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
                              name + ": base vertex " + std::to_string(it - used.begin()) + " is in no triangle"));
         }
         reconstruct_base(B, S.topo, &S.geom);
+        if (const size_t bad = first_non_finite(S.geom.positions); bad < S.geom.positions.size())
+          return done(fail(NmshError::NonFinite, non_finite_detail(name, bad)));
         if (keep_pyramid_) {
           pyramid_.base = B;
           pyramid_.levels.clear();
@@ -323,6 +341,8 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
         apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom);
+        if (const size_t bad = first_non_finite(S.fine_geom.positions); bad < S.fine_geom.positions.size())
+          return done(fail(NmshError::NonFinite, non_finite_detail(name, bad)));
         if (k == info_.level_count || k == stop_after_level_) {
           // No level follows: only the triangles of the fine level are needed.
           refine_triangles(S.topo, &S.fine_topo.triangles);

@@ -32,3 +32,16 @@ foreach(cli_test ${NMSH_CLI_TESTS})
   get_filename_component(name ${cli_test} NAME_WE)
   add_test(NAME cli.${name} COMMAND bash ${cli_test} ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 endforeach()
+
+# format/ + common/ built outside CMake the way a vendor would (-O3 -march=native
+# -std=gnu++20, contracting), with GCC and, if installed, clang: golden hashes and real
+# streams must still decode bit-exactly (tests/vendored/vendored_build.sh).
+foreach(cxx g++ clang++)
+  find_program(NMSH_VENDORED_${cxx} ${cxx})
+  if(NMSH_VENDORED_${cxx})
+    add_test(NAME format.vendored_${cxx} COMMAND bash ${PROJECT_SOURCE_DIR}/tests/vendored/vendored_build.sh
+             ${NMSH_VENDORED_${cxx}} ${CMAKE_CURRENT_BINARY_DIR}/vendored-${cxx} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  elseif(cxx STREQUAL "g++")
+    message(FATAL_ERROR "g++ not found: the vendored-build test needs it")
+  endif()
+endforeach()

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <vector>
 
+#include "common/cli.h"
 #include "common/json.h"
 #include "common/mesh_io.h"
 #include "format/nmsh_decoder.h"
@@ -28,22 +29,34 @@ void usage() {
       "  --incremental N   feed the decoder N bytes at a time (default: off) and write each\n"
       "                    level as it completes: OUT.L0.ply, OUT.L1.ply, ...\n"
       "  --double          write PLY coordinates as float64 (default: float32)\n"
+      "  --max-vertices N  refuse streams with more than N vertices at a decoded level\n"
+      "                    (default: %llu)\n"
+      "  --max-triangles N refuse streams with more than N triangles at a decoded level\n"
+      "                    (default: %llu)\n"
+      "  --max-memory B    refuse streams whose decoding needs more than B bytes (suffix K,\n"
+      "                    M, G allowed; default: %lluG)\n"
       "  -v, --verbose     per-level figures on stderr\n"
       "  --quiet           print nothing but errors\n"
       "  -h, --help        this help\n"
-      "IN may be '-' for stdin.\n");
+      "IN may be '-' for stdin.\n",
+      (unsigned long long)NmshLimits{}.max_vertices, (unsigned long long)NmshLimits{}.max_triangles,
+      (unsigned long long)(NmshLimits{}.max_memory >> 30));
 }
 
-[[noreturn]] void fail(const std::string& msg) {
-  std::fprintf(stderr, "nmdec: error: %s\n", msg.c_str());
-  std::exit(1);
-}
+using cli::fail;
 
-long long integer(const std::string& opt, const std::string& v, long long lo) {
-  char* end = nullptr;
-  const long long x = std::strtoll(v.c_str(), &end, 10);
-  if (v.empty() || *end || x < lo) fail(opt + " needs an integer >= " + std::to_string(lo) + ", got '" + v + "'");
-  return x;
+// A limit's detail ("... beyond the limit max_vertices = 1000") and the option that raises it.
+std::string with_limit_hint(const NmshStreamDecoder& dec) {
+  const std::string& d = dec.error_detail();
+  if (dec.error() != NmshError::LimitExceeded) return d;
+  for (const char* name : {"max_vertices", "max_triangles", "max_memory"})
+    if (d.find(name) != std::string::npos) {
+      std::string opt = std::string("--") + name;
+      for (char& c : opt)
+        if (c == '_') c = '-';
+      return d + " (raise it with " + opt + ")";
+    }
+  return d;
 }
 
 bool exists(const std::string& path) {
@@ -94,7 +107,9 @@ std::string info_json(const std::string& name, const NmshInfo& info, uint64_t fi
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::program_name() = "nmdec";
   std::string input, output;
+  NmshLimits limits;
   int level = -1;
   long long incremental = 0;
   bool info = false, force = false, quiet = false, verbose = false, use_double = false, have_input = false;
@@ -112,11 +127,17 @@ int main(int argc, char** argv) {
     } else if (a == "-f" || a == "--force") {
       force = true;
     } else if (a == "--level") {
-      level = int(integer(a, value(), 0));
+      level = cli::int_option(a, value(), 0, 30);
     } else if (a == "--info") {
       info = true;
     } else if (a == "--incremental") {
-      incremental = integer(a, value(), 1);
+      incremental = cli::integer(a, value(), 1, 1ll << 30);
+    } else if (a == "--max-vertices") {
+      limits.max_vertices = uint64_t(cli::integer(a, value(), 3, 1ll << 31));
+    } else if (a == "--max-triangles") {
+      limits.max_triangles = uint64_t(cli::integer(a, value(), 1, 1ll << 31));
+    } else if (a == "--max-memory") {
+      limits.max_memory = cli::byte_size(a, value(), 1);
     } else if (a == "--double") {
       use_double = true;
     } else if (a == "-v" || a == "--verbose") {
@@ -147,7 +168,7 @@ int main(int argc, char** argv) {
 
   FILE* in = input == "-" ? stdin : std::fopen(input.c_str(), "rb");
   if (!in) fail(input + ": cannot open");
-  NmshStreamDecoder dec;
+  NmshStreamDecoder dec(limits);
   if (level >= 0) dec.set_stop_after_level(level);
   const size_t piece = incremental > 0 ? size_t(incremental) : size_t(1) << 20;
   std::vector<uint8_t> buf(piece);
@@ -186,7 +207,7 @@ int main(int argc, char** argv) {
         continue;
       }
       decode_seconds += std::chrono::duration<double>(clock::now() - t0).count();
-      if (r.status == NmshStatus::Error) fail(input + ": " + dec.error_detail());
+      if (r.status == NmshStatus::Error) fail(input + ": " + with_limit_hint(dec));
       if (r.status == NmshStatus::Finished) finished = true;
       return;
     }
@@ -208,7 +229,7 @@ int main(int argc, char** argv) {
   if (read_error) fail(input + ": read error");
   if (!finished) {
     const NmshResult r = dec.finish();
-    if (r.status == NmshStatus::Error) fail(input + ": " + dec.error_detail());
+    if (r.status == NmshStatus::Error) fail(input + ": " + with_limit_hint(dec));
   }
 
   if (incremental == 0 && !output.empty()) {

@@ -34,5 +34,32 @@ check "truncated file is an error" '! $NMDEC $G/invalid/truncated-in-level-1.nms
 check "truncated file still gives its complete levels incrementally" '! $NMDEC $G/invalid/truncated-in-level-1.nmsh -o $T/t.ply --incremental 64 2>/dev/null; [ -s $T/t.L0.ply ] && [ ! -e $T/t.L1.ply ]'
 check "missing input file" '! $NMDEC $T/nope.nmsh -o $T/x.ply 2>$T/err && grep -q "nope.nmsh: cannot open" $T/err'
 check "bad output extension" '! $NMDEC $F -o $T/x.xyz 2>/dev/null'
+# Limits (issue 12): one line naming the limit and the option that raises it.
+check "--max-vertices below the stream is a one-line error naming it" '! $NMDEC $F -o $T/lim.ply --max-vertices 641 2>$T/err && [ "$(wc -l <$T/err)" = 1 ] && grep -q "max_vertices = 641 (raise it with --max-vertices)" $T/err && [ ! -e $T/lim.ply ]'
+check "--max-vertices at the stream decodes" '$NMDEC $F -o $T/lim.ply --max-vertices 642 --quiet'
+check "--max-vertices on a coarser --level only counts that level" '$NMDEC $F -o $T/lim1.ply --level 1 --max-vertices 42 --quiet -f'
+check "--max-memory too small names max_memory" '! $NMDEC $F -o $T/mem.ply --max-memory 1K 2>$T/err && grep -q "max_memory = 1024 (raise it with --max-memory)" $T/err'
+check "--max-memory takes suffixes" '$NMDEC $F -o $T/mem.ply --max-memory 64M --quiet'
+check "--max-memory banana is refused" '! $NMDEC $F -o $T/mem2.ply --max-memory banana 2>$T/err && grep -q "^nmdec: error: --max-memory" $T/err'
+check "--level 1e10 is a clean error" '! $NMDEC $F -o $T/lv.ply --level 1e10 2>$T/err && [ "$(wc -l <$T/err)" = 1 ] && grep -q -- "--level" $T/err'
+check "--max-vertices 99999999999999999999 is a clean error" '! $NMDEC $F -o $T/lv.ply --max-vertices 99999999999999999999 2>$T/err && grep -q -- "--max-vertices" $T/err'
+# The issue-12 bomb: 24 KB claiming 3 vertices and 10^8 triangles.
+python3 - "$T/bomb.nmsh" <<'PY'
+import struct, sys, zlib, random
+def varint(v):
+    out = b""
+    while v >= 0x80:
+        out += bytes([v & 0x7F | 0x80]); v >>= 7
+    return out + bytes([v])
+def chunk(t, p):
+    head = bytes([ord(t)]) + struct.pack("<I", len(p)) + p
+    return head + struct.pack("<I", zlib.crc32(head))
+h = bytes([0, 0]) + varint(3) + varint(150000000) + varint(100000000) + varint(0) + varint(0) + b"\0" * 24
+random.seed(1)
+b = struct.pack("<4f", 0, 0, 0, 0.01) + bytes(random.randrange(256) for _ in range(24400))
+open(sys.argv[1], "wb").write(b"NMSH\x02" + chunk("H", h) + chunk("B", b) + chunk("E", b""))
+PY
+check "the 24 KB bomb is refused from its header" '! $NMDEC $T/bomb.nmsh -o $T/bomb.ply 2>$T/err && grep -q "inconsistent (V=3, E=150000000, F=100000000)" $T/err && [ ! -e $T/bomb.ply ]'
+
 [ $fails = 0 ] && echo "nmdec CLI: all checks passed"
 exit $((fails > 0))
