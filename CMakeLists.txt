@@ -79,7 +79,7 @@ if(NOT NMSH_DECODER_ONLY)
   add_library(nmsh_codec INTERFACE)
   target_link_libraries(nmsh_codec INTERFACE nmsh_encode nmsh_remesh nmsh_param nmsh_geometry nmsh_mesh nmsh_decoder)
 
-  nmsh_tool(nmdist nmsh_geometry nmsh_mesh)
+  nmsh_tool(nmdist nmsh_geometry)
   nmsh_tool(nmparam nmsh_param)
   nmsh_tool(nmremesh nmsh_codec)
   nmsh_tool(nmenc nmsh_codec)

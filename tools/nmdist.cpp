@@ -1,7 +1,6 @@
 // nmdist: Metro-style distance between a reference mesh A and a mesh B.
 // Prints per-direction and symmetric max / mean / RMS (as % of A's bounding-box diagonal)
 // and PSNR; --json prints one JSON object instead (fractions, not %).
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,9 +8,9 @@
 #include <vector>
 
 #include "codec/geometry/distance.h"
-#include "codec/mesh/validate.h"
-#include "common/mesh_io.h"
+#include "common/cli.h"
 #include "common/json.h"
+#include "common/mesh_io.h"
 
 using namespace nmsh;
 
@@ -33,28 +32,15 @@ const char* kUsage =
     "                 infinite), diagonal, samples (requested), seconds, and a_to_b / b_to_a\n"
     "                 objects with max, mean, rms, their *_abs values in mesh units,\n"
     "                 samples, vertices and seconds\n"
-    "  --no-validate  skip topology checks (manifoldness, orientation): measure any mesh\n"
-    "                 that reads; by default both meshes are validated and safely repaired\n"
-    "                 (repairs, e.g. merged duplicate vertices, are noted on stderr)\n"
-    "  -v             also print mesh statistics to stderr\n"
+    "  --no-validate  accepted for old scripts; nmdist never validates or repairs: it\n"
+    "                 measures any triangle soup (degenerate, duplicate or non-manifold\n"
+    "                 faces, any number of components) and refuses only unreadable files,\n"
+    "                 meshes without triangles and non-finite coordinates\n"    "  -v             also print mesh statistics to stderr\n"
     "  -q, --quiet    print nothing to stderr except errors\n"
     "  -h, --help     show this help and exit\n"
     "exit status: 0 on success, 1 on any error (one line on stderr)\n";
 
-int fail(const std::string& msg) {
-  std::fprintf(stderr, "nmdist: error: %s\n", msg.c_str());
-  return 1;
-}
-
-bool parse_u64(const char* s, uint64_t& out) {
-  if (!s || !*s || *s == '-') return false;
-  errno = 0;
-  char* end = nullptr;
-  const unsigned long long v = std::strtoull(s, &end, 10);
-  if (errno || *end) return false;
-  out = v;
-  return true;
-}
+using cli::fail;
 
 std::string json_directed(const DirectedDistance& d) {
   return "{\"max\": " + json_number(d.max) + ", \"mean\": " + json_number(d.mean) + ", \"rms\": " + json_number(d.rms) +
@@ -69,74 +55,62 @@ void print_row(const char* name, double max, double mean, double rms, const std:
               samples.c_str(), vertices.c_str(), seconds);
 }
 
-bool load(const std::string& path, bool validate, int verbosity, Mesh& mesh, std::string& error) {
-  if (!read_mesh(path, mesh, error)) return false;
-  if (mesh.triangles.empty()) {
-    error = path + ": no triangles";
-    return false;
-  }
-  if (!validate) return true;
-  ValidationOptions vopt;
-  ValidationReport report;
-  if (!validate_mesh(path, mesh, vopt, report, error)) return false;
-  if (verbosity > 0 && !report.repairs.empty()) {
-    for (const std::string& r : report.repairs) std::fprintf(stderr, "nmdist: %s: repaired: %s\n", path.c_str(), r.c_str());
-  }
+// Any triangle soup that reads (read_mesh refuses unreadable files, indices out of
+// range and non-finite coordinates) and has a triangle; the distance library measures
+// degenerate, duplicate and non-manifold faces as they are.
+void load(const std::string& path, int verbosity, Mesh& mesh) {
+  std::string error;
+  if (!read_mesh(path, mesh, error)) fail(error);
+  if (!measurable(mesh, &error)) fail(path + ": " + error);
   if (verbosity > 1)
-    std::fprintf(stderr, "nmdist: %s: %zu vertices, %zu triangles, %zu components, genus %d, %zu boundary loops\n",
-                 path.c_str(), mesh.num_vertices(), mesh.num_triangles(), report.components, report.genus,
-                 report.boundary_loops);
-  return true;
+    std::fprintf(stderr, "nmdist: %s: %zu vertices, %zu triangles\n", path.c_str(), mesh.num_vertices(),
+                 mesh.num_triangles());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::program_name() = "nmdist";
   std::vector<std::string> inputs;
   DistanceOptions opt;
-  bool json = false, validate = true;
+  bool json = false;
   int verbosity = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    auto value = [&](uint64_t& out, uint64_t lo, uint64_t hi) {
-      if (i + 1 >= argc) return false;
-      return parse_u64(argv[++i], out) && out >= lo && out <= hi;
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) fail(arg + " needs a value");
+      return argv[++i];
     };
-    uint64_t v = 0;
     if (arg == "-h" || arg == "--help") {
       std::fputs(kUsage, stdout);
       return 0;
     } else if (arg == "--samples") {
-      if (!value(v, 1, 1000000000)) return fail("--samples needs an integer in [1, 1000000000]");
-      opt.samples = v;
+      opt.samples = size_t(cli::integer(arg, value(), 1, 1000000000));
     } else if (arg == "--seed") {
-      if (!value(v, 0, UINT64_MAX)) return fail("--seed needs a non-negative integer");
-      opt.seed = v;
+      opt.seed = uint64_t(cli::integer(arg, value(), 0, INT64_MAX));
     } else if (arg == "--threads") {
-      if (!value(v, 1, 256)) return fail("--threads needs an integer in [1, 256]");
-      opt.threads = static_cast<int>(v);
+      opt.threads = cli::int_option(arg, value(), 1, 256);
     } else if (arg == "--json") {
       json = true;
     } else if (arg == "--no-validate") {
-      validate = false;
+      // the default now
     } else if (arg == "-v" || arg == "--verbose") {
       verbosity = 2;
     } else if (arg == "-q" || arg == "--quiet") {
       verbosity = 0;
     } else if (arg.size() > 1 && arg[0] == '-') {
-      return fail("unknown option '" + arg + "' (try --help)");
+      fail("unknown option '" + arg + "' (try --help)");
     } else {
       inputs.push_back(arg);
     }
   }
-  if (inputs.size() != 2) return fail("expected two meshes A and B, got " + std::to_string(inputs.size()) + " (try --help)");
+  if (inputs.size() != 2) fail("expected two meshes A and B, got " + std::to_string(inputs.size()) + " (try --help)");
 
   Mesh a, b;
-  std::string error;
-  if (!load(inputs[0], validate, verbosity, a, error)) return fail(error);
-  if (!load(inputs[1], validate, verbosity, b, error)) return fail(error);
+  load(inputs[0], verbosity, a);
+  load(inputs[1], verbosity, b);
   const DistanceReport r = mesh_distance(a, b, opt);
-  if (!(r.diag > 0)) return fail(inputs[0] + ": bounding box has zero diagonal");
+  if (!(r.diag > 0)) fail(inputs[0] + ": bounding box has zero diagonal");
 
   if (json) {
     std::printf(

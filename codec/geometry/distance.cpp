@@ -16,6 +16,24 @@
 
 namespace nmsh {
 
+bool measurable(const Mesh& m, std::string* why) {
+  auto refuse = [&](std::string reason) {
+    *why = std::move(reason);
+    return false;
+  };
+  if (m.positions.empty()) return refuse("empty mesh (no vertices)");
+  if (m.triangles.empty()) return refuse("no triangles");
+  for (size_t i = 0; i < m.positions.size(); ++i)
+    if (!is_finite(m.positions[i])) return refuse("vertex " + std::to_string(i) + " has a non-finite coordinate");
+  const size_t V = m.positions.size();
+  for (size_t t = 0; t < m.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (m.triangles[t][k] >= V)
+        return refuse("triangle " + std::to_string(t) + " has vertex index " + std::to_string(m.triangles[t][k]) +
+                      " out of range (" + std::to_string(V) + " vertices)");
+  return true;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;

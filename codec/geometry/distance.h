@@ -10,12 +10,15 @@
 // (samples are processed in fixed chunks, reduced in chunk order).
 // Distances below rounding noise (16 ulps of the largest coordinate magnitude of the two
 // meshes) count as 0, so a mesh measured against itself gives exactly 0 and PSNR infinity.
-// Never throws on valid meshes; an empty target gives infinite distances, a zero-area
-// source is measured by its vertices only. Indices must be in range (validate first).
+// Measures any triangle soup: degenerate (zero-area, repeated-corner), duplicate and
+// non-manifold faces, unused vertices, any number of components; a zero-area source is
+// measured by its vertices only. What it cannot measure is checked by measurable():
+// no vertices, no triangles, an index out of range, a non-finite coordinate.
 #pragma once
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "common/mesh.h"
 
@@ -47,6 +50,9 @@ struct DistanceReport {
   double diag = 0;     // A's bounding-box diagonal
   double seconds = 0;  // wall time of the whole measurement (BVH, sampling, queries)
 };
+
+// True if mesh_distance can measure `m`; else false with a one-line reason.
+bool measurable(const Mesh& m, std::string* why);
 
 DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options = {});
 

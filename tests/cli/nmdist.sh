@@ -65,6 +65,32 @@ for opt in --samples --seed --threads --json --no-validate -v --quiet --help; do
   echo "$help" | grep -qF -- "$opt" || fail "--help does not list $opt"
 done
 
+# 6. Any triangle soup is measured (issue 12): Draco's quantized output has degenerate
+# and duplicate faces; the corpus/bad files are non-manifold, duplicated, flipped.
+command -v draco_encoder >/dev/null && command -v draco_decoder >/dev/null ||
+  fail "draco_encoder/draco_decoder not installed (package draco, scripts/setup.sh)"
+for m in spot.obj fandisk.obj; do
+  for qp in 6 7 8; do
+    draco_encoder -i "$src/corpus/$m" -o "$tmp/d.drc" -qp $qp -cl 7 >/dev/null 2>&1 &&
+      draco_decoder -i "$tmp/d.drc" -o "$tmp/d$qp.obj" >/dev/null 2>&1 || { fail "draco round trip of $m at qp $qp"; continue; }
+    "$tool" "$src/corpus/$m" "$tmp/d$qp.obj" --json --samples 20000 >"$tmp/d.json" 2>"$tmp/d.err" ||
+      { fail "Draco qp $qp output of $m not measured: $(cat "$tmp/d.err")"; continue; }
+    python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert 0 < r["rms"] <= r["hausdorff"] < 0.2, r' "$tmp/d.json" ||
+      fail "Draco qp $qp of $m: implausible distances"
+  done
+done
+for bad in non_manifold_edge.obj duplicate_face.obj flipped_face.obj non_manifold_vertex.off; do
+  "$tool" "$src/corpus/bad/$bad" "$src/corpus/bad/$bad" --json --samples 5000 >"$tmp/b.json" 2>"$tmp/b.err" ||
+    fail "$bad against itself not measured: $(cat "$tmp/b.err")"
+done
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 2 2\nf 1 2 3\nf 1 1 2\nf 1 2 4\nf 1 2 4\n' >"$tmp/soup.obj"
+"$tool" "$tmp/soup.obj" "$mesh" --json --samples 5000 >/dev/null 2>"$tmp/s.err" ||
+  fail "a soup with a repeated-corner face not measured: $(cat "$tmp/s.err")"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\n' >"$tmp/points.obj"
+check_error "no triangles" "no triangles" "$tmp/points.obj" "$mesh"
+check_error "NaN coordinate" "non-finite" "$src/corpus/bad/nan.obj" "$mesh"
+check_error "empty file" "empty" "$src/corpus/bad/empty.ply" "$mesh"
+
 if [ $failures -ne 0 ]; then
   echo "$failures failure(s)"
   exit 1
