@@ -552,7 +552,7 @@ TEST_CASE("project corpus files read with their documented counts") {
                           Expect{"fertility.off", 4494, 9000}}) {
     const std::string path = std::string(NMSH_CORPUS_DIR) + "/" + e.file;
     if (!std::filesystem::exists(path)) {
-      MESSAGE("skipping: " << path << " not found");
+      FAIL_CHECK("corpus mesh missing: " << path << " (no silent skips: tests need corpus/ and ../shared/corpus)");
       continue;
     }
     Mesh m;
@@ -570,7 +570,7 @@ TEST_CASE("shared corpus meshes read with their documented counts; igea timing")
                           Expect{"rocker-arm.obj", 10044, 20088}, Expect{"camelhead.off", 11381, 22704}}) {
     const std::string path = std::string(NMSH_SHARED_CORPUS_DIR) + "/" + e.file;
     if (!std::filesystem::exists(path)) {
-      MESSAGE("skipping: " << path << " not found");
+      FAIL_CHECK("corpus mesh missing: " << path << " (no silent skips: tests need corpus/ and ../shared/corpus)");
       continue;
     }
     Mesh m;

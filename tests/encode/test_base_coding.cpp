@@ -71,7 +71,8 @@ QuantizedPyramid base_only(const Mesh& m) {
 
 TEST_CASE("traversal order: a fixed point, and the decoder reproduces it bit for bit") {
   for (auto& [name, mesh] : bases()) {
-    CAPTURE(name);
+    const std::string file = name;  // a copy: clang 14 cannot capture a structured binding
+    CAPTURE(file);
     std::vector<Tri> ordered;
     std::vector<uint32_t> order;
     REQUIRE(coding::base_traversal_order(mesh.triangles, uint32_t(mesh.positions.size()), &ordered, &order));

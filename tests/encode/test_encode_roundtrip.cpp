@@ -87,14 +87,14 @@ TEST_CASE("every corpus mesh: the decoder rebuilds the encoder's levels bit for 
   std::vector<std::string> paths = {std::string(NMSH_CORPUS_DIR) + "/fandisk.obj",
                                     std::string(NMSH_CORPUS_DIR) + "/spot.obj",
                                     std::string(NMSH_CORPUS_DIR) + "/fertility.off"};
-  // Larger real meshes when the shared corpus is there (skipped cleanly otherwise).
+  // Larger real meshes from the shared corpus (a missing one fails the test).
   for (const char* name : {"rocker-arm.obj", "camelhead.off", "bunny70k.ply"}) {
     const std::string p = std::string(NMSH_SHARED_CORPUS_DIR) + "/" + name;
     if (FILE* f = std::fopen(p.c_str(), "rb")) {
       std::fclose(f);
       paths.push_back(p);
     } else {
-      MESSAGE("skipping " << p << " (shared corpus not present)");
+      FAIL_CHECK("shared corpus mesh missing: " << p << " (no silent skips: ../shared/corpus must be present)");
     }
   }
   for (const std::string& path : paths) {

@@ -270,10 +270,7 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
 
 TEST_CASE("reencodingGoldenCoefficientsDecodesToTheSameMeshes") {
   std::ifstream list(kGolden + "/hashes.txt");
-  if (!list) {
-    MESSAGE("no corpus/golden/hashes.txt; skipped");
-    return;
-  }
+  REQUIRE_MESSAGE(list.good(), "corpus/golden/hashes.txt missing");
   std::map<std::string, int> files;
   std::string line;
   while (std::getline(list, line)) {
@@ -282,7 +279,8 @@ TEST_CASE("reencodingGoldenCoefficientsDecodesToTheSameMeshes") {
   }
   REQUIRE(!files.empty());
   for (auto& [name, levels] : files) {
-    CAPTURE(name);
+    const std::string file = name;  // a copy: clang 14 cannot capture a structured binding
+    CAPTURE(file);
     const std::vector<uint8_t> bytes = read_file(kGolden + "/" + name);
     QuantizedPyramid p;
     REQUIRE(decode_nmsh_pyramid(bytes.data(), bytes.size(), &p) == NmshError::None);

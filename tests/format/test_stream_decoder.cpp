@@ -88,7 +88,8 @@ NmshError decode_exact(const std::vector<uint8_t>& b, size_t n, int level, Mesh*
 
 TEST_CASE("goldenFilesDecodeToTheRecordedMeshAtEveryLevel") {
   for (auto& [name, levels] : golden_hashes()) {
-    CAPTURE(name);
+    const std::string file = name;  // a copy: clang 14 cannot capture a structured binding
+    CAPTURE(file);
     const std::vector<uint8_t> b = read_file(kGolden + "/" + name);
     for (const GoldenLevel& g : levels) {
       CAPTURE(g.level);

@@ -133,10 +133,7 @@ TEST_CASE("a real mesh against itself is zero") {
   Mesh m;
   std::string error;
   const std::string path = std::string(NMSH_CORPUS_DIR) + "/fandisk.obj";
-  if (!std::ifstream(path)) {
-    MESSAGE("skipped: " << path << " absent");
-    return;
-  }
+  REQUIRE_MESSAGE(std::ifstream(path).good(), path << " missing");
   REQUIRE_MESSAGE(read_mesh(path, m, error), error);
   DistanceOptions opt;
   opt.samples = 200000;

@@ -355,7 +355,7 @@ TEST_CASE("connected components by shared vertices") {
   CHECK(r.report.euler_characteristic == 2);
 }
 
-TEST_CASE("corpus topology numbers (skipped when /work/shared/corpus is absent)") {
+TEST_CASE("corpus topology numbers (fails when ../shared/corpus is absent)") {
   struct Expect { const char* file; size_t loops; int genus; int chi; };
   for (const Expect& e : {Expect{"fertility.off", 0, 4, -6}, Expect{"rocker-arm.obj", 0, 1, 0},
                           Expect{"bunny70k.ply", 5, 0, -3}, Expect{"camelhead.off", 1, 0, 1},
@@ -364,7 +364,7 @@ TEST_CASE("corpus topology numbers (skipped when /work/shared/corpus is absent)"
                           Expect{"igea.ply", 0, 0, 2}}) {
     const std::string path = std::string(NMSH_SHARED_CORPUS_DIR) + "/" + e.file;
     if (!std::filesystem::exists(path)) {
-      MESSAGE("skipping: " << path << " not found");
+      FAIL_CHECK("corpus mesh missing: " << path << " (no silent skips: tests need corpus/ and ../shared/corpus)");
       continue;
     }
     CAPTURE(std::string(e.file));

@@ -310,7 +310,7 @@ TEST_CASE("maps parameterization of the small corpus meshes") {
   for (const char* name : {"spot.obj", "fandisk.obj", "fertility.off"}) {
     Mesh m;
     if (!load(std::string(NMSH_CORPUS_DIR) + "/" + name, m)) {
-      MESSAGE("skipping " << name << ": not found");
+      FAIL_CHECK("corpus mesh missing or unreadable: " << name << " (no silent skips)");
       continue;
     }
     check_parameterization(name, m);
@@ -322,7 +322,7 @@ TEST_CASE("maps parameterization of the shared corpus meshes") {
        {"rocker-arm.obj", "camelhead.off", "bunny70k.ply", "armadillo.obj", "horse.ply", "igea.ply"}) {
     Mesh m;
     if (!load(std::string(NMSH_SHARED_CORPUS_DIR) + "/" + name, m)) {
-      MESSAGE("skipping " << name << ": not found");
+      FAIL_CHECK("corpus mesh missing or unreadable: " << name << " (no silent skips)");
       continue;
     }
     check_parameterization(name, m, ParamOptions{}, 2000, 5e-4);
