@@ -116,10 +116,10 @@ std::vector<LevelSpec> level_list(const std::string& v) {
       const std::string rest = t.substr(4);
       if (!rest.empty()) {
         if (rest[0] != '+' && rest[0] != '-') fail("--levels: bad entry '" + t + "' (use auto, auto-1, auto+1 or N)");
-        s.value = static_cast<int>(number("--levels", rest));
+        s.value = cli::int_option("--levels", rest, -10, 10);
       }
     } else {
-      s.value = static_cast<int>(number("--levels", t));
+      s.value = cli::int_option("--levels", t, 1, 10);
       if (s.value < 1 || s.value > 10) fail("--levels: level counts must be 1..10, got '" + t + "'");
     }
     out.push_back(s);
@@ -730,8 +730,8 @@ int main(int argc, char** argv) {
     else if (a == "--method") { if (!parse_method(value(), &c.method)) fail("--method must be inm, vnm or vvm"); }
     else if (a == "--draco-qp") { bits = value(); set_b = true; }
     else if (a == "--draco-cl") { cls = value(); set_cl = true; }
-    else if (a == "--runs") { c.runs = static_cast<int>(number(a, value())); set_runs = true; }
-    else if (a == "--samples") { c.samples = static_cast<size_t>(number(a, value())); set_samples = true; }
+    else if (a == "--runs") { c.runs = cli::int_option(a, value(), 1, 100); set_runs = true; }
+    else if (a == "--samples") { c.samples = size_t(cli::integer(a, value(), 1000, 100000000)); set_samples = true; }
     else if (a == "--quick") quick = true;
     else if (a == "--no-svg") c.svg = false;
     else if (a == "--from-csv") from_csv = value();

@@ -55,13 +55,14 @@ int main(int argc, char** argv) {
           "  -h, --help    this help\n");
       return 0;
     } else if (a == "--out") out_dir = value();
-    else if (a == "-q") opt.quality = std::atof(value().c_str());
-    else if (a == "--method") { if (!parse_method(value(), &opt.remesh.method)) fail("--method must be inm, vnm or vvm"); }
-    else if (a == "--piece") piece = std::strtoull(value().c_str(), nullptr, 10);
+    else if (a == "-q") opt.quality = cli::number(a, value(), 0, 100);
+    else if (a == "--method") {
+      const std::string v = value();
+      if (!parse_method(v, &opt.remesh.method)) fail("--method must be one of inm, vnm, vvm, got '" + v + "'");
+    } else if (a == "--piece") piece = size_t(cli::integer(a, value(), 1, 1ll << 30));
     else if (a[0] == '-') fail("unknown option " + a + " (see --help)");
     else input = a;
   }
-  if (piece == 0) fail("--piece must be positive");
   ::mkdir(out_dir.c_str(), 0755);
 
   std::printf("== nmsh demo: %s\n", input.c_str());

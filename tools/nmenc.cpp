@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
       else if (p == "midpoint") opt.remesh.predictor = OddPredictor::Midpoint;
       else fail("--predictor must be auto, butterfly or midpoint");
     } else if (a == "--format-version") {
-      opt.format_version = static_cast<int>(number(a, value()));
+      opt.format_version = cli::int_option(a, value(), 1, 2);
       if (opt.format_version != 1 && opt.format_version != 2) fail("--format-version must be 1 or 2");
     }
     else if (a == "--step") { opt.remesh.step = number(a, value()); opt.explicit_steps = true; }

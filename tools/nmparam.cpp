@@ -13,6 +13,7 @@
 #include "codec/mesh/validate.h"
 #include "codec/param/patch_colors.h"
 #include "codec/param/parameterization.h"
+#include "common/cli.h"
 #include "common/mesh_io.h"
 
 using namespace nmsh;
@@ -46,30 +47,8 @@ const char* kUsage =
     "  -h, --help           show this help and exit\n"
     "exit status: 0 on success, 1 on any error or if the map has folds or unmapped vertices\n";
 
-int fail(const std::string& msg) {
-  std::fprintf(stderr, "nmparam: error: %s\n", msg.c_str());
-  return 1;
-}
-
-bool parse_int(const char* s, long lo, long hi, long& out) {
-  if (!s || !*s) return false;
-  errno = 0;
-  char* end = nullptr;
-  const long v = std::strtol(s, &end, 10);
-  if (errno || *end || v < lo || v > hi) return false;
-  out = v;
-  return true;
-}
-
-bool parse_double(const char* s, double& out) {
-  if (!s || !*s) return false;
-  errno = 0;
-  char* end = nullptr;
-  const double v = std::strtod(s, &end);
-  if (errno || *end || !std::isfinite(v)) return false;
-  out = v;
-  return true;
-}
+// One-line error and exit 1 (common/cli.h); `return fail(...)` keeps main's shape.
+[[noreturn]] int fail(const std::string& msg) { cli::fail(msg); }
 
 std::string num(double x) {
   if (!std::isfinite(x)) return "null";
@@ -96,14 +75,14 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::program_name() = "nmparam";
   std::string input, base_out, patches_out;
   bool json = false, quiet = false;
   ParamOptions opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) return nullptr;
-      (void)name;
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) cli::fail(a + " needs a value");
       return argv[++i];
     };
     if (a == "-h" || a == "--help") {
@@ -116,36 +95,20 @@ int main(int argc, char** argv) {
     } else if (a == "-q" || a == "--quiet") {
       quiet = true;
     } else if (a == "--base-out") {
-      const char* v = value("--base-out");
-      if (!v) return fail("--base-out needs a file name");
-      base_out = v;
+      base_out = value();
     } else if (a == "--patches-out") {
-      const char* v = value("--patches-out");
-      if (!v) return fail("--patches-out needs a file name");
-      patches_out = v;
+      patches_out = value();
     } else if (a == "--base-size") {
-      long n;
-      if (!parse_int(value("--base-size"), 0, 1L << 30, n)) return fail("--base-size needs an integer >= 0");
-      opt.target_base_vertices = int(n);
+      opt.target_base_vertices = cli::int_option(a, value(), 0, 1 << 30);
     } else if (a == "--smooth-iterations") {
-      long n;
-      if (!parse_int(value("--smooth-iterations"), 0, 100000, n))
-        return fail("--smooth-iterations needs an integer in [0, 100000]");
-      opt.smooth_iterations = int(n);
-      opt.smooth = n > 0;
+      opt.smooth_iterations = cli::int_option(a, value(), 0, 100000);
+      opt.smooth = opt.smooth_iterations > 0;
     } else if (a == "--stretch-rounds") {
-      long n;
-      if (!parse_int(value("--stretch-rounds"), 0, 1000, n)) return fail("--stretch-rounds needs an integer in [0, 1000]");
-      opt.stretch_rounds = int(n);
+      opt.stretch_rounds = cli::int_option(a, value(), 0, 1000);
     } else if (a == "--max-area-ratio") {
-      double d;
-      if (!parse_double(value("--max-area-ratio"), d) || d < 0) return fail("--max-area-ratio needs a number >= 0");
-      opt.max_base_area_ratio = d;
+      opt.max_base_area_ratio = cli::number(a, value(), 0, 1e300);
     } else if (a == "--feature-angle") {
-      double d;
-      if (!parse_double(value("--feature-angle"), d) || d < 0 || d > 180)
-        return fail("--feature-angle needs a number of degrees in [0, 180]");
-      opt.feature_angle_deg = d;
+      opt.feature_angle_deg = cli::number(a, value(), 0, 180);
     } else if (!a.empty() && a[0] == '-' && a != "-") {
       return fail("unknown option '" + a + "' (see --help)");
     } else if (input.empty()) {

@@ -14,17 +14,18 @@ namespace nmsh::cli {
 template <class Value>
 bool remesh_flag(const std::string& a, Value&& value, RemeshOptions* r, int* vnm_levels, PrepareOptions* p) {
   if (a == "--method") {
-    if (!parse_method(value(), &r->method)) fail("--method must be inm, vnm or vvm");
+    const std::string v = value();
+    if (!parse_method(v, &r->method)) fail("--method must be one of inm, vnm, vvm, got '" + v + "'");
   } else if (a == "--levels") {
-    r->levels = static_cast<int>(number(a, value()));
+    r->levels = int_option(a, value(), 0, 10);
   } else if (a == "--aperture") {
-    r->aperture = number(a, value());
+    r->aperture = number(a, value());  // range: check_remesh_flags
   } else if (a == "--foot-reach") {
     r->foot_reach = number(a, value());
   } else if (a == "--vnm-levels") {
-    *vnm_levels = static_cast<int>(number(a, value()));
+    *vnm_levels = int_option(a, value(), 0, 10);
   } else if (a == "--base-size") {
-    p->param.target_base_vertices = static_cast<int>(number(a, value()));
+    p->param.target_base_vertices = int_option(a, value(), 0, 1 << 30);  // 0: automatic
   } else {
     return false;
   }

@@ -89,6 +89,9 @@ check_error "missing file" "" "$tmp/nope.obj"
 check_error "no input" ""
 check_error "unknown option" "" "$mesh" --frobnicate
 check_error "bad base size" "" "$mesh" --base-size -3
+check_error "base size 1e10" "--base-size" "$mesh" --base-size 1e10
+check_error "feature angle 200" "--feature-angle" "$mesh" --feature-angle 200
+check_error "smooth iterations banana" "--smooth-iterations" "$mesh" --smooth-iterations banana
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 2 5\n' >"$tmp/bad.obj"
 check_error "out-of-range index" "" "$tmp/bad.obj"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 1 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n' >"$tmp/nonmanifold.obj"

@@ -65,6 +65,12 @@ check_error "bad aperture" "--aperture" "$mesh" -o "$tmp/x.ply" --aperture 0
 check_error "non-numeric levels" "--levels" "$mesh" -o "$tmp/x.ply" --levels two
 check_error "negative vnm levels" "--vnm-levels" "$mesh" -o "$tmp/x.ply" --vnm-levels -1
 check_error "bad foot reach" "--foot-reach" "$mesh" -o "$tmp/x.ply" --foot-reach 9
+# Integers are range-checked before any cast (issue 12): 1e10 was undefined behaviour.
+check_error "levels 1e10" "--levels" "$mesh" -o "$tmp/x.ply" --levels 1e10
+check_error "levels 2.5" "--levels" "$mesh" -o "$tmp/x.ply" --levels 2.5
+check_error "levels 11" "--levels" "$mesh" -o "$tmp/x.ply" --levels 11
+check_error "base size 1e10" "--base-size" "$mesh" -o "$tmp/x.ply" --base-size 1e10
+check_error "vnm levels beyond int" "--vnm-levels" "$mesh" -o "$tmp/x.ply" --vnm-levels 99999999999999999999
 [ -e "$tmp/x.ply" ] && fail "an output was written on error"
 
 if [ "$failures" -ne 0 ]; then
