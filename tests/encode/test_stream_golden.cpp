@@ -29,10 +29,10 @@ struct GoldenSpec {
 
 std::vector<GoldenSpec> golden_specs() {
   auto make = [](BaseShape shape, int levels, EvenUpdate even, OddCoding odd, bool random, uint32_t seed,
-                 OddPredictor predictor = OddPredictor::Midpoint) {
+                 OddPredictor predictor = OddPredictor::Midpoint, int version = 0) {
     PyramidSpec s;
     s.predictor = predictor;
-    s.version = predictor == OddPredictor::Midpoint ? 1 : 2;
+    s.version = version ? version : predictor == OddPredictor::Midpoint ? 1 : 2;
     s.shape = shape;
     s.levels = levels;
     s.even = even;
@@ -50,6 +50,18 @@ std::vector<GoldenSpec> golden_specs() {
        make(BaseShape::Icosahedron, 3, EvenUpdate::Scalar, OddCoding::Flagged, false, 15, OddPredictor::Butterfly), 2},
       {"square-inm-3-butterfly-v2",
        make(BaseShape::OpenSquare, 3, EvenUpdate::None, OddCoding::Flagged, true, 16, OddPredictor::Butterfly), 2},
+      // Version 2 coverage (issue 12): midpoint levels with vector odd and even coding over
+      // two components (two traversal seeds); a torus base (explicit apex indices) with
+      // flagged odd vectors and butterfly levels; two octahedra sharing a vertex (an
+      // explicit seed index).
+      {"two-components-vvm-2-midpoint-v2",
+       make(BaseShape::TwoOctahedra, 2, EvenUpdate::Vector, OddCoding::AllVector, true, 17, OddPredictor::Midpoint, 2),
+       2},
+      {"torus-vnm-2-butterfly-v2",
+       make(BaseShape::Torus, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 18, OddPredictor::Butterfly), 2},
+      {"pinched-octahedra-inm-2-v2",
+       make(BaseShape::PinchedOctahedra, 2, EvenUpdate::None, OddCoding::Flagged, true, 19, OddPredictor::Butterfly),
+       2},
   };
 }
 

@@ -15,7 +15,10 @@
 
 namespace nmsh::testing {
 
-enum class BaseShape { Octahedron, Icosahedron, OpenSquare, TwoOctahedra };
+// Torus: a 4 x 4 grid on a torus (genus 1), whose version-2 traversal must close the
+// handle with explicit apex indices. PinchedOctahedra: two octahedra sharing one vertex,
+// so the second traversal seed starts from an explicit (already seen) index.
+enum class BaseShape { Octahedron, Icosahedron, OpenSquare, TwoOctahedra, Torus, PinchedOctahedra };
 
 struct PyramidSpec {
   BaseShape shape = BaseShape::Icosahedron;
@@ -50,6 +53,44 @@ inline void base_shape(BaseShape s, std::vector<Vec3>* P, std::vector<Tri>* T) {
       *P = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}, {0, 0, 0.2}};
       *T = {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}};
       return;
+    case BaseShape::PinchedOctahedra: {
+      // The second octahedron's vertex 1 (at -x) is the first one's vertex 0 (at +x).
+      *P = octa_p;
+      *T = octa;
+      std::vector<uint32_t> id(6);
+      for (uint32_t i = 0; i < 6; ++i) {
+        if (i == 1) {
+          id[i] = 0;
+          continue;
+        }
+        id[i] = uint32_t(P->size());
+        P->push_back(octa_p[i] * 0.5 + Vec3{1.5, 0, 0});
+      }
+      // Starting from a triangle at the shared vertex, so the second seed names it.
+      for (size_t k = 0; k < octa.size(); ++k) {
+        const Tri& t = octa[(k + 1) % octa.size()];
+        T->push_back({id[t[0]], id[t[1]], id[t[2]]});
+      }
+      return;
+    }
+    case BaseShape::Torus: {
+      P->clear();
+      T->clear();
+      const int n = 4;
+      const double pi = 3.14159265358979323846;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const double u = 2 * pi * i / n, v = 2 * pi * j / n;
+          P->push_back({(2 + 0.7 * std::cos(v)) * std::cos(u), (2 + 0.7 * std::cos(v)) * std::sin(u), 0.7 * std::sin(v)});
+        }
+      auto at = [&](int i, int j) { return uint32_t(((i + n) % n) * n + (j + n) % n); };
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          T->push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+          T->push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+        }
+      return;
+    }
     case BaseShape::Icosahedron: {
       const double g = (1 + std::sqrt(5.0)) / 2;
       *P = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},

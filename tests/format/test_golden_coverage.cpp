@@ -1,0 +1,116 @@
+// What the golden files cover (spec/nmsh-format.md; issue 12): each feature of version 2
+// is exercised by at least one golden stream, checked here from the streams themselves
+// so a regenerated golden set cannot silently lose one: midpoint and butterfly levels,
+// flagged and all-vector odd coding with vector coefficients, scalar and vector even
+// updates, several components (several traversal seeds), explicit apex indices.
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "format/base_coding.h"
+#include "format/header.h"
+#include "format/nmsh_decoder.h"
+#include "format/range_decoder.h"
+
+using namespace nmsh;
+
+namespace {
+
+const std::string kGolden = std::string(NMSH_CORPUS_DIR) + "/golden/";
+
+std::vector<uint8_t> read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  REQUIRE_MESSAGE(f.good(), path);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+// Decodes like the stream decoder and counts the base traversal's apex symbols
+// (0 new, 1 via a, 2 via b, 3 explicit).
+struct CountingDecoder {
+  static constexpr bool kEncoding = false;
+  RangeDecoder& rc;
+  std::map<int64_t, int>* symbols;
+  const coding::ChunkModels* models;
+  int explicit_seeds = 0;  // seed corners decoded as "not new" (an explicit index follows)
+  int bit(BitModel& m, int) {
+    const int b = rc.bit(m);
+    for (const BitModel& s : models->seed_new)
+      if (&m == &s && b == 0) ++explicit_seeds;
+    return b;
+  }
+  uint32_t direct(uint32_t, int n) { return rc.direct_bits(n); }
+  void stream(coding::Stream) {}
+  void symbol(int64_t s) { ++(*symbols)[s]; }
+  bool ok() const { return !rc.overran(); }
+};
+
+struct BaseFacts {
+  int seeds = 0;
+  bool explicit_seed = false;
+  std::map<int64_t, int> apex;
+};
+
+BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
+  const size_t base = 5 + 9 + wire::load_u32(&b[6]);
+  REQUIRE(b[base] == wire::kBaseChunk);
+  const uint32_t len = wire::load_u32(&b[base + 1]);
+  const size_t fixed = wire::base_fixed_bytes(info.version);
+  RangeDecoder rc;
+  REQUIRE(rc.init(&b[base + 5 + fixed], len - fixed));
+  BaseFacts facts;
+  coding::ChunkModels models;
+  CountingDecoder c{rc, &facts.apex, &models};
+  std::vector<Tri> tris;
+  std::vector<uint32_t> order;
+  std::vector<coding::VertexBirth> births;
+  REQUIRE(coding::code_base_connectivity(c, models, uint32_t(info.levels[0].vertices), tris, &order, &births,
+                                         info.levels[0].triangles));
+  for (const coding::VertexBirth& v : births) facts.seeds += !v.across && v.seed_corners == 0;
+  facts.explicit_seed = c.explicit_seeds > 0;
+
+  return facts;
+}
+
+}  // namespace
+
+TEST_CASE("theVersion2GoldenFilesCoverEveryFeature") {
+  std::set<std::string> seen;
+  std::ifstream list(kGolden + "hashes.txt");
+  REQUIRE(list.good());
+  std::set<std::string> names;
+  for (std::string line; std::getline(list, line);)
+    if (!line.empty() && line[0] != '#') names.insert(line.substr(0, line.find(' ')));
+  for (const std::string& name : names) {
+    CAPTURE(name);
+    const std::vector<uint8_t> b = read_file(kGolden + name);
+    NmshInfo info;
+    REQUIRE(nmsh_peek_header(b.data(), b.size(), &info).status == NmshStatus::HeaderReady);
+    if (info.version != 2) continue;
+    for (int l = 1; l <= info.level_count; ++l) {
+      const LevelParams& p = info.levels[l].params;
+      seen.insert(p.predictor == OddPredictor::Butterfly ? "butterfly level" : "midpoint level");
+      seen.insert(p.odd == OddCoding::AllVector ? "all-vector odd" : "flagged odd");
+      if (p.even == EvenUpdate::Scalar) seen.insert("scalar even");
+      if (p.even == EvenUpdate::Vector) seen.insert("vector even");
+    }
+    QuantizedPyramid q;
+    REQUIRE(decode_nmsh_pyramid(b.data(), b.size(), &q) == NmshError::None);
+    for (const QuantizedLevel& l : q.levels)
+      if (l.params.odd == OddCoding::Flagged)
+        for (uint8_t f : l.non_normal)
+          if (f) seen.insert("flagged odd vector");
+    BaseFacts facts = base_facts(b, info);
+    if (facts.seeds > 1) seen.insert("several components");
+    if (facts.apex[3] > 0) seen.insert("explicit apex");
+    if (facts.explicit_seed) seen.insert("explicit seed");
+    if (facts.apex[1] + facts.apex[2] > 0) seen.insert("front-neighbour apex");
+  }
+  for (const char* feature : {"butterfly level", "midpoint level", "all-vector odd", "flagged odd", "scalar even",
+                              "vector even", "flagged odd vector", "several components", "explicit apex", "explicit seed",
+                              "front-neighbour apex"}) {
+    CAPTURE(feature);
+    CHECK(seen.count(feature) == 1);
+  }
+}
