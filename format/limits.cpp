@@ -41,14 +41,17 @@ uint64_t decoder_memory_bytes(const NmshInfo& info, int level, bool keep_pyramid
     bytes = mul_add(f.vertices, 48 + 5, bytes);
     bytes = mul_add(f.triangles, last ? 12 : 24, bytes);
     if (!last) bytes = mul_add(f.edges, 16, bytes);
-    if (keep_pyramid) {
+    if (keep_pyramid) {  // kept by the decoder, and copied out once at the end
       pyramid = mul_add(c.edges, 17, pyramid);
       pyramid = mul_add(c.vertices, 12, pyramid);
-      bytes = bytes > UINT64_MAX - pyramid ? UINT64_MAX : bytes + pyramid;
+      bytes = mul_add(pyramid, 2, bytes);
     }
     peak = std::max(peak, bytes);
   }
-  return peak;
+  // 1/8 for what the element counts miss (the coefficient statistics, the decoder's
+  // input buffer, allocator rounding): the real peak measured 0.3-10 % above the
+  // element terms alone (tests/encode/test_decoder_memory.cpp).
+  return mul_add(peak / 8, 9, 65536);
 }
 
 namespace wire {

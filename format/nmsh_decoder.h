@@ -112,8 +112,9 @@ struct NmshLimits {
 };
 
 // Estimated peak heap bytes of decoding levels 0..level of a stream with these counts
-// (keep_pyramid: NmshStreamDecoder::set_keep_pyramid). An upper bound for the
-// reference decoder, measured against its peak RSS (tests/format/test_hostile_header.cpp).
+// (keep_pyramid: NmshStreamDecoder::set_keep_pyramid, decode_nmsh_pyramid), about 220
+// bytes per finest vertex: 11-17 % above the reference decoder's measured heap peak on
+// 33k-41k-vertex pyramids (tests/encode/test_decoder_memory.cpp).
 uint64_t decoder_memory_bytes(const NmshInfo& info, int level, bool keep_pyramid = false);
 
 // Reads the header only. HeaderReady with *info filled, NeedMoreData when `size` bytes
