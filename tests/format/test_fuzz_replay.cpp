@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "tests/fuzz/fuzz_harness.h"
+#include "tests/fuzz/fuzz_read_harness.h"
 
 namespace fs = std::filesystem;
 
@@ -45,4 +46,26 @@ TEST_CASE("invalidGoldenFilesReplayInBothModes") {
     ++n;
   }
   CHECK(n >= 10);
+}
+
+TEST_CASE("readerFuzzCorporaReplayWithoutCrashOrBrokenInvariant") {
+  // tests/fuzz/corpus/<format>/: the seeds of fuzz_read_<format> and every input that
+  // once crashed a reader (tests/fuzz/fuzz_read_harness.h checks each).
+  const fs::path root = fs::path(NMSH_CORPUS_DIR) / ".." / "tests" / "fuzz" / "corpus";
+  const std::pair<const char*, nmsh::MeshFormat> formats[] = {{"ply", nmsh::MeshFormat::Ply},
+                                                              {"obj", nmsh::MeshFormat::Obj},
+                                                              {"off", nmsh::MeshFormat::Off},
+                                                              {"stl", nmsh::MeshFormat::Stl}};
+  for (const auto& [dir, fmt] : formats) {
+    const std::string name = dir;
+    CAPTURE(name);
+    REQUIRE(fs::is_directory(root / dir));
+    int n = 0;
+    for (const auto& entry : fs::directory_iterator(root / dir)) {
+      const std::vector<uint8_t> b = read_file(entry.path());
+      nmsh::fuzz::fuzz_read(fmt, b.data(), b.size());  // aborts on a broken invariant
+      ++n;
+    }
+    CHECK(n >= 2);
+  }
 }
