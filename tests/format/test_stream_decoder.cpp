@@ -145,7 +145,8 @@ TEST_CASE("invalidGoldenFilesAreRejectedWithTheNamedError") {
 
 TEST_CASE("everyPrefixDecodesItsCompleteLevelsAndNeedsMoreDataForTheRest") {
   for (auto& [name, levels] : golden_hashes()) {
-    CAPTURE(name);
+    const std::string file = name;  // a copy: clang 14 cannot capture a structured binding
+    CAPTURE(file);
     const std::vector<uint8_t> b = read_file(kGolden + "/" + name);
     const std::vector<ChunkEnd> ends = chunk_ends(b);
     const int L = int(levels.size()) - 1;
