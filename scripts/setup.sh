@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(build-essential cmake libopenmesh-dev libeigen3-dev libzstd-dev libdraco-dev draco doctest-dev)
+PACKAGES=(build-essential cmake libopenmesh-dev libeigen3-dev libzstd-dev libdraco-dev draco doctest-dev clang libclang-rt-14-dev)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
