@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(build-essential cmake libeigen3-dev libzstd-dev libdraco-dev draco doctest-dev libtbb-dev)
+PACKAGES=(build-essential cmake libeigen3-dev libzstd-dev libdraco-dev draco doctest-dev libtbb-dev clang libclang-rt-14-dev)
 scripts/install-missing.sh "${PACKAGES[@]}"
 
 BUILD_DIR=${NMSH_BUILD_DIR:-build}
