@@ -13,6 +13,16 @@ set(NMSH_TEST_LIBS_param nmsh_param)
 set(NMSH_TEST_LIBS_remesh nmsh_remesh)
 set(NMSH_TEST_LIBS_encode nmsh_codec)
 
+# Test cases named "... shared corpus ..." read the real meshes in ../shared/corpus. A
+# checkout without them (a fresh CI machine) leaves those cases out, and says so here:
+# every test that CI runs needs only the project's own corpus/.
+set(NMSH_SHARED_CORPUS "${PROJECT_SOURCE_DIR}/../shared/corpus")
+set(NMSH_TEST_ARGS)
+if(NOT EXISTS "${NMSH_SHARED_CORPUS}/horse.ply")
+  message(WARNING "nmsh: ${NMSH_SHARED_CORPUS} is absent: the test cases on the shared corpus are left out")
+  set(NMSH_TEST_ARGS "--test-case-exclude=*shared corpus*")
+endif()
+
 foreach(module common format mesh geometry param remesh encode)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/test_*.cpp)
   foreach(test_src ${srcs})
@@ -21,8 +31,8 @@ foreach(module common format mesh geometry param remesh encode)
     target_link_libraries(${test} PRIVATE ${NMSH_TEST_LIBS_${module}} doctest::doctest)
     target_compile_definitions(${test} PRIVATE
       NMSH_CORPUS_DIR="${PROJECT_SOURCE_DIR}/corpus"
-      NMSH_SHARED_CORPUS_DIR="${PROJECT_SOURCE_DIR}/../shared/corpus")
-    add_test(NAME ${module}.${test} COMMAND ${test} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+      NMSH_SHARED_CORPUS_DIR="${NMSH_SHARED_CORPUS}")
+    add_test(NAME ${module}.${test} COMMAND ${test} ${NMSH_TEST_ARGS} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   endforeach()
 endforeach()
 

@@ -84,7 +84,7 @@ TEST_CASE("on a real CAD mesh, PSNR rises with quality and low quality stays san
   }
 }
 
-TEST_CASE("every corpus mesh: the decoder rebuilds the encoder's levels bit for bit") {
+TEST_CASE("every project and shared corpus mesh: the decoder rebuilds the encoder's levels bit for bit") {
   std::vector<std::string> paths = {std::string(NMSH_CORPUS_DIR) + "/fandisk.obj",
                                     std::string(NMSH_CORPUS_DIR) + "/spot.obj",
                                     std::string(NMSH_CORPUS_DIR) + "/fertility.off"};

@@ -349,7 +349,7 @@ TEST_CASE("connected components by shared vertices") {
   CHECK(r.report.euler_characteristic == 2);
 }
 
-TEST_CASE("corpus topology numbers (fails when ../shared/corpus is absent)") {
+TEST_CASE("shared corpus topology numbers") {
   struct Expect { const char* file; size_t loops; int genus; int chi; };
   for (const Expect& e : {Expect{"fertility.off", 0, 4, -6}, Expect{"rocker-arm.obj", 0, 1, 0},
                           Expect{"bunny70k.ply", 5, 0, -3}, Expect{"camelhead.off", 1, 0, 1},
