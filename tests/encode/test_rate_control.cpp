@@ -43,7 +43,7 @@ EncodeResult encode(const PreparedInput& in, const EncodeOptions& opt) {
 }  // namespace
 
 TEST_CASE("-q: PSNR rises with q and lands within 1.5 dB of nominal or at the reported ceiling") {
-  for (const std::string path : {std::string("zone-sphere:5"), std::string(NMSH_CORPUS_DIR) + "/spot.obj"}) {
+  for (const std::string& path : {std::string("zone-sphere:5"), std::string(NMSH_CORPUS_DIR) + "/spot.obj"}) {
     CAPTURE(path);
     const PreparedInput in = prepare(path);
     double prev = 0;
@@ -79,8 +79,9 @@ TEST_CASE("-q above the ceiling writes the same file: no bytes for nothing") {
 }
 
 TEST_CASE("--target-psnr: reached on generated and real meshes, or out of reach with the best PSNR") {
-  for (const auto& [path, target] : {std::pair<std::string, double>{"zone-sphere:5", 62},
-                                     {std::string(NMSH_CORPUS_DIR) + "/fandisk.obj", 66}}) {
+  for (const auto& [path_, target] : {std::pair<std::string, double>{"zone-sphere:5", 62},
+                                      {std::string(NMSH_CORPUS_DIR) + "/fandisk.obj", 66}}) {
+    const std::string path = path_;  // clang 14 cannot CAPTURE a structured binding
     CAPTURE(path);
     const PreparedInput in = prepare(path);
     EncodeOptions opt;
