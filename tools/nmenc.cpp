@@ -45,7 +45,7 @@ void usage() {
       "  --best-effort       a target out of reach writes the closest file with a warning\n"
       "                      (default off)\n"
       "  --max-vertices N    at most N vertices at the finest level (default 0 = automatic:\n"
-      "                      4 x the input's, at least 65536; fewer when the target needs fewer)\n"
+      "                      4 x the input's, at least 524288; fewer when the target needs fewer)\n"
       "  --method M          inm | vnm | vvm (default vnm)\n"
       "  --levels N          refinement levels (default 0 = chosen by the rate controller)\n"
       "  --aperture A        pierce aperture, fraction of the edge (default 0.2)\n"

@@ -48,7 +48,7 @@ constexpr double kPsnrOvershoot = 1.0;      // --target-psnr: accepted up to thi
                                             // (PSNR against step is noisy by ~0.5 dB: fandisk)
 constexpr double kCeilingBackoff = 0.5;     // -q above the ceiling aims this far below it
 constexpr uint64_t kProbeStartVertices = 250000;  // first probe's finest level at most this
-constexpr uint64_t kMinVertexCap = 65536;   // automatic cap: max(4 x input vertices, this)
+constexpr uint64_t kMinVertexCap = uint64_t(1) << 19;  // automatic cap: max(4 x input vertices, this)
 
 // Nominal PSNR of quality q (0..100): 40 + 0.6 q dB.
 double nominal_psnr(double quality);
