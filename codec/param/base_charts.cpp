@@ -263,6 +263,32 @@ bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* char
   }
   chart->faces.clear();
   chart->uv.clear();
+  // The unfolding is injective exactly when the faces' angles at w sum to less than a full
+  // turn (each face then owns its own sector around w). A wider fan (a saddle, or a
+  // boundary vertex whose faces turn more than 360 degrees) would lay its last faces over
+  // its first ones, and a point located in the chart could land in the wrong face: such a
+  // fan is laid out with all its angles at w scaled to fit, as MAPS flattens its 1-rings.
+  double span = 0;
+  for (int s = 0; s < count; ++s) span += apex_angle(fs[(first + s) % k], w);
+  if (span > kMaxFanSpan) {
+    const double scale = kMaxFanSpan / span;
+    double angle = 0;
+    for (int s = 0; s < count; ++s) {
+      const uint32_t f = fs[(first + s) % k];
+      const Tri& t = tris_[f];
+      const int cw = t[0] == w ? 0 : (t[1] == w ? 1 : 2);
+      const double ra = norm(pos_[t[(cw + 1) % 3]] - pos_[w]), rd = norm(pos_[t[(cw + 2) % 3]] - pos_[w]);
+      const double next = angle + scale * apex_angle(f, w);
+      std::array<Vec2, 3> c;
+      c[cw] = {0, 0};
+      c[(cw + 1) % 3] = {ra * std::cos(angle), ra * std::sin(angle)};
+      c[(cw + 2) % 3] = {rd * std::cos(next), rd * std::sin(next)};
+      chart->faces.push_back(f);
+      chart->uv.push_back(c);
+      angle = next;
+    }
+    return true;
+  }
   for (int s = 0; s < count; ++s) {
     const uint32_t f = fs[(first + s) % k];
     std::array<Vec2, 3> c;
@@ -294,6 +320,13 @@ bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* char
     chart->uv.push_back(c);
   }
   return true;
+}
+
+double BaseCharts::apex_angle(uint32_t f, uint32_t w) const {
+  const Tri& t = tris_[f];
+  const int cw = t[0] == w ? 0 : (t[1] == w ? 1 : 2);
+  const Vec3 da = pos_[t[(cw + 1) % 3]] - pos_[w], db = pos_[t[(cw + 2) % 3]] - pos_[w];
+  return std::atan2(norm(cross(da, db)), dot(da, db));
 }
 
 bool BaseCharts::any_fan_chart(const ParamPoint* pts, int n, Chart* chart) const {

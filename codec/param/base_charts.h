@@ -6,6 +6,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <numbers>
 #include <vector>
 
 #include "codec/param/parameterization.h"
@@ -28,6 +29,9 @@ class BaseCharts {
   static constexpr uint32_t kNone = UINT32_MAX;
   // Barycentric coordinates at most this far from 0 put a point on an edge or corner.
   static constexpr double kOnEdge = 1e-12;
+  // Fan charts turn at most this far around their centre (radians; below a full turn, so
+  // every fan chart is injective). 330 degrees leaves the narrowest sector well shaped.
+  static constexpr double kMaxFanSpan = 2 * std::numbers::pi * 330.0 / 360.0;
 
   BaseCharts() = default;
   explicit BaseCharts(const Mesh& base);
@@ -85,6 +89,8 @@ class BaseCharts {
  private:
   // Corners of face g laid flat across edge e of face f (f's corners at fc), keeping g's
   // true edge lengths from its third vertex to the shared edge's ends.
+  // Angle of face f at its corner w.
+  double apex_angle(uint32_t f, uint32_t w) const;
   std::array<Vec2, 3> unfold_across(uint32_t f, int e, const std::array<Vec2, 3>& fc, uint32_t g) const;
   bool chart_covering_first(const ParamPoint* pts, int n, Chart* chart, bool canonical) const;
 

@@ -1,0 +1,113 @@
+// Base charts must be injective: a point located in a chart comes back in the face it
+// was placed from. Fans whose faces turn more than a full turn around their centre (a
+// boundary vertex on a helical ramp, a saddle) are the hard case.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "codec/param/base_charts.h"
+
+using namespace nmsh;
+
+namespace {
+
+// Fan of `k` faces around vertex 0 with ring vertices 1..k (+1 when open), ring vertex j
+// at polar angle j * step and height z(j).
+template <class Height>
+Mesh fan_mesh(int k, bool open, double step, Height z) {
+  Mesh m;
+  m.positions.push_back({0, 0, 0});
+  const int ring = open ? k + 1 : k;
+  for (int j = 0; j < ring; ++j) m.positions.push_back({std::cos(j * step), std::sin(j * step), z(j * step)});
+  for (int j = 0; j < k; ++j) m.triangles.push_back({0, uint32_t(1 + j), uint32_t(1 + (j + 1) % ring)});
+  return m;
+}
+
+double angle_sum(const Mesh& m) {
+  double s = 0;
+  for (const Tri& t : m.triangles) {
+    const Vec3 a = m.positions[t[1]] - m.positions[t[0]], b = m.positions[t[2]] - m.positions[t[0]];
+    s += std::atan2(norm(cross(a, b)), dot(a, b));
+  }
+  return s;
+}
+
+bool strictly_inside(const std::array<Vec2, 3>& c, const Vec2& q) {
+  const auto b = planar_barycentrics(c, q);
+  return b[0] > 1e-9 && b[1] > 1e-9 && b[2] > 1e-9;
+}
+
+// Every face of the chart keeps its orientation, interior points of one face lie in no
+// other face, and each point placed in the chart is located back in its own face.
+void check_injective(const Chart& chart) {
+  for (size_t i = 0; i < chart.faces.size(); ++i)
+    CHECK(orient2(chart.uv[i][0], chart.uv[i][1], chart.uv[i][2]) > 0);
+  for (size_t i = 0; i < chart.faces.size(); ++i) {
+    for (double u : {0.1, 0.33, 0.6})
+      for (double v : {0.1, 0.33}) {
+        if (u + v >= 0.95) continue;
+        const std::array<double, 3> b{1 - u - v, u, v};
+        const Vec2 q = planar_combine(chart.uv[i], b);
+        for (size_t j = 0; j < chart.faces.size(); ++j)
+          if (j != i) CHECK_MESSAGE(!strictly_inside(chart.uv[j], q), "faces ", i, " and ", j, " overlap");
+        ParamPoint p;
+        REQUIRE(chart_locate(chart, q, &p));
+        CHECK(p.face == chart.faces[i]);
+      }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a boundary fan turning more than a full turn gets an injective chart") {
+  // Helical ramp: 6 faces of about 70 degrees each, so the last face would lie on the first.
+  const Mesh m = fan_mesh(6, true, 72 * std::numbers::pi / 180, [](double a) { return 0.1 * a; });
+  REQUIRE(angle_sum(m) > 2 * std::numbers::pi);
+  BaseCharts charts(m);
+  const ParamPoint pts[2] = {{0, {0.2, 0.4, 0.4}}, {5, {0.2, 0.4, 0.4}}};
+  Chart chart;
+  REQUIRE(charts.fan_chart(0, pts, 2, &chart));
+  CHECK(chart.faces.size() == 6);
+  check_injective(chart);
+  // Both points are located back where they came from.
+  for (const ParamPoint& p : pts) {
+    Vec2 q;
+    REQUIRE(chart_position(charts, chart, p, &q));
+    ParamPoint back;
+    REQUIRE(chart_locate(chart, q, &back));
+    CHECK(back.face == p.face);
+    for (int c = 0; c < 3; ++c) CHECK(back.b[c] == doctest::Approx(p.b[c]).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("a saddle fan whose points span more than a full turn gets an injective chart") {
+  // 10 faces around an interior saddle vertex (three up, three down), 450+ degrees.
+  const Mesh m = fan_mesh(10, false, 36 * std::numbers::pi / 180, [](double a) { return 0.9 * std::sin(3 * a); });
+  REQUIRE(angle_sum(m) > 2.2 * std::numbers::pi);
+  BaseCharts charts(m);
+  ParamPoint pts[5];
+  for (int i = 0; i < 5; ++i) pts[i] = {uint32_t(2 * i), {0.34, 0.33, 0.33}};
+  Chart chart;
+  REQUIRE(charts.fan_chart(0, pts, 5, &chart));
+  CHECK(chart.faces.size() >= 9);
+  check_injective(chart);
+}
+
+TEST_CASE("a fan within a full turn stays an isometric unfolding") {
+  // A mildly curved closed fan (angle sum below 360 degrees): every face keeps its shape.
+  const Mesh m = fan_mesh(7, false, 2 * std::numbers::pi / 7, [](double a) { return 0.3 + 0.05 * std::cos(2 * a); });
+  REQUIRE(angle_sum(m) < 2 * std::numbers::pi);
+  BaseCharts charts(m);
+  const ParamPoint pts[3] = {{0, {0.3, 0.3, 0.4}}, {2, {0.3, 0.3, 0.4}}, {4, {0.3, 0.3, 0.4}}};
+  Chart chart;
+  REQUIRE(charts.fan_chart(0, pts, 3, &chart));
+  check_injective(chart);
+  for (size_t i = 0; i < chart.faces.size(); ++i) {
+    const Tri& t = m.triangles[chart.faces[i]];
+    for (int e = 0; e < 3; ++e) {
+      const Vec2 d{chart.uv[i][(e + 1) % 3].x - chart.uv[i][e].x, chart.uv[i][(e + 1) % 3].y - chart.uv[i][e].y};
+      CHECK(std::hypot(d.x, d.y) == doctest::Approx(norm(m.positions[t[(e + 1) % 3]] - m.positions[t[e]])));
+    }
+  }
+}
