@@ -224,16 +224,12 @@ TEST_CASE("hard shapes: 200 holes, 50 components, genus 8") {
 // The real files that failed at commit 0fb0804 (corpus/SOURCES.md): folds, a capped or
 // falling PSNR, a refused non-manifold vertex. At a fine step (nmenc -q 95) and 3/4/5
 // levels they now encode without a fold, with PSNR non-decreasing and >= 70 dB at 5 levels.
-// elephant-with-holes still loses a little at its fifth level (74.4 after 75.0 dB measured
-// with nmdist): it is held to "no level loses more than 1 dB" until the slivers along its
-// small holes are understood.
+// elephant-with-holes fell at its fifth level until fan charts around its hole corners
+// (faces turning 373 degrees) were made injective (base_charts.h, kMaxFanSpan).
 TEST_CASE("robustness files: cow, bones, rotor_small, sphereWithHole, elephant-with-holes") {
-  for (const char* name : {"cow.off", "bones.off", "rotor_small.off", "sphereWithHole.stl"}) {
+  for (const char* name : {"cow.off", "bones.off", "rotor_small.off", "sphereWithHole.stl", "elephant-with-holes.off"}) {
     const std::vector<double> psnr = check_shape({name, read_corpus(name)}, 5, 3);
     REQUIRE(psnr.size() == 3);
     CHECK(psnr.back() >= 70);
   }
-  const std::vector<double> psnr = check_shape({"elephant-with-holes.off", read_corpus("elephant-with-holes.off")}, 5, 3, 1.0);
-  REQUIRE(psnr.size() == 3);
-  CHECK(psnr.back() >= 70);
 }
