@@ -29,9 +29,10 @@ class BaseCharts {
   static constexpr uint32_t kNone = UINT32_MAX;
   // Barycentric coordinates at most this far from 0 put a point on an edge or corner.
   static constexpr double kOnEdge = 1e-12;
-  // Fan charts turn at most this far around their centre (radians; below a full turn, so
-  // every fan chart is injective). 330 degrees leaves the narrowest sector well shaped.
-  static constexpr double kMaxFanSpan = 2 * std::numbers::pi * 330.0 / 360.0;
+  // Fan charts turn at most this far around their centre (radians): just under a full
+  // turn, so every fan chart is injective while fans that fit already keep their shape
+  // (scaling from 330 degrees up instead: horse vnm1 non-normals 369 -> 505).
+  static constexpr double kMaxFanSpan = 2 * std::numbers::pi * 359.5 / 360.0;
 
   BaseCharts() = default;
   explicit BaseCharts(const Mesh& base);
@@ -74,12 +75,13 @@ class BaseCharts {
   bool any_fan_chart(const ParamPoint* pts, int n, Chart* chart) const;
   // Isometric unfolding of the faces within `depth` edge steps of `root` (breadth first,
   // each face unfolded across the edge it was reached through), stopping as soon as it
-  // holds all n points. Agrees with the hinge charts on every tree edge.
+  // holds all n points. Agrees with the hinge charts on every tree edge. A face whose
+  // unfolding would overlap the chart is left out (every chart is injective).
   bool tree_chart(uint32_t root, int depth, const ParamPoint* pts, int n, Chart* chart) const;
   // The whole fan around base vertex w, opened just before the face of `first` (a point in
   // w's star, or any), plus the faces across its outer edges: for a triangle at w whose
   // other vertices reach one face beyond w's star. Agrees with the fan and hinge charts
-  // near w. False if a point is not in it.
+  // near w, and leaves out an outer face that would overlap it. False if a point is not in it.
   bool fan_ring_chart(uint32_t w, const ParamPoint& first, const ParamPoint* pts, int n, Chart* chart) const;
   // Any chart that holds the points: hinge, else fan around a base vertex, else tree.
   // For 2 to 4 points, a chart that also holds the straight segments between them is
