@@ -83,6 +83,18 @@ BaseCharts::BaseCharts(const Mesh& base) : pos_(base.positions), tris_(base.tria
     }
     if (ordered.size() == k) fs = ordered;
   }
+  // A hinge chart is injective when, at each corner, the face and its two neighbours there
+  // turn less than a full turn (faces sharing a corner occupy their own sectors around it,
+  // and every two faces of a hinge share a corner).
+  hinge_injective_.assign(nf, 1);
+  for (uint32_t f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t w = tris_[f][c];
+      double turn = apex_angle(f, w);
+      for (int e : {(c + 1) % 3, (c + 2) % 3})
+        if (nb_[f][e] != kNone) turn += apex_angle(nb_[f][e], w);
+      if (turn > kMaxFanSpan) hinge_injective_[f] = 0;
+    }
 }
 
 bool chart_position(const BaseCharts& charts, const Chart& chart, const ParamPoint& p, Vec2* q) {
@@ -512,6 +524,7 @@ uint32_t BaseCharts::covering_center(const ParamPoint* pts, int n, bool canonica
   if (hint_out) *hint_out = hint;
   // 0: no, 1: yes but a corner is ambiguous, 2: yes.
   auto covers = [&](uint32_t c) {
+    if (!hinge_injective_[c]) return 0;
     Vec2 q;
     bool amb = false;
     for (int i = 0; i < n; ++i)

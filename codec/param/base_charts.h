@@ -55,7 +55,7 @@ class BaseCharts {
   // barycentric, ties to the centre); the result is clamped. `min_bary` says how far
   // inside (>= 0) or outside (< 0) the chosen face q was.
   void from_hinge(uint32_t center, const Vec2& q, ParamPoint* p, double* min_bary) const;
-  // A face whose hinge chart holds all n points, kNone if none; a chart where no corner
+  // A face whose injective hinge chart holds all n points, kNone if none; a chart where no corner
   // point is ambiguous is preferred. With `canonical` the smallest such face id
   // (independent of the order of the points).
   uint32_t covering_center(const ParamPoint* pts, int n, bool canonical, uint32_t* hint_out = nullptr,
@@ -103,6 +103,7 @@ class BaseCharts {
   std::vector<std::array<Vec2, 3>> unfold_;   // neighbour's far vertex across edge e, own frame
   std::vector<std::vector<uint32_t>> vertex_faces_;  // CCW around the vertex
   std::vector<uint8_t> vertex_open_;                 // boundary vertex: no wrap-around
+  std::vector<uint8_t> hinge_injective_;             // covering_center skips the others
 };
 
 // The image of an input triangle whose vertices have parameters pts (CCW): in a hinge

@@ -125,3 +125,20 @@ TEST_CASE("a tree chart leaves out faces whose unfolding would overlap it") {
   Chart all;
   if (charts.tree_chart(0, 6, &last, 1, &all)) check_injective(all);
 }
+
+TEST_CASE("a hinge chart whose faces turn more than a full turn at a corner is not used") {
+  // Three faces around a boundary vertex on a helical ramp, 115 + 155 + 115 degrees: the
+  // middle face's hinge chart would lay its two neighbours over each other.
+  Mesh m;
+  m.positions.push_back({0, 0, 0});
+  const double deg = std::numbers::pi / 180;
+  for (double a : {0.0, 115 * deg, 270 * deg, 385 * deg}) m.positions.push_back({std::cos(a), std::sin(a), 0.05 * a});
+  m.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}};
+  REQUIRE(angle_sum(m) > 2 * std::numbers::pi);
+  BaseCharts charts(m);
+  const ParamPoint pts[2] = {{0, {0.2, 0.4, 0.4}}, {2, {0.2, 0.4, 0.4}}};
+  CHECK(charts.covering_center(pts, 2, false) == BaseCharts::kNone);
+  Chart chart;
+  REQUIRE(charts.chart_covering(pts, 2, &chart, false));
+  check_injective(chart);
+}
