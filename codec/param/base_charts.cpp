@@ -14,6 +14,26 @@ std::array<double, 3> planar_barycentrics(const std::array<Vec2, 3>& c, const Ve
   return {orient2(q, c[1], c[2]) / d, orient2(c[0], q, c[2]) / d, orient2(c[0], c[1], q) / d};
 }
 
+FacePlace face_place(const ParamPoint& p) {
+  FacePlace at;
+  for (int i = 0; i < 3; ++i) {
+    if (p.b[i] <= BaseCharts::kOnEdge)
+      ++at.zeros, at.zero = i;
+    else
+      at.corner = i;
+  }
+  return at;
+}
+
+uint32_t BaseCharts::spoke_end(const ParamPoint& p, uint32_t w) const {
+  const FacePlace at = face_place(p);
+  const Tri& t = tris_[p.face];
+  if (at.zeros == 2) return t[at.corner] != w ? t[at.corner] : kNone;
+  if (at.zeros != 1) return kNone;
+  const uint32_t e1 = t[(at.zero + 1) % 3], e2 = t[(at.zero + 2) % 3];
+  return e1 == w ? e2 : (e2 == w ? e1 : kNone);
+}
+
 BaseCharts::BaseCharts(const Mesh& base) : pos_(base.positions), tris_(base.triangles) {
   const size_t nf = tris_.size();
   nb_.assign(nf, {kNone, kNone, kNone});
@@ -104,13 +124,8 @@ bool chart_position(const BaseCharts& charts, const Chart& chart, const ParamPoi
       *q = planar_combine(chart.uv[i], p.b);
       return true;
     }
-  int nz = 0, zi = -1, nzi = -1;
-  for (int i = 0; i < 3; ++i) {
-    if (p.b[i] <= BaseCharts::kOnEdge)
-      ++nz, zi = i;
-    else
-      nzi = i;
-  }
+  const FacePlace at = face_place(p);
+  const int nz = at.zeros, zi = at.zero, nzi = at.corner;
   const Tri& pt = charts.tri(p.face);
   if (nz == 1) {
     const uint32_t g = charts.neighbor(p.face, zi);
@@ -175,24 +190,8 @@ bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* char
     if (ccw_from_first && (i == 0 || i == n - 1)) {
       // A corner x next to w starts (ends) the wedge at the spoke (w, x): the face where x
       // comes right after (before) w.
-      int nz = 0, nzi = -1;
-      for (int c = 0; c < 3; ++c) {
-        if (p.b[c] <= kOnEdge)
-          ++nz;
-        else
-          nzi = c;
-      }
       // Likewise a point on a spoke (w, x).
-      uint32_t x = kNone;
-      if (nz == 2 && nzi >= 0 && tris_[p.face][nzi] != w) x = tris_[p.face][nzi];
-      if (nz == 1) {
-        int zc = 0;
-        for (int c = 0; c < 3; ++c)
-          if (p.b[c] <= kOnEdge) zc = c;
-        const uint32_t e1 = tris_[p.face][(zc + 1) % 3], e2 = tris_[p.face][(zc + 2) % 3];
-        if (e1 == w) x = e2;
-        if (e2 == w) x = e1;
-      }
+      const uint32_t x = spoke_end(p, w);
       if (x != kNone) {
         for (int j = 0; j < k; ++j) {
           const Tri& t = tris_[fs[j]];
@@ -202,16 +201,10 @@ bool BaseCharts::fan_chart(uint32_t w, const ParamPoint* pts, int n, Chart* char
       }
     }
     if (idx < 0) {
-      int nz = 0, zi = -1, nzi = -1;
-      for (int c = 0; c < 3; ++c) {
-        if (p.b[c] <= kOnEdge)
-          ++nz, zi = c;
-        else
-          nzi = c;
-      }
-      if (nz == 1) idx = index_of(nb_[p.face][zi]);
-      if (nz == 2 && nzi >= 0) {
-        const uint32_t x = tris_[p.face][nzi];
+      const FacePlace at = face_place(p);
+      if (at.zeros == 1) idx = index_of(nb_[p.face][at.zero]);
+      if (at.zeros == 2) {
+        const uint32_t x = tris_[p.face][at.corner];
         if (x == w) continue;  // the centre is in every face of the fan
         for (int j = 0; j < k && idx < 0; ++j)
           for (uint32_t y : tris_[fs[j]])
@@ -348,21 +341,7 @@ bool BaseCharts::any_fan_chart(const ParamPoint* pts, int n, Chart* chart) const
   // not placed through one side only.
   auto clean = [&](uint32_t w, const Chart& ch) {
     for (int i = 0; i < n; ++i) {
-      const ParamPoint& p = pts[i];
-      uint32_t x = kNone;
-      int nz = 0, zi = -1, nzi = -1;
-      for (int k = 0; k < 3; ++k) {
-        if (p.b[k] <= kOnEdge)
-          ++nz, zi = k;
-        else
-          nzi = k;
-      }
-      if (nz == 1) {
-        const uint32_t e1 = tris_[p.face][(zi + 1) % 3], e2 = tris_[p.face][(zi + 2) % 3];
-        x = e1 == w ? e2 : (e2 == w ? e1 : kNone);
-      } else if (nz == 2 && nzi >= 0 && tris_[p.face][nzi] != w) {
-        x = tris_[p.face][nzi];
-      }
+      const uint32_t x = spoke_end(pts[i], w);
       if (x == kNone) continue;
       int sides = 0;
       for (uint32_t f : ch.faces) {
@@ -422,13 +401,8 @@ int BaseCharts::hinge_faces(uint32_t center, uint32_t out[4]) const {
 
 bool BaseCharts::to_hinge(uint32_t center, const ParamPoint& p, Vec2* q, uint32_t hint, bool* ambiguous) const {
   if (p.face >= tris_.size() || center >= tris_.size()) return false;
-  int nz = 0, zi = -1, nzi = -1;
-  for (int i = 0; i < 3; ++i) {
-    if (p.b[i] <= kOnEdge)
-      ++nz, zi = i;
-    else
-      nzi = i;
-  }
+  const FacePlace at = face_place(p);
+  const int nz = at.zeros, zi = at.zero, nzi = at.corner;
   if (nz == 1 && ambiguous) {
     // A point on a base edge has one position per side unless the chart holds both faces
     // joined across that edge (the edge is one of the centre's).
@@ -517,9 +491,7 @@ uint32_t BaseCharts::covering_center(const ParamPoint* pts, int n, bool canonica
   if (clean) *clean = true;
   uint32_t hint = kNone;
   for (int i = 0; i < n && hint == kNone; ++i) {
-    int nz = 0;
-    for (double x : pts[i].b) nz += x <= kOnEdge;
-    if (nz < 2) hint = pts[i].face;
+    if (face_place(pts[i]).zeros < 2) hint = pts[i].face;
   }
   if (hint_out) *hint_out = hint;
   // 0: no, 1: yes but a corner is ambiguous, 2: yes.
@@ -547,16 +519,10 @@ uint32_t BaseCharts::covering_center(const ParamPoint* pts, int n, bool canonica
   for (int i = 0; i < n; ++i) {
     const ParamPoint& p = pts[i];
     add(p.face);
-    int nz = 0, zi = -1, nzi = -1;
-    for (int k = 0; k < 3; ++k) {
-      if (p.b[k] <= kOnEdge)
-        ++nz, zi = k;
-      else
-        nzi = k;
-    }
-    if (nz == 1) add(nb_[p.face][zi]);
-    if (nz == 2 && nzi >= 0)
-      for (uint32_t f : vertex_faces_[tris_[p.face][nzi]]) add(f);
+    const FacePlace at = face_place(p);
+    if (at.zeros == 1) add(nb_[p.face][at.zero]);
+    if (at.zeros == 2)
+      for (uint32_t f : vertex_faces_[tris_[p.face][at.corner]]) add(f);
   }
   const int direct = nc;
   for (int i = 0; i < direct; ++i)
@@ -731,14 +697,8 @@ bool BaseCharts::chart_covering_first(const ParamPoint* pts, int n, Chart* chart
   // A point at a base vertex: the fan around it (a hinge chart may reach the others around
   // the wrong side of that vertex).
   for (int i = 0; i < n; ++i) {
-    int nz = 0, nzi = 0;
-    for (int k = 0; k < 3; ++k) {
-      if (pts[i].b[k] <= kOnEdge)
-        ++nz;
-      else
-        nzi = k;
-    }
-    if (nz == 2 && fan_chart(tris_[pts[i].face][nzi], pts, n, chart)) return true;
+    const FacePlace at = face_place(pts[i]);
+    if (at.zeros == 2 && fan_chart(tris_[pts[i].face][at.corner], pts, n, chart)) return true;
   }
   bool clean;
   const uint32_t c = covering_center(pts, n, canonical, nullptr, &clean);
@@ -780,14 +740,9 @@ bool triangle_chart_image(const BaseCharts& charts, const ParamPoint pts[3], uin
   Chart first_fan;
   for (int i = 0; i < 3; ++i) {
     const ParamPoint& p = pts[i];
-    int nz = 0, nzi = 0;
-    for (int k = 0; k < 3; ++k) {
-      if (p.b[k] <= BaseCharts::kOnEdge)
-        ++nz;
-      else
-        nzi = k;
-    }
-    if (nz != 2) continue;
+    const FacePlace at = face_place(p);
+    if (at.zeros != 2) continue;
+    const int nzi = at.corner;
     const ParamPoint rest[2] = {pts[(i + 1) % 3], pts[(i + 2) % 3]};
     if (corner < 0) corner = i, corner_vertex = charts.tri(p.face)[nzi];
     if (!charts.fan_chart(charts.tri(p.face)[nzi], rest, 2, ch, true)) continue;

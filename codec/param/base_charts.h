@@ -24,6 +24,14 @@ inline Vec2 planar_combine(const std::array<Vec2, 3>& c, const std::array<double
   return {b[0] * c[0].x + b[1] * c[1].x + b[2] * c[2].x, b[0] * c[0].y + b[1] * c[1].y + b[2] * c[2].y};
 }
 
+// Where a parameter point lies in its face: `zeros` barycentrics within kOnEdge of 0; on
+// an edge (zeros == 1) `zero` is the corner opposite it, at a corner (zeros == 2) `corner`
+// is that corner.
+struct FacePlace {
+  int zeros = 0, zero = -1, corner = -1;
+};
+FacePlace face_place(const ParamPoint& p);
+
 class BaseCharts {
  public:
   static constexpr uint32_t kNone = UINT32_MAX;
@@ -91,6 +99,8 @@ class BaseCharts {
  private:
   // Corners of face g laid flat across edge e of face f (f's corners at fc), keeping g's
   // true edge lengths from its third vertex to the shared edge's ends.
+  // The base vertex x != w with p on the spoke (w, x) or at x itself; kNone otherwise.
+  uint32_t spoke_end(const ParamPoint& p, uint32_t w) const;
   // Angle of face f at its corner w.
   double apex_angle(uint32_t f, uint32_t w) const;
   std::array<Vec2, 3> unfold_across(uint32_t f, int e, const std::array<Vec2, 3>& fc, uint32_t g) const;
