@@ -146,11 +146,36 @@ MeshFormat mesh_format_from_path(const std::string& path) {
   return MeshFormat::Unknown;
 }
 
+namespace {
+
+// Text saved as UTF-16 (a byte-order mark first, as some Windows tools write OBJ files):
+// the same text in 8 bits, or false when it holds characters beyond ASCII.
+bool utf16_to_ascii(const char* d, size_t size, std::string& text) {
+  const bool le = uint8_t(d[0]) == 0xFF;
+  text.clear();
+  text.reserve(size / 2);
+  for (size_t i = 2; i + 1 < size; i += 2) {
+    const unsigned unit = le ? uint8_t(d[i]) | unsigned(uint8_t(d[i + 1])) << 8 : unsigned(uint8_t(d[i])) << 8 | uint8_t(d[i + 1]);
+    if (unit >= 0x80) return false;
+    text.push_back(char(unit));
+  }
+  return true;
+}
+
+}  // namespace
+
 bool read_mesh_from_memory(const std::string& name, MeshFormat fmt, const void* data, size_t size, Mesh& out,
                            std::string& error) {
   out = Mesh{};
   const char* d = static_cast<const char*>(data);
   if (size == 0 || d == nullptr) return io::fail(error, name, "empty file");
+  std::string transcoded;
+  if (size >= 2 && ((uint8_t(d[0]) == 0xFF && uint8_t(d[1]) == 0xFE) || (uint8_t(d[0]) == 0xFE && uint8_t(d[1]) == 0xFF))) {
+    if (!utf16_to_ascii(d, size, transcoded)) return io::fail(error, name, "UTF-16 text with non-ASCII characters");
+    if (transcoded.empty()) return io::fail(error, name, "empty file");
+    d = transcoded.data();
+    size = transcoded.size();
+  }
   if (fmt == MeshFormat::Unknown) fmt = sniff(d, size);
   bool ok = false;
   try {

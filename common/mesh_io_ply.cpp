@@ -189,9 +189,10 @@ bool parse_header(const std::string& name, const char* data, size_t size, Header
         if (prop.type == PType::None) return bad("unknown property type '" + std::string(words[1]) + "'");
       }
       h.elements.back().props.push_back(prop);
-    } else {
-      return bad("unknown keyword '" + std::string(kw) + "'");
     }
+    // Any other line is read as a comment: old exporters wrote free text into the header
+    // (Blender 2.4x: "Created by Blender3D 247 ..."), and the data layout is fully given by
+    // the format, element and property lines.
   }
   if (!have_format) return fail(error, name, "PLY header has no format line");
   h.data_offset = size_t(c.p - data);

@@ -406,7 +406,6 @@ TEST_CASE("bad headers are rejected") {
   expect_reject("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n1 2\n",
                 MeshFormat::Ply, "lacks x, y or z");
   expect_reject("ply\nformat ascii 1.0\nelement vertex 1x\nend_header\n", MeshFormat::Ply, "not an integer");
-  expect_reject("ply\nformat ascii 1.0\nbogus line\nend_header\n", MeshFormat::Ply, "unknown keyword 'bogus'");
   expect_reject("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
                 "element face 0\nproperty int vertex_indices\nend_header\n",
                 MeshFormat::Ply, "no vertex_indices list");
@@ -582,4 +581,37 @@ TEST_CASE("shared corpus meshes read with their documented counts; igea timing")
     CHECK(m.positions.size() == e.v);
     CHECK(m.triangles.size() == e.f);
   }
+}
+
+TEST_CASE("free text in a PLY header is read as a comment, as old Blender exporters wrote it") {
+  const std::string ply =
+      "ply\nformat ascii 1.0\nCreated by Blender3D 247 - www.blender.org, source file: \nelement vertex 3\n"
+      "property float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+      "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  Mesh m;
+  std::string err;
+  REQUIRE_MESSAGE(read_mesh_from_memory("blender.ply", MeshFormat::Ply, ply.data(), ply.size(), m, err), err);
+  CHECK(m.positions.size() == 3);
+  CHECK(m.triangles.size() == 1);
+}
+
+TEST_CASE("OBJ text saved as UTF-16 (either byte order, with its byte-order mark) reads like the ASCII file") {
+  const std::string ascii = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  for (bool le : {true, false}) {
+    std::string utf16 = le ? std::string("\xFF\xFE") : std::string("\xFE\xFF");
+    for (char c : ascii) {
+      if (le) utf16 += c, utf16 += '\0';
+      else utf16 += '\0', utf16 += c;
+    }
+    Mesh m;
+    std::string err;
+    REQUIRE_MESSAGE(read_mesh_from_memory("box.obj", MeshFormat::Obj, utf16.data(), utf16.size(), m, err), err);
+    CHECK(m.positions.size() == 3);
+    CHECK(m.triangles.size() == 1);
+  }
+  const std::string accented("\xFF\xFEv\0 \0\xE9\0", 8);
+  Mesh m;
+  std::string err;
+  CHECK_FALSE(read_mesh_from_memory("box.obj", MeshFormat::Obj, accented.data(), accented.size(), m, err));
+  CHECK(err.find("UTF-16") != std::string::npos);
 }
