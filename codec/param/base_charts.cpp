@@ -571,33 +571,6 @@ std::array<Vec2, 3> BaseCharts::unfold_across(uint32_t f, int e, const std::arra
   return gc;
 }
 
-namespace {
-
-// True when the interiors of the CCW planar triangles a and b intersect (separating axis
-// test over their six edges; triangles sharing an edge or a corner do not overlap).
-bool interiors_overlap(const std::array<Vec2, 3>& a, const std::array<Vec2, 3>& b) {
-  auto separated_by_an_edge_of = [](const std::array<Vec2, 3>& t, const std::array<Vec2, 3>& u) {
-    for (int e = 0; e < 3; ++e) {
-      const Vec2 &p = t[e], &q = t[(e + 1) % 3];
-      const double len = std::hypot(q.x - p.x, q.y - p.y);
-      const double tol = 1e-9 * len * len;
-      if (orient2(p, q, u[0]) <= tol && orient2(p, q, u[1]) <= tol && orient2(p, q, u[2]) <= tol) return true;
-    }
-    return false;
-  };
-  return !separated_by_an_edge_of(a, b) && !separated_by_an_edge_of(b, a);
-}
-
-// Unfolded charts (trees, fan rings) stay injective by construction: a face whose
-// unfolding would lie over a face already in the chart is left out of it.
-bool overlaps_chart(const Chart& chart, const std::array<Vec2, 3>& gc) {
-  for (const auto& c : chart.uv)
-    if (interiors_overlap(c, gc)) return true;
-  return false;
-}
-
-}  // namespace
-
 bool BaseCharts::tree_chart(uint32_t root, int depth, const ParamPoint* pts, int n, Chart* chart) const {
   if (root >= tris_.size()) return false;
   chart->faces.assign(1, root);
@@ -617,7 +590,6 @@ bool BaseCharts::tree_chart(uint32_t root, int depth, const ParamPoint* pts, int
       const uint32_t g = nb_[f][e];
       if (g == kNone || std::find(chart->faces.begin(), chart->faces.end(), g) != chart->faces.end()) continue;
       const std::array<Vec2, 3> gc = unfold_across(f, e, chart->uv[head], g);
-      if (overlaps_chart(*chart, gc)) continue;
       chart->faces.push_back(g);
       chart->uv.push_back(gc);
       level.push_back(level[head] + 1);
@@ -648,7 +620,6 @@ bool BaseCharts::fan_ring_chart(uint32_t w, const ParamPoint& first, const Param
     const uint32_t g = nb_[f][cw];  // across the edge opposite w
     if (g == kNone || std::find(chart->faces.begin(), chart->faces.end(), g) != chart->faces.end()) continue;
     const std::array<Vec2, 3> gc = unfold_across(f, cw, chart->uv[i], g);
-    if (overlaps_chart(*chart, gc)) continue;
     chart->faces.push_back(g);
     chart->uv.push_back(gc);
   }

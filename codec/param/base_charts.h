@@ -83,13 +83,15 @@ class BaseCharts {
   bool any_fan_chart(const ParamPoint* pts, int n, Chart* chart) const;
   // Isometric unfolding of the faces within `depth` edge steps of `root` (breadth first,
   // each face unfolded across the edge it was reached through), stopping as soon as it
-  // holds all n points. Agrees with the hinge charts on every tree edge. A face whose
-  // unfolding would overlap the chart is left out (every chart is injective).
+  // holds all n points. Agrees with the hinge charts on every tree edge. Tree and
+  // fan-ring charts (the fallbacks) may overlap themselves away from the faces that hold
+  // the points: leaving overlapping faces out of them was measured worse (it cut the paths
+  // to the points; bones kept 523 -> 1,271 base vertices, cow 317 -> 402).
   bool tree_chart(uint32_t root, int depth, const ParamPoint* pts, int n, Chart* chart) const;
   // The whole fan around base vertex w, opened just before the face of `first` (a point in
   // w's star, or any), plus the faces across its outer edges: for a triangle at w whose
   // other vertices reach one face beyond w's star. Agrees with the fan and hinge charts
-  // near w, and leaves out an outer face that would overlap it. False if a point is not in it.
+  // near w. False if a point is not in it.
   bool fan_ring_chart(uint32_t w, const ParamPoint& first, const ParamPoint* pts, int n, Chart* chart) const;
   // Any chart that holds the points: hinge, else fan around a base vertex, else tree.
   // For 2 to 4 points, a chart that also holds the straight segments between them is

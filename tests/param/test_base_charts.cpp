@@ -112,20 +112,6 @@ TEST_CASE("a fan within a full turn stays an isometric unfolding") {
   }
 }
 
-TEST_CASE("a tree chart leaves out faces whose unfolding would overlap it") {
-  // Unfolded face by face from the first face of the helical ramp, the sixth face would lie
-  // on the first: the tree chart either leaves it out or holds it injectively.
-  const Mesh m = fan_mesh(6, true, 72 * std::numbers::pi / 180, [](double a) { return 0.1 * a; });
-  BaseCharts charts(m);
-  const ParamPoint pts[2] = {{0, {0.2, 0.4, 0.4}}, {4, {0.2, 0.4, 0.4}}};
-  Chart chart;
-  REQUIRE(charts.tree_chart(0, 6, pts, 2, &chart));
-  check_injective(chart);
-  const ParamPoint last{5, {0.2, 0.4, 0.4}};
-  Chart all;
-  if (charts.tree_chart(0, 6, &last, 1, &all)) check_injective(all);
-}
-
 TEST_CASE("a hinge chart whose faces turn more than a full turn at a corner is not used") {
   // Three faces around a boundary vertex on a helical ramp, 115 + 155 + 115 degrees: the
   // middle face's hinge chart would lay its two neighbours over each other.
