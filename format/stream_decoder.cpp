@@ -330,7 +330,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
-        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred);
+        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred, /*frames=*/false);
         const uint32_t* hint = nullptr;
         if (info_.version >= 2) {
           coding::offset_hints(S.pred.offset, q.params.step, &S.hint);
@@ -340,10 +340,11 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
-        apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom);
+        const bool last = k == info_.level_count || k == stop_after_level_;
+        apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom, /*fine_normals=*/!last);
         if (const size_t bad = first_non_finite(S.fine_geom.positions); bad < S.fine_geom.positions.size())
           return done(fail(NmshError::NonFinite, non_finite_detail(name, bad)));
-        if (k == info_.level_count || k == stop_after_level_) {
+        if (last) {
           // No level follows: only the triangles of the fine level are needed.
           refine_triangles(S.topo, &S.fine_topo.triangles);
           S.fine_topo.vertex_count = V + E;
