@@ -3,6 +3,7 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 
 #include "format/coefficient_coding.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace nmsh::coding {
@@ -22,16 +23,21 @@ const char* stream_name(Stream s) {
 
 void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector<int32_t>* coef,
                     std::vector<uint8_t>* flag) {
-  coef->assign(size_t(V) + E, 0);
-  flag->assign(size_t(V) + E, 0);
+  coef->resize(size_t(V) + E);
+  flag->resize(size_t(V) + E);
+  int32_t* c = coef->data();
+  uint8_t* f = flag->data();
   if (q.params.even == EvenUpdate::Scalar)
-    for (uint32_t i = 0; i < V; ++i) (*coef)[i] = q.even_scalar[i];
+    std::copy(q.even_scalar.begin(), q.even_scalar.begin() + V, c);
   else if (q.params.even == EvenUpdate::Vector)
-    for (uint32_t i = 0; i < V; ++i) (*coef)[i] = q.even_vector[i][0];
+    for (uint32_t i = 0; i < V; ++i) c[i] = q.even_vector[i][0];
+  else
+    std::fill(c, c + V, 0);
+  std::fill(f, f + V, uint8_t(0));
   for (uint32_t e = 0; e < E; ++e) {
     const bool nn = q.non_normal[e] != 0;
-    (*coef)[V + e] = nn ? q.odd_vector[e][0] : q.odd_scalar[e];
-    (*flag)[V + e] = nn ? 1 : 0;
+    c[V + e] = nn ? q.odd_vector[e][0] : q.odd_scalar[e];
+    f[V + e] = nn ? 1 : 0;
   }
 }
 
@@ -41,8 +47,11 @@ void offset_hints(const std::vector<double>& offset, double step, std::vector<ui
   // 4x: the activity buckets are logarithmic, and a quarter-step offset already tells
   // (q50, bytes without / with the hint at 1x, 4x: rocker-arm 5,223 / 5,191 / 5,106,
   // bunny 7,585 / 7,561 / 7,496; 8x and 16x no better).
-  for (size_t e = 0; e < offset.size(); ++e)
-    (*hint)[e] = uint32_t(std::fmin(4.0 * std::fabs(offset[e]) / step, 65535.0));
+  // fmin(x, 65535) without the libm call (WASM has none): a NaN x also gives 65535.
+  for (size_t e = 0; e < offset.size(); ++e) {
+    const double x = 4.0 * std::fabs(offset[e]) / step;
+    (*hint)[e] = x < 65535.0 ? uint32_t(x) : 65535u;
+  }
 }
 
 }  // namespace nmsh::coding

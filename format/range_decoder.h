@@ -10,6 +10,14 @@
 
 namespace nmsh {
 
+// Clang (and so emscripten) otherwise leaves bit() out of line in code_int: 8 % of the
+// WASM decode time went to the calls.
+#if defined(__GNUC__)
+#define NMSH_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define NMSH_HOT_INLINE inline
+#endif
+
 class RangeDecoder {
  public:
   // Starts decoding `size` bytes. False if the data cannot be a range-coded stream
@@ -25,7 +33,7 @@ class RangeDecoder {
     return code_ < range_;
   }
 
-  int bit(BitModel& m) {
+  NMSH_HOT_INLINE int bit(BitModel& m) {
     const uint32_t bound = (range_ >> BitModel::kBits) * m.p0();
     int b;
     if (code_ < bound) {
@@ -70,7 +78,7 @@ class RangeDecoder {
     ++overrun_;
     return 0;
   }
-  void normalize() {
+  NMSH_HOT_INLINE void normalize() {
     while (range_ < (1u << 24)) {  // up to twice: a bit can leave as little as 2^12
       range_ <<= 8;
       code_ = (code_ << 8) | next_byte();
