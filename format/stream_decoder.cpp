@@ -4,7 +4,7 @@
 NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 
 #include <algorithm>
-#include <bit>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -55,14 +55,11 @@ std::string chunk_name(Expect e, int level) {
 }
 
 // The first vertex with an infinite or NaN coordinate, or positions.size(). A branch-free
-// pass over the exponent bits first (all ones: infinite or NaN), the search only on failure.
+// pass first (|x| <= DBL_MAX fails exactly for infinite or NaN x), the search only on failure.
 size_t first_non_finite(const std::vector<Vec3>& positions) {
-  constexpr uint64_t kExponent = 0x7FF0000000000000u;
-  uint64_t bad = 0;
+  bool bad = false;
   for (const Vec3& p : positions)
-    bad |= uint64_t((std::bit_cast<uint64_t>(p.x) & kExponent) == kExponent) |
-           uint64_t((std::bit_cast<uint64_t>(p.y) & kExponent) == kExponent) |
-           uint64_t((std::bit_cast<uint64_t>(p.z) & kExponent) == kExponent);
+    bad |= !(std::fabs(p.x) <= DBL_MAX) | !(std::fabs(p.y) <= DBL_MAX) | !(std::fabs(p.z) <= DBL_MAX);
   if (!bad) return positions.size();
   for (size_t i = 0; i < positions.size(); ++i)
     if (!is_finite(positions[i])) return i;
