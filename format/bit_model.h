@@ -9,6 +9,14 @@
 #include <bit>
 #include <cstdint>
 
+// For the few calls of the decoder's per-bit loop that clang (and so emscripten) would
+// otherwise leave out of line: 8 % of the WASM decode time went to calling bit().
+#if defined(__GNUC__)
+#define NMSH_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define NMSH_HOT_INLINE inline
+#endif
+
 namespace nmsh {
 
 struct BitModel {

@@ -83,15 +83,9 @@ struct ChunkModels {
 inline int sign_context(int64_t v) { return v == 0 ? 0 : (v > 0 ? 1 : 2); }
 inline uint64_t magnitude(int64_t v) { return v < 0 ? uint64_t(0) - uint64_t(v) : uint64_t(v); }
 
-// One signed integer: zero flag, sign, Exp-Golomb magnitude (unary order with
-// context bins, then the order's top bit modelled and the rest equiprobable).
-// Sets *bad (and returns 0) when the decoded order exceeds max_order.
+// The part of code_int after a set zero flag, out of line: most coefficients are zero.
 template <class C>
-inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v, int max_order,
-                        bool* bad) {
-  c.symbol(v);
-  const int b = bucket(activity);
-  if (!c.bit(m.zero[cls][b], v != 0)) return 0;
+int64_t code_nonzero(C& c, IntModels& m, int b, int sign_ctx, int64_t v, int max_order, bool* bad) {
   const int negative = c.bit(m.sign[sign_ctx], v < 0);
   const uint64_t mag = magnitude(v);
   const int order = mag ? std::bit_width(mag) - 1 : 0;  // encoder side only
@@ -109,6 +103,18 @@ inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign
     r |= c.direct(uint32_t(mag) & low_mask, k - 1);
   }
   return negative ? -int64_t(r) : int64_t(r);
+}
+
+// One signed integer: zero flag, sign, Exp-Golomb magnitude (unary order with
+// context bins, then the order's top bit modelled and the rest equiprobable).
+// Sets *bad (and returns 0) when the decoded order exceeds max_order.
+template <class C>
+inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v,
+                        int max_order, bool* bad) {
+  c.symbol(v);
+  const int b = bucket(activity);
+  if (!c.bit(m.zero[cls][b], v != 0)) return 0;
+  return code_nonzero(c, m, b, sign_ctx, v, max_order, bad);
 }
 
 // ---- Base chunk ---------------------------------------------------------------

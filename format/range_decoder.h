@@ -10,14 +10,6 @@
 
 namespace nmsh {
 
-// Clang (and so emscripten) otherwise leaves bit() out of line in code_int: 8 % of the
-// WASM decode time went to the calls.
-#if defined(__GNUC__)
-#define NMSH_HOT_INLINE inline __attribute__((always_inline))
-#else
-#define NMSH_HOT_INLINE inline
-#endif
-
 class RangeDecoder {
  public:
   // Starts decoding `size` bytes. False if the data cannot be a range-coded stream

@@ -30,7 +30,7 @@ enum class Expect { Magic, HeaderChunk, BaseChunk, LevelChunk, EndChunk, Done };
 struct DecodingCoder {
   static constexpr bool kEncoding = false;
   RangeDecoder& rc;
-  int bit(BitModel& m, int) { return rc.bit(m); }
+  NMSH_HOT_INLINE int bit(BitModel& m, int) { return rc.bit(m); }
   uint32_t direct(uint32_t, int n) { return rc.direct_bits(n); }
   void stream(coding::Stream) {}
   void symbol(int64_t) {}
