@@ -7,8 +7,9 @@
 // copy out of WASM memory and none across threads; `id` is the chunk that completed the
 // level), then { type: 'done' } or { type: 'error', code, message }. Every reply carries
 // the `id` of the request it answers. { type: 'reset' } starts a new stream; { type: 'init',
-// wasm } loads the decoder ahead of the first chunk (optionally from another .wasm URL)
-// and answers { type: 'ready' }.
+// wasm } loads the decoder ahead of the first chunk and answers { type: 'ready' }; `wasm`
+// (optional) is another .wasm URL or a compiled WebAssembly.Module (the viewer compiles the
+// module while the worker's scripts load, so the worker only instantiates it).
 import { initNmsh, NmshDecoder } from './nmsh.js';
 
 let dec = null, failed = false, wasmUrl;

@@ -109,7 +109,7 @@ export declare function decodeAll(bytes: BufferSource, options?: NmshDecoderOpti
 
 /** Messages of nmsh-worker.js (a module worker). */
 export type NmshWorkerRequest =
-  | { type: 'init'; wasm?: string; id?: number }
+  | { type: 'init'; wasm?: string | URL | WebAssembly.Module; id?: number }
   | { type: 'chunk'; bytes: Uint8Array; id?: number }
   | { type: 'end'; id?: number }
   | { type: 'reset'; id?: number };

@@ -9,6 +9,7 @@ import { launch } from '../test/browser.js';
 
 const dir = process.env.NMSH_BENCH_DIR ?? 'build/web-bench';
 const meshes = JSON.parse(readFileSync(`${dir}/streams.json`, 'utf8'));
+const median = (a) => [...a].sort((x, y) => x - y)[a.length >> 1];
 const b = await launch();
 try {
   const page = await b.newPage();
@@ -36,6 +37,33 @@ try {
     const levels = await page.evaluate(() => window.nmshViewer.levels);
     console.log(`${m.name}: viewer, after the level's last byte arrived: ` +
       levels.map((l) => `level ${l.level} decoded ${(l.decodedAt - l.arrivedAt).toFixed(1)} / on screen ${(l.drawnAt - l.arrivedAt).toFixed(1)} ms`).join(', '));
+  }
+  // First level on screen, over many loads: `warm` as above (decoder loaded, then the
+  // stream), `cold` a fresh page whose stream starts arriving while its worker and WASM
+  // are still starting. Times from the arrival of level 0's last byte.
+  const loads = Number(process.env.NMSH_BENCH_LOADS ?? 10);
+  for (const m of meshes) {
+    const url = `/${dir}/${m.nmsh}?chunk=512&delay=20`;
+    for (const mode of ['warm', 'cold']) {
+      const decoded = [], shown = [];
+      for (let i = 0; i < loads; ++i) {
+        if (mode === 'warm') {
+          await page.goto(`${b.base}/web/viewer/?src=`);
+          await page.evaluate(() => window.nmshViewer.ready);
+          await page.evaluate((u) => { window.nmshViewer.load(u); }, url);
+        } else {
+          await page.goto(`${b.base}/web/viewer/?src=${encodeURIComponent(url)}`);
+        }
+        await page.waitForFunction(() => window.nmshViewer.levels[0]?.drawnAt != null, { timeout: 120000 });
+        const l0 = await page.evaluate(() => window.nmshViewer.levels[0]);
+        decoded.push(l0.decodedAt - l0.arrivedAt);
+        shown.push(l0.drawnAt - l0.arrivedAt);
+      }
+      const ms = (a) => a.map((x) => x.toFixed(0)).join(' ');
+      console.log(`${m.name}: first level, ${mode} page, ${loads} loads: on screen within 50 ms in ` +
+        `${shown.filter((x) => x <= 50).length} of ${loads}, median ${median(shown).toFixed(1)} ms, max ` +
+        `${Math.max(...shown).toFixed(1)} ms (decoded after ${ms(decoded)}; on screen after ${ms(shown)} ms)`);
+    }
   }
   const nm = total.nmsh.tri / total.nmsh.ms / 1e3, dm = total.draco.tri / total.draco.ms / 1e3;
   console.log(`browser decode: nmsh ${nm.toFixed(1)} M triangles/s, draco3d ${dm.toFixed(1)} M triangles/s (ratio ${(nm / dm).toFixed(1)})`);
