@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(emscripten chromium)
+PACKAGES=(emscripten chromium node-typescript)  # tsc: the package test type-checks nmsh.d.ts
 command -v node >/dev/null || PACKAGES+=(nodejs)
 command -v npm >/dev/null || PACKAGES+=(npm)
 scripts/install-missing.sh "${PACKAGES[@]}"

@@ -20,7 +20,7 @@ while (($#)); do
 done
 scripts/web-setup.sh
 case $mode in
-  test) cd web && exec node --test test/decoder.test.js test/viewer.test.js ;;
+  test) cd web && exec node --test test/decoder.test.js test/viewer.test.js test/package.test.js ;;
   bench)
     scripts/setup.sh
     web/bench/make-streams.sh

@@ -3,7 +3,7 @@
 /** The decoder's error codes (NmshError in format/nmsh_decoder.h). */
 export type NmshErrorCode =
   | 'None' | 'BadMagic' | 'UnsupportedVersion' | 'ChecksumMismatch' | 'MalformedField'
-  | 'TrailingBytes' | 'LimitExceeded' | 'Truncated' | 'OutOfMemory' | 'InvalidArgument';
+  | 'TrailingBytes' | 'LimitExceeded' | 'Truncated' | 'OutOfMemory' | 'InvalidArgument' | 'NonFinite';
 
 export declare const NMSH_ERRORS: readonly NmshErrorCode[];
 

@@ -18,7 +18,7 @@ const STATUS_NEED_MORE_DATA = 0, STATUS_HEADER_READY = 1, STATUS_LEVEL_READY = 2
 /** The decoder's error codes (format/nmsh_decoder.h, NmshError), index = code. */
 export const NMSH_ERRORS = Object.freeze([
   'None', 'BadMagic', 'UnsupportedVersion', 'ChecksumMismatch', 'MalformedField', 'TrailingBytes',
-  'LimitExceeded', 'Truncated', 'OutOfMemory', 'InvalidArgument',
+  'LimitExceeded', 'Truncated', 'OutOfMemory', 'InvalidArgument', 'NonFinite',
 ]);
 
 /** A typed decoding error: `code` is one of NMSH_ERRORS, `message` the decoder's one-line detail. */

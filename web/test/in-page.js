@@ -97,14 +97,46 @@ export async function prefixes() {
   return report;
 }
 
-// Each invalid golden file: the error code the decoder reports (append or finish).
+function crc32(bytes) {
+  let c = ~0;
+  for (const b of bytes) {
+    c ^= b;
+    for (let k = 0; k < 8; ++k) c = (c >>> 1) ^ (0xEDB88320 & -(c & 1));
+  }
+  return ~c >>> 0;
+}
+
+// A version 1 stream with every level's quantization steps set to 1e308 (header rewritten,
+// CRC recomputed): level 1's positions overflow, so the decoder must say NonFinite after
+// handing out the base mesh (as tests/format/test_hostile_header.cpp does natively).
+// Header payload (spec "Header chunk"): flags, level count, five varints, six float32,
+// then per level float64 step, float64 tangent step, modes byte.
+export function withHugeSteps(stream) {
+  const b = stream.slice(), head = 5, payload = head + 5;
+  const stored = new DataView(b.buffer).getUint32(payload + b[head + 1] + (b[head + 2] << 8), true);
+  if (b[4] !== 1 || crc32(b.subarray(head, payload + b[head + 1] + (b[head + 2] << 8))) !== stored)
+    throw new Error('withHugeSteps: not a version 1 stream with a short header chunk');
+  const levels = b[payload + 1];
+  let pos = payload + 2;
+  for (let v = 0; v < 5; ++v) while (b[pos++] & 0x80);
+  pos += 24;
+  const dv = new DataView(b.buffer);
+  for (let l = 0; l < levels; ++l, pos += 17) dv.setFloat64(pos, 1e308, true), dv.setFloat64(pos + 8, 1e308, true);
+  const end = payload + b[head + 1] + (b[head + 2] << 8);
+  dv.setUint32(end, crc32(b.subarray(head, end)), true);
+  return b;
+}
+
+// Each invalid golden file (and withHugeSteps of a golden one): the error code the decoder
+// reports (append or finish).
 export async function invalidErrors() {
   await initNmsh();
   const text = await (await fetch(GOLDEN + 'invalid/expected.txt')).text();
   const out = [];
-  for (const line of text.split('\n')) {
+  const made = { 'non-finite (icosahedron-vnm-3.nmsh, steps 1e308)': withHugeSteps(await bytesOf(GOLDEN + 'icosahedron-vnm-3.nmsh')) };
+  for (const line of [...text.split('\n'), ...Object.keys(made).map((name) => `${name}\tNonFinite`)]) {
     if (!line.trim() || line.startsWith('#')) continue;
-    const [file, want] = line.trim().split(/\s+/);
+    const [file, want] = line.includes('\t') ? line.split('\t') : line.trim().split(/\s+/);
     const dec = new NmshDecoder();
     let got = 'None', message = '', levelsBefore = null, levelsBeforeOk = true;
     const check = (levels) => {
@@ -114,7 +146,7 @@ export async function invalidErrors() {
       levelsBeforeOk = levels.every((l) => l.positions.length === 3 * l.vertices && l.indices.every((i) => i < l.vertices));
     };
     try {
-      check(dec.append(await bytesOf(GOLDEN + 'invalid/' + file)).map((l) => l.copy()));
+      check(dec.append(made[file] ?? await bytesOf(GOLDEN + 'invalid/' + file)).map((l) => l.copy()));
       dec.finish();
     } catch (e) {
       got = e instanceof NmshError ? e.code : `not an NmshError: ${e}`;
