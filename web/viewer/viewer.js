@@ -171,8 +171,14 @@ async function run(stream, name, size) {
       viewer.received += value.byteLength;
       if (base) {
         // The wait for the WASM (only if the first bytes beat its compile) counts in the level's time.
-        if (!baseDecoder) baseDecoder = await mainReady.then(() => new NmshDecoder({ stopAfterLevel: 0 }), () => null);
-        if (gen !== generation) return reader.cancel();
+        if (!baseDecoder) {
+          const d = await mainReady.then(() => new NmshDecoder({ stopAfterLevel: 0 }), () => null);
+          if (gen !== generation) {
+            d?.dispose();
+            return reader.cancel();
+          }
+          baseDecoder = d;
+        }
         if (baseDecoder) decodeBase(value, arrivedAt);
         base = baseDecoder !== null;
       }
