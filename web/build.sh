@@ -9,7 +9,9 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 root=..
-flags=(-std=c++20 -O3 -ffp-contract=off -fno-rtti -I"$root" -Wall -Wextra -mbulk-memory -mnontrapping-fptoint -msign-ext)
+# -Wno-ignored-pragmas: clang has no '#pragma float_control' for wasm32 (common/strict_fp.h's
+# contraction pragmas and -ffp-contract=off still apply, and WASM has no fused multiply-add).
+flags=(-std=c++20 -O3 -ffp-contract=off -fno-rtti -I"$root" -Wall -Wextra -Wno-ignored-pragmas -mbulk-memory -mnontrapping-fptoint -msign-ext)
 [[ ${NMSH_WASM_SIMD:-0} == 1 ]] && flags+=(-msimd128)
 mkdir -p dist
 out=dist/nmsh_decoder.wasm
