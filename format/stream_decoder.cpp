@@ -4,6 +4,7 @@
 NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -29,7 +30,7 @@ enum class Expect { Magic, HeaderChunk, BaseChunk, LevelChunk, EndChunk, Done };
 struct DecodingCoder {
   static constexpr bool kEncoding = false;
   RangeDecoder& rc;
-  int bit(BitModel& m, int) { return rc.bit(m); }
+  NMSH_HOT_INLINE int bit(BitModel& m, int) { return rc.bit(m); }
   uint32_t direct(uint32_t, int n) { return rc.direct_bits(n); }
   void stream(coding::Stream) {}
   void symbol(int64_t) {}
@@ -53,8 +54,13 @@ std::string chunk_name(Expect e, int level) {
   }
 }
 
-// The first vertex with an infinite or NaN coordinate, or positions.size().
+// The first vertex with an infinite or NaN coordinate, or positions.size(). A branch-free
+// pass first (|x| <= DBL_MAX fails exactly for infinite or NaN x), the search only on failure.
 size_t first_non_finite(const std::vector<Vec3>& positions) {
+  bool bad = false;
+  for (const Vec3& p : positions)
+    bad |= !(std::fabs(p.x) <= DBL_MAX) | !(std::fabs(p.y) <= DBL_MAX) | !(std::fabs(p.z) <= DBL_MAX);
+  if (!bad) return positions.size();
   for (size_t i = 0; i < positions.size(); ++i)
     if (!is_finite(positions[i])) return i;
   return positions.size();
@@ -330,7 +336,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
-        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred);
+        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred, /*frames=*/false);
         const uint32_t* hint = nullptr;
         if (info_.version >= 2) {
           coding::offset_hints(S.pred.offset, q.params.step, &S.hint);
@@ -340,10 +346,11 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
-        apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom);
+        const bool last = k == info_.level_count || k == stop_after_level_;
+        apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom, /*fine_normals=*/!last);
         if (const size_t bad = first_non_finite(S.fine_geom.positions); bad < S.fine_geom.positions.size())
           return done(fail(NmshError::NonFinite, non_finite_detail(name, bad)));
-        if (k == info_.level_count || k == stop_after_level_) {
+        if (last) {
           // No level follows: only the triangles of the fine level are needed.
           refine_triangles(S.topo, &S.fine_topo.triangles);
           S.fine_topo.vertex_count = V + E;

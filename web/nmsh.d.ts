@@ -3,7 +3,7 @@
 /** The decoder's error codes (NmshError in format/nmsh_decoder.h). */
 export type NmshErrorCode =
   | 'None' | 'BadMagic' | 'UnsupportedVersion' | 'ChecksumMismatch' | 'MalformedField'
-  | 'TrailingBytes' | 'LimitExceeded' | 'Truncated' | 'OutOfMemory' | 'InvalidArgument';
+  | 'TrailingBytes' | 'LimitExceeded' | 'Truncated' | 'OutOfMemory' | 'InvalidArgument' | 'NonFinite';
 
 export declare const NMSH_ERRORS: readonly NmshErrorCode[];
 
@@ -109,7 +109,7 @@ export declare function decodeAll(bytes: BufferSource, options?: NmshDecoderOpti
 
 /** Messages of nmsh-worker.js (a module worker). */
 export type NmshWorkerRequest =
-  | { type: 'init'; wasm?: string; id?: number }
+  | { type: 'init'; wasm?: string | URL | WebAssembly.Module; id?: number }
   | { type: 'chunk'; bytes: Uint8Array; id?: number }
   | { type: 'end'; id?: number }
   | { type: 'reset'; id?: number };
