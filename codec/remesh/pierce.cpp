@@ -132,7 +132,9 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
                       const std::vector<double>& nominal, double min_area_fraction, int threads,
                       std::vector<ParamPoint>* FU, PierceResult* pr, std::vector<uint8_t>* stuck) {
   const size_t F = fine.triangles.size();
-  std::vector<uint8_t> check(F, 1), revert(pr->normal.size(), 0);
+  // folded[t]: t's parameter image is folded or has no chart, as last judged; a triangle
+  // is judged again whenever one of its vertices moves, so the flags stay current.
+  std::vector<uint8_t> check(F, 1), revert(pr->normal.size(), 0), folded(F, 0);
   size_t reverted = 0;
   for (;;) {
     // Judge the triangles to check (all at first, then those next to a reverted vertex);
@@ -150,6 +152,7 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
           const Tri& f = fine.triangles[t];
           double area = 0;
           const bool ok = param_area(param, (*FU)[f[0]], (*FU)[f[1]], (*FU)[f[2]], &chart, &area);
+          folded[t] = !(ok && area > 0);
           if (ok && area >= min_area_fraction * nominal[t]) continue;
           for (uint32_t w : f)
             if (w >= V && pr->normal[w - V]) marks[i].push_back(w - V);
@@ -179,13 +182,9 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
   // reported so the variational solve holds them where they are.
   if (stuck) {
     stuck->assign(fine.vertex_count, 0);
-    Chart chart;
-    for (size_t t = 0; t < F; ++t) {
-      const Tri& f = fine.triangles[t];
-      double area = 0;
-      if (param_area(param, (*FU)[f[0]], (*FU)[f[1]], (*FU)[f[2]], &chart, &area) && area > 0) continue;
-      for (uint32_t w : f) (*stuck)[w] = 1;
-    }
+    for (size_t t = 0; t < F; ++t)
+      if (folded[t])
+        for (uint32_t w : fine.triangles[t]) (*stuck)[w] = 1;
   }
   return reverted;
 }
