@@ -52,6 +52,32 @@ void parallel_for(size_t n, int threads, Fn&& fn, size_t grain = 256) {
   });
 }
 
+// A fixed team of workers for many short parallel loops in a row (a simplification round
+// runs thousands): one arena for all of them instead of one per call.
+class Workers {
+ public:
+  explicit Workers(int threads) : threads_(resolve_threads(threads)), arena_(threads_) {}
+  int count() const { return threads_; }
+
+  // As nmsh::parallel_for, on this team.
+  template <class Fn>
+  void parallel_for(size_t n, Fn&& fn, size_t grain = 256) {
+    grain = std::max<size_t>(grain, 1);
+    if (threads_ <= 1 || n <= grain) {
+      if (n) fn(size_t(0), n);
+      return;
+    }
+    arena_.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
+                        [&](const tbb::blocked_range<size_t>& r) { fn(r.begin(), r.end()); });
+    });
+  }
+
+ private:
+  int threads_;
+  tbb::task_arena arena_;
+};
+
 // f() and g() at once (both on the calling thread, in that order, when threads == 1).
 template <class F, class G>
 void parallel_invoke(int threads, F&& f, G&& g) {

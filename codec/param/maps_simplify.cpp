@@ -3,6 +3,7 @@
 #include "codec/param/maps_simplify.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -12,6 +13,7 @@
 
 #include "codec/mesh/topology.h"
 #include "codec/param/base_charts.h"
+#include "common/parallel.h"
 
 namespace nmsh {
 namespace {
@@ -42,18 +44,67 @@ struct Ring {
   bool open = false;        // boundary vertex: n.front() and n.back() are its boundary neighbours
 };
 
+// A removed vertex's carried point that lies on the edge opposite it (that edge survives,
+// so the point stays exactly on it).
+struct EdgePoint {
+  uint32_t a, b;
+  double wa, wb;
+};
+
+// One vertex removal, evaluated against the current mesh (read only, so the removals of
+// an independent set are evaluated at once) and committed afterwards.
+struct Removal {
+  uint32_t u = kNone;
+  Ring r;
+  int cons[2] = {-1, -1};  // ring indices of u's two constraint lines (boundary or feature)
+  int ncons = 0;
+  std::vector<Vec2> U;  // conformal flattening of the ring (u at the origin)
+  double plane_eps = 0;
+  std::vector<std::pair<double, size_t>> passing;  // (-quality, target) past the local guards
+  std::vector<std::pair<uint32_t, Vec2>> carried;  // points carried by u's star, flattened
+  std::vector<EdgePoint> on_edge;                  // parallel to carried
+  std::vector<size_t> js;                          // fan of the chosen target ...
+  std::vector<std::array<Vec2, 3>> new_uv;         // ... and its planar corners
+  uint32_t probe = 0;                              // first probe id of this evaluation
+  int target = -1;                                 // ring index u collapses into; -1: u stays
+};
+
+// Probe ids tried per removal (one per target, at most a ring's size).
+constexpr uint32_t kProbeStride = 66;
+// Removals evaluated at once (an independent prefix of the priority order is cut here).
+constexpr size_t kMaxBatch = 256;
+
+// Stamps are read (and written, for disjoint vertices) by concurrent evaluations.
+inline uint32_t stamp_load(std::vector<uint32_t>& a, size_t i) {
+  return std::atomic_ref<uint32_t>(a[i]).load(std::memory_order_relaxed);
+}
+inline void stamp_store(std::vector<uint32_t>& a, size_t i, uint32_t v) {
+  std::atomic_ref<uint32_t>(a[i]).store(v, std::memory_order_relaxed);
+}
+
 class Simplifier {
  public:
-  Simplifier(const Mesh& in, const SimplifyOptions& opt) : in_(in), opt_(opt) {}
+  Simplifier(const Mesh& in, const SimplifyOptions& opt) : in_(in), opt_(opt), workers_(opt.threads) {}
   bool run(SimplifyResult& out, std::string& error);
 
  private:
   bool ring_of(uint32_t u, Ring& r) const;
-  bool try_remove(uint32_t u);
-  bool ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vector<size_t>& js);
-  bool input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t t, const std::vector<size_t>& js,
-                                     const std::vector<std::array<Vec2, 3>>& plane_uv,
-                                     const std::vector<std::pair<uint32_t, Vec2>>& carried);
+  // Removal of u, in the order the guards run; evaluate() is read-only on the mesh.
+  void evaluate(uint32_t u, Removal& x);
+  bool gather_star(uint32_t u, Removal& x) const;
+  bool flatten_star(uint32_t u, Removal& x) const;
+  bool guarded_targets(uint32_t u, Removal& x) const;
+  void gather_carried(uint32_t u, Removal& x) const;
+  bool choose_target(uint32_t u, Removal& x);
+  void fan(const Removal& x, size_t t, std::vector<size_t>& js, std::vector<std::array<Vec2, 3>>& uv) const;
+  bool ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vector<size_t>& js, uint32_t probe);
+  bool input_triangles_stay_unfolded(const Ring& r, size_t t, const std::vector<size_t>& js,
+                                     const std::vector<std::pair<uint32_t, Vec2>>& carried, uint32_t probe);
+  void commit(const Removal& x);
+  // One round: priorities, then independent prefixes of the priority order.
+  size_t simplify_round(size_t target);
+  size_t next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next);
+  bool claimed(uint32_t w) const;
   double priority_parts(uint32_t u, double* area, double* curv) const;
   size_t degree(uint32_t x) const;
   void neighbours(uint32_t x, std::vector<uint32_t>& out) const;
@@ -63,6 +114,7 @@ class Simplifier {
 
   const Mesh& in_;
   const SimplifyOptions& opt_;
+  Workers workers_;
   std::vector<Tri> faces_;
   std::vector<uint8_t> face_alive_;
   std::vector<std::vector<uint32_t>> vf_;        // vertex -> alive incident faces
@@ -76,17 +128,21 @@ class Simplifier {
   std::vector<Vec3> vnormal_;         // unit area-weighted input vertex normals
   std::vector<uint8_t> free_normal_;  // 1: vertex normal is checked by the surface guard
   std::vector<uint32_t> tri_start_, tri_list_;  // input vertex -> input triangles
+  // Scratch of the evaluations, keyed by a probe id unique to one target of one removal.
   std::vector<uint32_t> probe_stamp_, tri_stamp_;
   std::vector<Vec2> probe_pos_;
   std::vector<uint32_t> probe_face_;                 // carried point -> new face index
   std::vector<std::array<double, 3>> probe_bary_;    // ... and barycentrics there
-  uint32_t probe_ = 0;
+  uint32_t next_probe_ = 1;
+  // Batch of removals and the closed 1-rings they claim (claim_[w] == claim_id_).
+  std::vector<Removal> batch_;
+  std::vector<uint32_t> claim_;
+  uint32_t claim_id_ = 0;
+  std::vector<double> area_, curv_;
   size_t alive_count_ = 0;
   double max_face_area_ = INFINITY;  // area guard of this round (max_area_ratio x mean)
   uint32_t round_ = 0;
-  mutable std::vector<uint32_t> scratch_;
-  mutable std::vector<uint32_t> nb_mark_;
-  mutable uint32_t nb_counter_ = 0;
+  size_t batches_ = 0, batched_ = 0;  // for -v: how parallel the rounds were
 };
 
 bool Simplifier::ring_of(uint32_t u, Ring& r) const {
@@ -143,22 +199,20 @@ bool Simplifier::ring_of(uint32_t u, Ring& r) const {
   return true;
 }
 
-// Distinct neighbours of x; until the next call, nb_mark_[w] == nb_counter_ tells
-// membership in O(1).
+// Distinct neighbours of x (sorted).
 void Simplifier::neighbours(uint32_t x, std::vector<uint32_t>& out) const {
   out.clear();
-  ++nb_counter_;
   for (uint32_t f : vf_[x])
     for (uint32_t w : faces_[f])
-      if (w != x && nb_mark_[w] != nb_counter_) {
-        nb_mark_[w] = nb_counter_;
-        out.push_back(w);
-      }
+      if (w != x) out.push_back(w);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
 size_t Simplifier::degree(uint32_t x) const {
-  neighbours(x, scratch_);
-  return scratch_.size();
+  std::vector<uint32_t> nb;
+  neighbours(x, nb);
+  return nb.size();
 }
 
 // Star area and integrated |dihedral| along the spokes (a mean-curvature measure).
@@ -183,9 +237,9 @@ double Simplifier::priority_parts(uint32_t u, double* area, double* curv) const 
 // The fold guard: lay the new faces around v out isometrically (as the final hinge and fan
 // charts will) and check that every input triangle whose vertices all live in the new star
 // keeps a positive image there.
-bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t t, const std::vector<size_t>& js,
-                                               const std::vector<std::array<Vec2, 3>>& plane_uv,
-                                               const std::vector<std::pair<uint32_t, Vec2>>& carried) {
+bool Simplifier::input_triangles_stay_unfolded(const Ring& r, size_t t, const std::vector<size_t>& js,
+                                               const std::vector<std::pair<uint32_t, Vec2>>& carried,
+                                               uint32_t probe) {
   const size_t m = r.n.size();
   const uint32_t v = r.n[t];
   if (js.empty()) return true;
@@ -204,13 +258,12 @@ bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t
     }
   }
   auto mark = [&](uint32_t w, Vec2 q) {
-    probe_stamp_[w] = probe_;
+    stamp_store(probe_stamp_, w, probe);
     probe_pos_[w] = q;
   };
   mark(v, {0, 0});
   for (size_t j = 0; j < m; ++j)
     if (j != t) mark(r.n[j], F[j]);
-  (void)plane_uv;
   for (const auto& [p, q] : carried) {
     // Located in the plane fan by the caller (probe_face_/probe_bary_); map to the
     // isometric fan face by face.
@@ -218,7 +271,6 @@ bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t
     const size_t j = js[probe_face_[p]], j1 = (j + 1) % m;
     mark(p, {b[1] * F[j].x + b[2] * F[j1].x, b[1] * F[j].y + b[2] * F[j1].y});
   }
-  (void)u;
   // Directed edges of the new faces, to unfold faces next to the new star.
   std::vector<std::array<uint32_t, 2>> dir;
   for (size_t j : js) {
@@ -232,7 +284,7 @@ bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t
     const Tri& g = faces_[pt_face_[w]];
     for (int e = 0; e < 3; ++e) {
       const uint32_t x = g[e], y = g[(e + 1) % 3];
-      if (probe_stamp_[x] != probe_ || probe_stamp_[y] != probe_) continue;
+      if (stamp_load(probe_stamp_, x) != probe || stamp_load(probe_stamp_, y) != probe) continue;
       bool shared = false;
       for (const auto& d : dir) shared |= d[0] == y && d[1] == x;
       if (!shared) continue;
@@ -256,27 +308,29 @@ bool Simplifier::input_triangles_stay_unfolded(uint32_t u, const Ring& r, size_t
   };
   for (const auto& [p, q] : carried)
     for (uint32_t k = tri_start_[p]; k < tri_start_[p + 1]; ++k) {
-      if (tri_stamp_[tri_list_[k]] == probe_) continue;  // checked through another vertex
-      tri_stamp_[tri_list_[k]] = probe_;
+      // Checked through another vertex (a concurrent evaluation may overwrite the stamp:
+      // then the triangle is only checked twice).
+      if (stamp_load(tri_stamp_, tri_list_[k]) == probe) continue;
+      stamp_store(tri_stamp_, tri_list_[k], probe);
       const Tri& tri = in_.triangles[tri_list_[k]];
       Vec2 x[3];
       bool known = true;
       for (int i = 0; i < 3 && known; ++i) {
-        if (probe_stamp_[tri[i]] == probe_)
+        if (stamp_load(probe_stamp_, tri[i]) == probe)
           x[i] = probe_pos_[tri[i]];
         else
           known = outside_position(tri[i], &x[i]);
       }
       if (known && !positive(x[0], x[1], x[2])) return false;
     }
-  return ring_fans_stay_unfolded(r, t, js);
+  return ring_fans_stay_unfolded(r, t, js, probe);
 }
 
 // The fans around the ring vertices change shape (their corner angles do), which can fold
 // input triangles at those vertices even when none of their vertices moves. Check every
 // input triangle incident to a ring vertex in the isometric fan around it after the
 // collapse, opened CCW from the triangle's next vertex to its previous one.
-bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vector<size_t>& js) {
+bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vector<size_t>& js, uint32_t probe) {
   const size_t m = r.n.size();
   const uint32_t v = r.n[t];
   const uint32_t virt = uint32_t(faces_.size());  // new face i has id virt + i
@@ -338,7 +392,7 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
         return false;
       }
       uint32_t fid;
-      if (probe_stamp_[w] == probe_) {
+      if (stamp_load(probe_stamp_, w) == probe) {
         fid = virt + probe_face_[w];
         *b = probe_bary_[w];
       } else {
@@ -390,15 +444,27 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
   return true;
 }
 
-bool Simplifier::try_remove(uint32_t u) {
-  Ring r;
+// The removal of u: every guard on the current mesh, then (if one target passes them all)
+// x.target is the ring index u collapses into. Writes only x and u's probe scratch.
+void Simplifier::evaluate(uint32_t u, Removal& x) {
+  x.u = u;
+  x.target = -1;
+  if (!gather_star(u, x) || !flatten_star(u, x) || !guarded_targets(u, x)) return;
+  gather_carried(u, x);
+  choose_target(u, x);
+}
+
+// u's star and its constraint lines (boundary or feature: none, or exactly two of one
+// kind, rotated so the first is n[0]); false when u must stay.
+bool Simplifier::gather_star(uint32_t u, Removal& x) const {
+  Ring& r = x.r;
   if (!ring_of(u, r)) return false;
   const size_t nf = r.f.size();
   if (nf > size_t(opt_.max_valence) || nf < 2) return false;
   if (!r.open && nf < 3) return false;
 
-  // Constraint edges (boundary or feature) at u: none, or exactly two of one kind.
-  int cons[2] = {-1, -1};
+  int* cons = x.cons;
+  cons[0] = cons[1] = -1;
   int ncons = 0;
   for (size_t j = 0; j < r.n.size(); ++j)
     if (features_.count(undirected_edge_key(u, r.n[j]))) {
@@ -407,7 +473,6 @@ bool Simplifier::try_remove(uint32_t u) {
     }
   if (!r.open && ncons == 1) return false;
   if (!r.open && ncons == 2) {
-    // Rotate so the first feature neighbour is n[0].
     const int s0 = cons[0];
     std::rotate(r.n.begin(), r.n.begin() + s0, r.n.end());
     std::rotate(r.f.begin(), r.f.begin() + s0, r.f.end());
@@ -419,6 +484,7 @@ bool Simplifier::try_remove(uint32_t u) {
     cons[1] = int(r.n.size()) - 1;
     ncons = 2;
   }
+  x.ncons = ncons;
   const size_t m = r.n.size();
   // A one-face sector would flatten to a degenerate half disk (its face straddles the line).
   if (!r.open && ncons == 2 && (cons[1] < 2 || int(m) - cons[1] < 2)) return false;
@@ -426,8 +492,14 @@ bool Simplifier::try_remove(uint32_t u) {
     const double ang = angle_between(pos(r.n[cons[0]]) - pos(u), pos(r.n[cons[1]]) - pos(u));
     if (ang < opt_.min_constraint_angle_deg * kPi / 180) return false;
   }
+  return true;
+}
 
-  // Conformal flattening: angles at u scaled to fill the disk (or each half disk).
+// Conformal flattening: angles at u scaled to fill the disk (or each half disk).
+bool Simplifier::flatten_star(uint32_t u, Removal& x) const {
+  const Ring& r = x.r;
+  const size_t m = r.n.size(), nf = r.f.size();
+  const int* cons = x.cons;
   std::vector<double> theta(nf), rad(m);
   double rmean = 0;
   for (size_t j = 0; j < m; ++j) {
@@ -442,7 +514,7 @@ bool Simplifier::try_remove(uint32_t u) {
   }
   std::vector<double> phi(m);
   double a_radial;
-  if (ncons == 0) {
+  if (x.ncons == 0) {
     const double total = std::accumulate(theta.begin(), theta.end(), 0.0);
     const double a = 2 * kPi / total;
     a_radial = a;
@@ -458,22 +530,31 @@ bool Simplifier::try_remove(uint32_t u) {
     phi[s] = kPi;
     for (size_t j = s + 1; j < m; ++j) phi[j] = phi[j - 1] + kPi * theta[j - 1] / tb;
   }
-  std::vector<Vec2> U(m);
+  std::vector<Vec2>& U = x.U;
+  U.resize(m);
   double rho_max = 0;
   for (size_t j = 0; j < m; ++j) {
     const double rho = std::pow(rad[j] / rmean, a_radial);
     U[j] = {rho * std::cos(phi[j]), rho * std::sin(phi[j])};
     rho_max = std::max(rho_max, rho);
   }
-  if (ncons == 2) {
+  if (x.ncons == 2) {
     // Exactly on the x axis, so carried line points keep an exact zero barycentric.
     U[cons[0]].y = 0;
     U[cons[1]].y = 0;
     U[cons[1]].x = -std::pow(rad[cons[1]] / rmean, a_radial);
   }
   if (!std::isfinite(rho_max)) return false;
-  const double plane_eps = 1e-10 * rho_max * rho_max;
+  x.plane_eps = 1e-10 * rho_max * rho_max;
+  return true;
+}
 
+// Targets whose fan is valid in the plane and passes the 3D guards (normal change,
+// triangle quality, area), the link condition and the valence guards, best quality first.
+bool Simplifier::guarded_targets(uint32_t u, Removal& x) const {
+  const Ring& r = x.r;
+  const std::vector<Vec2>& U = x.U;
+  const size_t m = r.n.size(), nf = r.f.size();
   double old_quality = 1;
   std::vector<Vec3> old_normal(nf);
   for (size_t j = 0; j < nf; ++j) {
@@ -486,15 +567,15 @@ bool Simplifier::try_remove(uint32_t u) {
 
   // Candidate targets: any neighbour of a free vertex, only the line neighbours otherwise.
   std::vector<size_t> targets;
-  if (ncons == 0) {
+  if (x.ncons == 0) {
     targets.resize(m);
     std::iota(targets.begin(), targets.end(), 0);
   } else {
-    targets = {size_t(cons[0]), size_t(cons[1])};
+    targets = {size_t(x.cons[0]), size_t(x.cons[1])};
   }
 
   std::vector<uint32_t> vnb;
-  std::vector<std::pair<double, size_t>> passing;  // (-quality, target)
+  x.passing.clear();
   for (size_t t : targets) {
     const uint32_t v = r.n[t];
     // Opposite vertices of edge (u, v).
@@ -511,7 +592,7 @@ bool Simplifier::try_remove(uint32_t u) {
     for (size_t j = 0; j < nf && ok; ++j) {
       const size_t j1 = (j + 1) % m;
       if (j == t || j1 == t) continue;
-      if (orient2(U[t], U[j], U[j1]) <= plane_eps) ok = false;
+      if (orient2(U[t], U[j], U[j1]) <= x.plane_eps) ok = false;
       if (!ok) break;
       const Vec3 nn = face_normal(v, r.n[j], r.n[j1]);
       const double ln = norm(nn), lo = norm(old_normal[j]);
@@ -525,9 +606,9 @@ bool Simplifier::try_remove(uint32_t u) {
     // Link condition: the only common neighbours of u and v are the opposite vertices.
     neighbours(v, vnb);
     for (size_t j = 0; j < m && ok; ++j) {
-      const uint32_t x = r.n[j];
-      if (x == v || x == opp[0] || x == opp[1]) continue;
-      if (nb_mark_[x] == nb_counter_) ok = false;
+      const uint32_t w = r.n[j];
+      if (w == v || w == opp[0] || w == opp[1]) continue;
+      if (std::binary_search(vnb.begin(), vnb.end(), w)) ok = false;
     }
     if (!ok) continue;
     // Valence guards: v gains u's other neighbours; the opposite vertices lose u.
@@ -537,119 +618,131 @@ bool Simplifier::try_remove(uint32_t u) {
     for (size_t o = 0; o < nopp && ok; ++o)
       if (degree(opp[o]) - 1 < 3) ok = false;
     if (!ok) continue;
-    passing.push_back({-qmin, t});
+    x.passing.push_back({-qmin, t});
   }
-  if (passing.empty()) return false;
-  std::sort(passing.begin(), passing.end());
+  if (x.passing.empty()) return false;
+  std::sort(x.passing.begin(), x.passing.end());
+  return true;
+}
 
-  // Plane positions of everything carried by the star (candidate independent).
+// Plane positions of everything carried by u's star, u itself last (target independent).
+void Simplifier::gather_carried(uint32_t u, Removal& x) const {
+  const Ring& r = x.r;
+  const size_t m = r.n.size();
   auto plane_of = [&](uint32_t w) -> Vec2 {
     if (w == u) return {0, 0};
     for (size_t j = 0; j < m; ++j)
-      if (r.n[j] == w) return U[j];
+      if (r.n[j] == w) return x.U[j];
     return {0, 0};  // unreachable: every corner of a star face is u or in the ring
   };
-  std::vector<std::pair<uint32_t, Vec2>> carried;
-  struct EdgePoint {
-    uint32_t a, b;
-    double wa, wb;
-  };
-  std::vector<EdgePoint> on_edge;  // parallel to carried
-  for (size_t j = 0; j < nf; ++j) {
-    const uint32_t f = r.f[j];
+  x.carried.clear();
+  x.on_edge.clear();
+  for (uint32_t f : r.f) {
     const Tri& tri = faces_[f];
     const Vec2 c0 = plane_of(tri[0]), c1 = plane_of(tri[1]), c2 = plane_of(tri[2]);
     const int cu = tri[0] == u ? 0 : (tri[1] == u ? 1 : 2);
     for (uint32_t p : face_pts_[f]) {
       const auto& b = pt_bary_[p];
-      carried.push_back({p, Vec2{b[0] * c0.x + b[1] * c1.x + b[2] * c2.x, b[0] * c0.y + b[1] * c1.y + b[2] * c2.y}});
-      // On the edge opposite u: that edge survives, so keep the point exactly on it.
+      x.carried.push_back({p, Vec2{b[0] * c0.x + b[1] * c1.x + b[2] * c2.x, b[0] * c0.y + b[1] * c1.y + b[2] * c2.y}});
       if (b[cu] == 0)
-        on_edge.push_back({tri[(cu + 1) % 3], tri[(cu + 2) % 3], b[(cu + 1) % 3], b[(cu + 2) % 3]});
+        x.on_edge.push_back({tri[(cu + 1) % 3], tri[(cu + 2) % 3], b[(cu + 1) % 3], b[(cu + 2) % 3]});
       else
-        on_edge.push_back({kNone, kNone, 0, 0});
+        x.on_edge.push_back({kNone, kNone, 0, 0});
     }
   }
-  carried.push_back({u, Vec2{0, 0}});
-  on_edge.push_back({kNone, kNone, 0, 0});
+  x.carried.push_back({u, Vec2{0, 0}});
+  x.on_edge.push_back({kNone, kNone, 0, 0});
+}
 
-  // Fan from target t: faces (n_t, n_j, n_j+1) and their planar corners.
-  auto fan = [&](size_t t, std::vector<size_t>& js, std::vector<std::array<Vec2, 3>>& uv) {
-    js.clear();
-    uv.clear();
-    for (size_t j = 0; j < nf; ++j) {
-      const size_t j1 = (j + 1) % m;
-      if (j == t || j1 == t) continue;
-      js.push_back(j);
-      uv.push_back({U[t], U[j], U[j1]});
-    }
-  };
-  auto locate = [&](const std::vector<std::array<Vec2, 3>>& uv, const Vec2& q, std::array<double, 3>* bary) {
-    size_t best = 0;
-    double best_min = -1e300;
-    for (size_t i = 0; i < uv.size(); ++i) {
-      const auto& c = uv[i];
-      const double d = orient2(c[0], c[1], c[2]);
-      std::array<double, 3> b{orient2(q, c[1], c[2]) / d, orient2(c[0], q, c[2]) / d, orient2(c[0], c[1], q) / d};
-      const double mn = std::min({b[0], b[1], b[2]});
-      if (mn > best_min) best_min = mn, best = i, *bary = b;
-    }
-    return best;
-  };
-  std::vector<size_t> js;
-  std::vector<std::array<Vec2, 3>> new_uv;
-  std::array<double, 3> bary;
-  // The surface guard: every carried input vertex stays within max_surface_deviation of
-  // the normal of the base face it lands in, so each patch stays a height field.
+// Fan from target t: faces (n_t, n_j, n_j+1) and their planar corners.
+void Simplifier::fan(const Removal& x, size_t t, std::vector<size_t>& js, std::vector<std::array<Vec2, 3>>& uv) const {
+  const size_t m = x.r.n.size(), nf = x.r.f.size();
+  js.clear();
+  uv.clear();
+  for (size_t j = 0; j < nf; ++j) {
+    const size_t j1 = (j + 1) % m;
+    if (j == t || j1 == t) continue;
+    js.push_back(j);
+    uv.push_back({x.U[t], x.U[j], x.U[j1]});
+  }
+}
+
+// The face of a fan q lies in (or is nearest to, by its smallest barycentric), with the
+// barycentrics clamped to that face.
+size_t locate(const std::vector<std::array<Vec2, 3>>& uv, const Vec2& q, std::array<double, 3>* bary) {
+  size_t best = 0;
+  double best_min = -1e300;
+  for (size_t i = 0; i < uv.size(); ++i) {
+    const auto& c = uv[i];
+    const double d = orient2(c[0], c[1], c[2]);
+    std::array<double, 3> b{orient2(q, c[1], c[2]) / d, orient2(c[0], q, c[2]) / d, orient2(c[0], c[1], q) / d};
+    const double mn = std::min({b[0], b[1], b[2]});
+    if (mn > best_min) best_min = mn, best = i, *bary = b;
+  }
+  for (double& w : *bary) w = std::max(w, 0.0);
+  const double sum = (*bary)[0] + (*bary)[1] + (*bary)[2];
+  for (double& w : *bary) w /= sum;
+  return best;
+}
+
+// The first passing target (best quality first) whose fan keeps every carried point near
+// its face's normal (the surface guard: each patch stays a height field) and folds no
+// input triangle. Leaves the carried points' new faces in probe_face_/probe_bary_.
+bool Simplifier::choose_target(uint32_t u, Removal& x) {
+  (void)u;
+  const Ring& r = x.r;
+  const size_t m = r.n.size();
   const double cos_dev = std::cos(opt_.max_surface_deviation_deg * kPi / 180);
-  int best_t = -1;
-  for (const auto& [score, t] : passing) {
-    fan(t, js, new_uv);
-    std::vector<Vec3> fn(js.size());
-    for (size_t i = 0; i < js.size(); ++i) {
-      fn[i] = face_normal(r.n[t], r.n[js[i]], r.n[(js[i] + 1) % m]);
+  std::array<double, 3> bary;
+  std::vector<Vec3> fn;
+  uint32_t probe = x.probe;
+  for (const auto& [score, t] : x.passing) {
+    fan(x, t, x.js, x.new_uv);
+    fn.resize(x.js.size());
+    for (size_t i = 0; i < x.js.size(); ++i) {
+      fn[i] = face_normal(r.n[t], r.n[x.js[i]], r.n[(x.js[i] + 1) % m]);
       fn[i] = fn[i] / norm(fn[i]);
     }
     bool ok = true;
-    ++probe_;
-    for (const auto& [p, q] : carried) {
-      const size_t i = locate(new_uv, q, &bary);
+    ++probe;
+    for (const auto& [p, q] : x.carried) {
+      const size_t i = locate(x.new_uv, q, &bary);
       probe_face_[p] = uint32_t(i);
-      for (double& x : bary) x = std::max(x, 0.0);
-      const double sum = bary[0] + bary[1] + bary[2];
-      for (double& x : bary) x /= sum;
       probe_bary_[p] = bary;
       if (free_normal_[p] && dot(fn[i], vnormal_[p]) < cos_dev) {
         ok = false;
         break;
       }
     }
-    if (ok && !input_triangles_stay_unfolded(u, r, t, js, new_uv, carried)) ok = false;
-    if (ok) {
-      best_t = int(t);
-      break;
+    if (ok && input_triangles_stay_unfolded(r, t, x.js, x.carried, probe)) {
+      x.target = int(t);
+      return true;
     }
   }
-  if (best_t < 0) return false;
+  return false;
+}
 
-  // Apply the collapse u -> v.
-  const size_t t = size_t(best_t);
+// Apply the collapse u -> n[target] that evaluate() chose: new faces, the carried points
+// re-parameterized on them, incidences, feature lines, and what must be looked at again.
+void Simplifier::commit(const Removal& x) {
+  const Ring& r = x.r;
+  const uint32_t u = x.u;
+  const size_t m = r.n.size();
+  const size_t t = size_t(x.target);
   const uint32_t v = r.n[t];
-  fan(t, js, new_uv);
   std::vector<uint32_t> new_faces;
-  for (size_t j : js) {
+  for (size_t j : x.js) {
     new_faces.push_back(uint32_t(faces_.size()));
     faces_.push_back({v, r.n[j], r.n[(j + 1) % m]});
     face_alive_.push_back(1);
     face_pts_.emplace_back();
   }
-  for (size_t ci = 0; ci < carried.size(); ++ci) {
-    const auto& [p, q] = carried[ci];
-    size_t i = locate(new_uv, q, &bary);
-    for (double& x : bary) x = std::max(x, 0.0);
-    const double sum = bary[0] + bary[1] + bary[2];
-    for (double& x : bary) x /= sum;
-    const EdgePoint& ep = on_edge[ci];
+  for (size_t ci = 0; ci < x.carried.size(); ++ci) {
+    const uint32_t p = x.carried[ci].first;
+    // Where choose_target located it in the chosen fan (no other evaluation writes p's).
+    size_t i = probe_face_[p];
+    std::array<double, 3> bary = probe_bary_[p];
+    const EdgePoint& ep = x.on_edge[ci];
     if (ep.a != kNone)
       for (size_t k = 0; k < new_faces.size(); ++k) {
         const Tri& nt = faces_[new_faces[k]];
@@ -687,10 +780,10 @@ bool Simplifier::try_remove(uint32_t u) {
   vf_[u].shrink_to_fit();
   vertex_alive_[u] = 0;
   --alive_count_;
-  if (!r.open && ncons == 2) {
-    const uint32_t other = r.n[t == size_t(cons[0]) ? cons[1] : cons[0]];
-    features_.erase(undirected_edge_key(u, r.n[cons[0]]));
-    features_.erase(undirected_edge_key(u, r.n[cons[1]]));
+  if (!r.open && x.ncons == 2) {
+    const uint32_t other = r.n[t == size_t(x.cons[0]) ? x.cons[1] : x.cons[0]];
+    features_.erase(undirected_edge_key(u, r.n[x.cons[0]]));
+    features_.erase(undirected_edge_key(u, r.n[x.cons[1]]));
     features_.insert(undirected_edge_key(v, other));
   }
   for (size_t j = 0; j < m; ++j) {
@@ -700,7 +793,6 @@ bool Simplifier::try_remove(uint32_t u) {
     for (uint32_t f : vf_[r.n[j]])
       for (uint32_t w : faces_[f]) settled_[w] = 0;
   }
-  return true;
 }
 
 // Feature edges: dihedral angle above the threshold, in chains of at least
@@ -742,6 +834,103 @@ void Simplifier::detect_features() {
     if (count[find(a)] >= opt_.min_feature_chain) features_.insert(undirected_edge_key(a, b));
 }
 
+// One round: the area guard and the priorities of the candidates, then the candidates in
+// priority order, skipping those next to a vertex removed this round. Each batch is the
+// longest prefix of the rest whose closed 1-rings are pairwise disjoint: an evaluation
+// reads only the closed 1-ring's vertex stars (and the points they carry) and a commit
+// writes only its own, so evaluating a batch at once and committing it in order gives
+// exactly what removing one vertex after the other gives, for any thread count.
+size_t Simplifier::simplify_round(size_t target) {
+  const size_t nv = in_.positions.size();
+  if (opt_.max_area_ratio > 0) {
+    double total = 0;
+    size_t nalive = 0;
+    for (uint32_t f = 0; f < faces_.size(); ++f)
+      if (face_alive_[f]) total += 0.5 * norm(face_normal(faces_[f][0], faces_[f][1], faces_[f][2])), ++nalive;
+    max_face_area_ = nalive ? opt_.max_area_ratio * total / double(nalive) : INFINITY;
+  }
+  std::vector<uint8_t> is_cand(nv, 0);
+  workers_.parallel_for(nv, [&](size_t b, size_t e) {
+    for (size_t w = b; w < e; ++w) {
+      if (!vertex_alive_[w] || settled_[w] || vf_[w].size() > size_t(opt_.max_valence)) continue;
+      if (!opt_.keep.empty() && opt_.keep[w]) continue;
+      if (priority_parts(uint32_t(w), &area_[w], &curv_[w]) < 0) continue;
+      is_cand[w] = 1;
+    }
+  }, 2048);
+  double amax = 0, cmax = 0;
+  for (uint32_t w = 0; w < nv; ++w)
+    if (is_cand[w]) amax = std::max(amax, area_[w]), cmax = std::max(cmax, curv_[w]);
+  std::vector<std::pair<double, uint32_t>> order;
+  for (uint32_t w = 0; w < nv; ++w)
+    if (is_cand[w])
+      order.push_back({0.5 * area_[w] / (amax > 0 ? amax : 1) + 0.5 * curv_[w] / (cmax > 0 ? cmax : 1), w});
+  std::vector<uint8_t>().swap(is_cand);
+  std::sort(order.begin(), order.end());
+
+  size_t removed = 0;
+  for (size_t next = 0; next < order.size();) {
+    if (alive_count_ <= target) break;
+    const size_t n = next_batch(order, next);
+    ++batches_;
+    batched_ += n;
+    workers_.parallel_for(n, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) evaluate(batch_[i].u, batch_[i]);
+    }, 1);
+    for (size_t i = 0; i < n; ++i) {
+      if (alive_count_ <= target) break;
+      if (batch_[i].target >= 0) {
+        commit(batch_[i]);
+        ++removed;
+      } else {
+        settled_[batch_[i].u] = 1;  // fails again until something near it changes
+      }
+    }
+  }
+  return removed;
+}
+
+// w's closed 1-ring meets one claimed by the batch.
+bool Simplifier::claimed(uint32_t w) const {
+  if (claim_[w] == claim_id_) return true;
+  for (uint32_t f : vf_[w])
+    for (uint32_t x : faces_[f])
+      if (claim_[x] == claim_id_) return true;
+  return false;
+}
+
+// The next batch from order[next...]: candidates still eligible, up to the first whose
+// closed 1-ring meets an earlier one's (or whose eligibility an earlier commit may change:
+// a settled vertex next to the batch). Sets batch_[0..n) with their probe ids.
+size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next) {
+  if (batch_.size() < kMaxBatch) batch_.resize(kMaxBatch);
+  if (next_probe_ > UINT32_MAX - kProbeStride * (kMaxBatch + 1)) {
+    std::fill(probe_stamp_.begin(), probe_stamp_.end(), 0);
+    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    next_probe_ = 1;
+  }
+  if (++claim_id_ == 0) {
+    std::fill(claim_.begin(), claim_.end(), 0);
+    claim_id_ = 1;
+  }
+  size_t n = 0;
+  for (; next < order.size() && n < kMaxBatch; ++next) {
+    const uint32_t w = order[next].second;
+    // A stamp or a removal stays for the round: skipping is safe whatever the batch does.
+    if (stamp_[w] == round_ || !vertex_alive_[w]) continue;
+    if (claimed(w)) break;
+    if (settled_[w]) continue;
+    claim_[w] = claim_id_;
+    for (uint32_t f : vf_[w])
+      for (uint32_t x : faces_[f]) claim_[x] = claim_id_;
+    batch_[n].u = w;
+    batch_[n].probe = next_probe_;
+    next_probe_ += kProbeStride;
+    ++n;
+  }
+  return n;
+}
+
 bool Simplifier::run(SimplifyResult& out, std::string& error) {
   const size_t nv = in_.positions.size(), nt = in_.triangles.size();
   if (nv == 0 || nt == 0) {
@@ -760,7 +949,6 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
   vertex_alive_.assign(nv, 0);
   stamp_.assign(nv, UINT32_MAX);
   settled_.assign(nv, 0);
-  nb_mark_.assign(nv, 0);
   for (uint32_t w = 0; w < nv; ++w)
     if (!vf_[w].empty()) {
       vertex_alive_[w] = 1;
@@ -812,41 +1000,15 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
   }
 
   const size_t target = opt_.target_vertices > 0 ? size_t(opt_.target_vertices) : 0;
-  std::vector<std::pair<double, uint32_t>> order;
-  std::vector<double> area(nv), curv(nv);
+  area_.assign(nv, 0);
+  curv_.assign(nv, 0);
+  claim_.assign(nv, 0);
   for (round_ = 0; alive_count_ > target; ++round_) {
-    order.clear();
-    if (opt_.max_area_ratio > 0) {
-      double total = 0;
-      size_t nalive = 0;
-      for (uint32_t f = 0; f < faces_.size(); ++f)
-        if (face_alive_[f]) total += 0.5 * norm(face_normal(faces_[f][0], faces_[f][1], faces_[f][2])), ++nalive;
-      max_face_area_ = nalive ? opt_.max_area_ratio * total / double(nalive) : INFINITY;
-    }
-    double amax = 0, cmax = 0;
-    std::vector<uint32_t> cands;
-    for (uint32_t w = 0; w < nv; ++w) {
-      if (!vertex_alive_[w] || settled_[w] || vf_[w].size() > size_t(opt_.max_valence)) continue;
-      if (!opt_.keep.empty() && opt_.keep[w]) continue;
-      if (priority_parts(w, &area[w], &curv[w]) < 0) continue;
-      amax = std::max(amax, area[w]);
-      cmax = std::max(cmax, curv[w]);
-      cands.push_back(w);
-    }
-    for (uint32_t w : cands)
-      order.push_back({0.5 * area[w] / (amax > 0 ? amax : 1) + 0.5 * curv[w] / (cmax > 0 ? cmax : 1), w});
-    std::sort(order.begin(), order.end());
-    size_t removed = 0;
-    for (const auto& [p, w] : order) {
-      if (alive_count_ <= target) break;
-      if (stamp_[w] == round_ || !vertex_alive_[w] || settled_[w]) continue;
-      if (try_remove(w))
-        ++removed;
-      else
-        settled_[w] = 1;  // fails again until something near it changes
-    }
+    batches_ = batched_ = 0;
+    const size_t removed = simplify_round(target);
     if (opt_.verbose)
-      std::fprintf(stderr, "maps: round %u removed %zu, %zu vertices left\n", round_, removed, alive_count_);
+      std::fprintf(stderr, "maps: round %u removed %zu, %zu vertices left (%.1f evaluations per batch)\n", round_,
+                   removed, alive_count_, batches_ ? double(batched_) / double(batches_) : 0.0);
     if (removed == 0) break;
   }
   out.rounds = int(round_);

@@ -32,6 +32,9 @@ struct SimplifyOptions {
   // Input vertices that stay in the base mesh (size = input vertices, or empty for none).
   // build_maps_parameterization keeps the vertices around a fold here and simplifies again.
   std::vector<uint8_t> keep;
+  // Worker threads (0: every core, within the process's ThreadLimit); the result is the
+  // same for any count.
+  int threads = 0;
   bool verbose = false;
 };
 
