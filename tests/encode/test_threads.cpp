@@ -3,10 +3,12 @@
 // once in one process (different options) give what each gives alone.
 #include <doctest/doctest.h>
 
+#include <map>
 #include <thread>
 
 #include "codec/encode/encoder.h"
 #include "codec/geometry/distance.h"
+#include "codec/param/maps_simplify.h"
 #include "common/parallel.h"
 
 using namespace nmsh;
@@ -37,7 +39,78 @@ EncodeResult encode(const PreparedInput& in, RemeshMethod method, int threads, d
   return res;
 }
 
+const PreparedInput& prepared(const std::string& file, int thread_limit) {
+  static std::map<std::pair<std::string, int>, PreparedInput> cache;
+  auto it = cache.find({file, thread_limit});
+  if (it == cache.end()) {
+    const ThreadLimit limit(thread_limit);
+    PreparedInput in;
+    std::string err;
+    REQUIRE_MESSAGE(prepare_input(NMSH_CORPUS_DIR "/" + file, PrepareOptions{}, &in, &err), err);
+    it = cache.emplace(std::make_pair(file, thread_limit), std::move(in)).first;
+  }
+  return it->second;
+}
+
+void check_same(const SimplifyResult& a, const SimplifyResult& b) {
+  CHECK(a.base.positions == b.base.positions);
+  CHECK(a.base.triangles == b.base.triangles);
+  CHECK(a.origin == b.origin);
+  CHECK(a.constrained == b.constrained);
+  CHECK(a.base_feature_edges == b.base_feature_edges);
+  CHECK(a.rounds == b.rounds);
+  REQUIRE(a.params.size() == b.params.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < a.params.size(); ++i) differ += a.params[i].face != b.params[i].face || a.params[i].b != b.params[i].b;
+  CHECK(differ == 0);
+}
+
 }  // namespace
+
+TEST_CASE("the MAPS simplification does not depend on the thread count") {
+  const ThreadLimit allow(4);  // really 4 workers on a 2-core machine
+  // Feature lines (fandisk), boundaries (the elephant's holes), and vertices kept in the
+  // base the way the fold retries keep them.
+  for (std::string file : {"fandisk.obj", "elephant-with-holes.off"})
+    for (bool keep : {false, true}) {
+      CAPTURE(file);
+      CAPTURE(keep);
+      const Mesh& mesh = prepared(file, 2).input();
+      SimplifyOptions so;
+      if (keep) {
+        so.keep.assign(mesh.positions.size(), 0);
+        for (size_t i = 0; i < so.keep.size(); i += 97) so.keep[i] = 1;
+      }
+      so.threads = 1;
+      SimplifyResult one;
+      std::string err;
+      REQUIRE_MESSAGE(maps_simplify(mesh, so, one, err), err);
+      REQUIRE(one.base.positions.size() * 2 < mesh.positions.size());  // many rounds
+      for (int t : {2, 3, 4}) {
+        CAPTURE(t);
+        so.threads = t;
+        SimplifyResult many;
+        REQUIRE_MESSAGE(maps_simplify(mesh, so, many, err), err);
+        check_same(one, many);
+      }
+    }
+}
+
+TEST_CASE("the parameterization does not depend on the process's thread limit") {
+  // prepare_input parameterizes on every allowed core (the fold retries simplify again);
+  // one core must give the same map.
+  const Parameterization& one = *prepared("fandisk.obj", 1).param;
+  const Parameterization& many = *prepared("fandisk.obj", 4).param;
+  CHECK(many.base().positions == one.base().positions);
+  CHECK(many.base().triangles == one.base().triangles);
+  CHECK(many.base_vertex_origin() == one.base_vertex_origin());
+  const auto &a = one.vertex_params(), &b = many.vertex_params();
+  REQUIRE(a.size() == b.size());
+  REQUIRE(a.size() == one.input().positions.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < a.size(); ++i) differ += a[i].face != b[i].face || a[i].b != b[i].b;
+  CHECK(differ == 0);
+}
 
 TEST_CASE("encoded bytes do not depend on the thread count") {
   const ThreadLimit allow(4);  // really 4 workers on a 2-core machine
