@@ -63,24 +63,18 @@ struct Removal {
   std::vector<std::pair<double, size_t>> passing;  // (-quality, target) past the local guards
   std::vector<std::pair<uint32_t, Vec2>> carried;  // points carried by u's star, flattened
   std::vector<EdgePoint> on_edge;                  // parallel to carried
+  std::vector<std::pair<uint32_t, std::array<double, 3>>> placed;  // ... their new face in the fan
   std::vector<size_t> js;                          // fan of the chosen target ...
   std::vector<std::array<Vec2, 3>> new_uv;         // ... and its planar corners
   uint32_t probe = 0;                              // first probe id of this evaluation
   int target = -1;                                 // ring index u collapses into; -1: u stays
 };
 
-// Probe ids tried per removal (one per target, at most a ring's size).
-constexpr uint32_t kProbeStride = 66;
+// Probe ids tried per removal (two per target, at most a ring's size).
+constexpr uint32_t kProbeStride = 2 * 66;
 // Removals evaluated at once (an independent prefix of the priority order is cut here).
 constexpr size_t kMaxBatch = 256;
 
-// Stamps are read (and written, for disjoint vertices) by concurrent evaluations.
-inline uint32_t stamp_load(std::vector<uint32_t>& a, size_t i) {
-  return std::atomic_ref<uint32_t>(a[i]).load(std::memory_order_relaxed);
-}
-inline void stamp_store(std::vector<uint32_t>& a, size_t i, uint32_t v) {
-  std::atomic_ref<uint32_t>(a[i]).store(v, std::memory_order_relaxed);
-}
 
 class Simplifier {
  public:
@@ -127,12 +121,25 @@ class Simplifier {
   std::unordered_set<uint64_t> features_;
   std::vector<Vec3> vnormal_;         // unit area-weighted input vertex normals
   std::vector<uint8_t> free_normal_;  // 1: vertex normal is checked by the surface guard
-  std::vector<uint32_t> tri_start_, tri_list_;  // input vertex -> input triangles
-  // Scratch of the evaluations, keyed by a probe id unique to one target of one removal.
-  std::vector<uint32_t> probe_stamp_, tri_stamp_;
-  std::vector<Vec2> probe_pos_;
-  std::vector<uint32_t> probe_face_;                 // carried point -> new face index
-  std::vector<std::array<double, 3>> probe_bary_;    // ... and barycentrics there
+  // Input vertex -> copies of its input triangles (vertex order kept), contiguous so the
+  // fold guards do not chase triangle ids.
+  std::vector<uint32_t> corner_start_;
+  std::vector<Tri> corners_;
+  // Scratch of the evaluations per input vertex, for one target of one removal: its stamp
+  // is that target's probe id for a carried point, the id + 1 for the new star's vertices.
+  struct Probe {
+    uint32_t stamp = 0;
+    uint32_t face = 0;               // carried point -> new face index (in the fan)
+    Vec2 pos{};                      // position in the isometric fan
+    std::array<double, 3> bary{1, 0, 0};  // barycentrics in the new face
+  };
+  std::vector<Probe> probe_;
+  uint32_t stamp(uint32_t w) const {
+    return std::atomic_ref<uint32_t>(const_cast<uint32_t&>(probe_[w].stamp)).load(std::memory_order_relaxed);
+  }
+  void set_stamp(uint32_t w, uint32_t id) {
+    std::atomic_ref<uint32_t>(probe_[w].stamp).store(id, std::memory_order_relaxed);
+  }
   uint32_t next_probe_ = 1;
   // Batch of removals and the closed 1-rings they claim (claim_[w] == claim_id_).
   std::vector<Removal> batch_;
@@ -199,24 +206,30 @@ bool Simplifier::ring_of(uint32_t u, Ring& r) const {
   return true;
 }
 
-// Distinct neighbours of x (sorted).
+// Distinct neighbours of x (a handful: a linear scan beats any set).
 void Simplifier::neighbours(uint32_t x, std::vector<uint32_t>& out) const {
   out.clear();
   for (uint32_t f : vf_[x])
     for (uint32_t w : faces_[f])
-      if (w != x) out.push_back(w);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+      if (w != x && std::find(out.begin(), out.end(), w) == out.end()) out.push_back(w);
 }
 
 size_t Simplifier::degree(uint32_t x) const {
-  std::vector<uint32_t> nb;
-  neighbours(x, nb);
-  return nb.size();
+  uint32_t seen[128];
+  size_t n = 0;
+  if (vf_[x].size() * 2 > std::size(seen)) {
+    std::vector<uint32_t> nb;
+    neighbours(x, nb);
+    return nb.size();
+  }
+  for (uint32_t f : vf_[x])
+    for (uint32_t w : faces_[f])
+      if (w != x && std::find(seen, seen + n, w) == seen + n) seen[n++] = w;
+  return n;
 }
 
 // Star area and integrated |dihedral| along the spokes (a mean-curvature measure).
-double Simplifier::priority_parts(uint32_t u, double* area, double* curv) const {
+__attribute__((noinline)) double Simplifier::priority_parts(uint32_t u, double* area, double* curv) const {
   Ring r;
   *area = *curv = 0;
   if (!ring_of(u, r)) return -1;
@@ -257,19 +270,20 @@ bool Simplifier::input_triangles_stay_unfolded(const Ring& r, size_t t, const st
       F[j1] = {l * std::cos(phi), l * std::sin(phi)};
     }
   }
-  auto mark = [&](uint32_t w, Vec2 q) {
-    stamp_store(probe_stamp_, w, probe);
-    probe_pos_[w] = q;
+  const uint32_t in_star = probe + 1;  // stamp of v and the ring
+  auto mark = [&](uint32_t w, uint32_t id, Vec2 q) {
+    set_stamp(w, id);
+    probe_[w].pos = q;
   };
-  mark(v, {0, 0});
+  mark(v, in_star, {0, 0});
   for (size_t j = 0; j < m; ++j)
-    if (j != t) mark(r.n[j], F[j]);
+    if (j != t) mark(r.n[j], in_star, F[j]);
   for (const auto& [p, q] : carried) {
-    // Located in the plane fan by the caller (probe_face_/probe_bary_); map to the
-    // isometric fan face by face.
-    const auto& b = probe_bary_[p];
-    const size_t j = js[probe_face_[p]], j1 = (j + 1) % m;
-    mark(p, {b[1] * F[j].x + b[2] * F[j1].x, b[1] * F[j].y + b[2] * F[j1].y});
+    // Located in the plane fan by the caller (probe_[p].face/bary); map to the isometric
+    // fan face by face.
+    const auto& b = probe_[p].bary;
+    const size_t j = js[probe_[p].face], j1 = (j + 1) % m;
+    mark(p, probe, {b[1] * F[j].x + b[2] * F[j1].x, b[1] * F[j].y + b[2] * F[j1].y});
   }
   // Directed edges of the new faces, to unfold faces next to the new star.
   std::vector<std::array<uint32_t, 2>> dir;
@@ -284,13 +298,13 @@ bool Simplifier::input_triangles_stay_unfolded(const Ring& r, size_t t, const st
     const Tri& g = faces_[pt_face_[w]];
     for (int e = 0; e < 3; ++e) {
       const uint32_t x = g[e], y = g[(e + 1) % 3];
-      if (stamp_load(probe_stamp_, x) != probe || stamp_load(probe_stamp_, y) != probe) continue;
+      if (stamp(x) != in_star || stamp(y) != in_star) continue;  // g's corners are alive
       bool shared = false;
       for (const auto& d : dir) shared |= d[0] == y && d[1] == x;
       if (!shared) continue;
       // In the new face the edge runs y -> x, so g's far vertex lies to its right.
       const uint32_t z = g[(e + 2) % 3];
-      const Vec2 A = probe_pos_[y], B = probe_pos_[x];
+      const Vec2 A = probe_[y].pos, B = probe_[x].pos;
       const double la = norm(pos(z) - pos(y)), lb = norm(pos(z) - pos(x));
       const double lc = std::max(std::hypot(B.x - A.x, B.y - A.y), 1e-300);
       const double px = (la * la - lb * lb + lc * lc) / (2 * lc), h = std::sqrt(std::max(0.0, la * la - px * px));
@@ -307,17 +321,20 @@ bool Simplifier::input_triangles_stay_unfolded(const Ring& r, size_t t, const st
     return false;
   };
   for (const auto& [p, q] : carried)
-    for (uint32_t k = tri_start_[p]; k < tri_start_[p + 1]; ++k) {
-      // Checked through another vertex (a concurrent evaluation may overwrite the stamp:
-      // then the triangle is only checked twice).
-      if (stamp_load(tri_stamp_, tri_list_[k]) == probe) continue;
-      stamp_store(tri_stamp_, tri_list_[k], probe);
-      const Tri& tri = in_.triangles[tri_list_[k]];
+    for (uint32_t k = corner_start_[p]; k < corner_start_[p + 1]; ++k) {
+      const Tri& tri = corners_[k];
+      uint32_t s[3];
+      bool first = true;  // checked once, from its smallest carried vertex
+      for (int i = 0; i < 3; ++i) {
+        s[i] = tri[i] == p ? probe : stamp(tri[i]);
+        first &= !(s[i] == probe && tri[i] < p);
+      }
+      if (!first) continue;
       Vec2 x[3];
       bool known = true;
       for (int i = 0; i < 3 && known; ++i) {
-        if (stamp_load(probe_stamp_, tri[i]) == probe)
-          x[i] = probe_pos_[tri[i]];
+        if (s[i] == probe || s[i] == in_star)
+          x[i] = probe_[tri[i]].pos;
         else
           known = outside_position(tri[i], &x[i]);
       }
@@ -338,7 +355,8 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
     uint32_t id;
     Tri tri;
   };
-  std::vector<SimFace> star;
+  std::vector<SimFace> star, fan;
+  std::vector<uint8_t> used;
   std::vector<Vec2> uv;  // 3 per fan face
   for (size_t jj = 0; jj < m; ++jj) {
     const uint32_t c = r.n[jj];  // v included: its fan changes most
@@ -364,8 +382,8 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
       for (size_t q = 0; q < k && !pred; ++q) pred = after(star[q].tri, 1) == after(star[i].tri, 0);
       if (!pred) start = i, open = true;
     }
-    std::vector<SimFace> fan{star[start]};
-    std::vector<uint8_t> used(k, 0);
+    fan.assign(1, star[start]);
+    used.assign(k, 0);
     used[start] = 1;
     while (fan.size() < k) {
       const uint32_t b = after(fan.back().tri, 1);
@@ -392,9 +410,9 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
         return false;
       }
       uint32_t fid;
-      if (stamp_load(probe_stamp_, w) == probe) {
-        fid = virt + probe_face_[w];
-        *b = probe_bary_[w];
+      if (stamp(w) == probe) {
+        fid = virt + probe_[w].face;
+        *b = probe_[w].bary;
       } else {
         fid = pt_face_[w];
         *b = pt_bary_[w];
@@ -408,8 +426,8 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
       return false;
     };
     const uint32_t cin = c;  // alive: the base vertex is its own input vertex
-    for (uint32_t q = tri_start_[cin]; q < tri_start_[cin + 1]; ++q) {
-      const Tri& tri = in_.triangles[tri_list_[q]];
+    for (uint32_t q = corner_start_[cin]; q < corner_start_[cin + 1]; ++q) {
+      const Tri& tri = corners_[q];
       const int ci = tri[0] == cin ? 0 : (tri[1] == cin ? 1 : 2);
       const uint32_t p1 = tri[(ci + 1) % 3], p2 = tri[(ci + 2) % 3];
       int i1, i2;
@@ -446,7 +464,7 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
 
 // The removal of u: every guard on the current mesh, then (if one target passes them all)
 // x.target is the ring index u collapses into. Writes only x and u's probe scratch.
-void Simplifier::evaluate(uint32_t u, Removal& x) {
+__attribute__((noinline)) void Simplifier::evaluate(uint32_t u, Removal& x) {
   x.u = u;
   x.target = -1;
   if (!gather_star(u, x) || !flatten_star(u, x) || !guarded_targets(u, x)) return;
@@ -456,7 +474,7 @@ void Simplifier::evaluate(uint32_t u, Removal& x) {
 
 // u's star and its constraint lines (boundary or feature: none, or exactly two of one
 // kind, rotated so the first is n[0]); false when u must stay.
-bool Simplifier::gather_star(uint32_t u, Removal& x) const {
+__attribute__((noinline)) bool Simplifier::gather_star(uint32_t u, Removal& x) const {
   Ring& r = x.r;
   if (!ring_of(u, r)) return false;
   const size_t nf = r.f.size();
@@ -496,7 +514,7 @@ bool Simplifier::gather_star(uint32_t u, Removal& x) const {
 }
 
 // Conformal flattening: angles at u scaled to fill the disk (or each half disk).
-bool Simplifier::flatten_star(uint32_t u, Removal& x) const {
+__attribute__((noinline)) bool Simplifier::flatten_star(uint32_t u, Removal& x) const {
   const Ring& r = x.r;
   const size_t m = r.n.size(), nf = r.f.size();
   const int* cons = x.cons;
@@ -603,16 +621,18 @@ bool Simplifier::guarded_targets(uint32_t u, Removal& x) const {
       qmin = std::min(qmin, q);
     }
     if (!ok) continue;
+    // v's valence alone rules it out (the valence guard below would): no need to list.
+    const size_t nopp = opp[1] == kNone ? 1 : 2;
+    if (vf_[v].size() + m > size_t(opt_.max_valence) + 2 + nopp) continue;
     // Link condition: the only common neighbours of u and v are the opposite vertices.
     neighbours(v, vnb);
     for (size_t j = 0; j < m && ok; ++j) {
       const uint32_t w = r.n[j];
       if (w == v || w == opp[0] || w == opp[1]) continue;
-      if (std::binary_search(vnb.begin(), vnb.end(), w)) ok = false;
+      if (std::find(vnb.begin(), vnb.end(), w) != vnb.end()) ok = false;
     }
     if (!ok) continue;
     // Valence guards: v gains u's other neighbours; the opposite vertices lose u.
-    const size_t nopp = opp[1] == kNone ? 1 : 2;
     const size_t new_deg_v = vnb.size() - 1 + (m - 1 - nopp);
     if (new_deg_v > size_t(opt_.max_valence) || new_deg_v < 3) continue;
     for (size_t o = 0; o < nopp && ok; ++o)
@@ -626,7 +646,7 @@ bool Simplifier::guarded_targets(uint32_t u, Removal& x) const {
 }
 
 // Plane positions of everything carried by u's star, u itself last (target independent).
-void Simplifier::gather_carried(uint32_t u, Removal& x) const {
+__attribute__((noinline)) void Simplifier::gather_carried(uint32_t u, Removal& x) const {
   const Ring& r = x.r;
   const size_t m = r.n.size();
   auto plane_of = [&](uint32_t w) -> Vec2 {
@@ -687,8 +707,8 @@ size_t locate(const std::vector<std::array<Vec2, 3>>& uv, const Vec2& q, std::ar
 
 // The first passing target (best quality first) whose fan keeps every carried point near
 // its face's normal (the surface guard: each patch stays a height field) and folds no
-// input triangle. Leaves the carried points' new faces in probe_face_/probe_bary_.
-bool Simplifier::choose_target(uint32_t u, Removal& x) {
+// input triangle. Leaves the carried points' new faces in probe_[p].face/bary.
+__attribute__((noinline)) bool Simplifier::choose_target(uint32_t u, Removal& x) {
   (void)u;
   const Ring& r = x.r;
   const size_t m = r.n.size();
@@ -704,11 +724,11 @@ bool Simplifier::choose_target(uint32_t u, Removal& x) {
       fn[i] = fn[i] / norm(fn[i]);
     }
     bool ok = true;
-    ++probe;
+    probe += 2;
     for (const auto& [p, q] : x.carried) {
       const size_t i = locate(x.new_uv, q, &bary);
-      probe_face_[p] = uint32_t(i);
-      probe_bary_[p] = bary;
+      probe_[p].face = uint32_t(i);
+      probe_[p].bary = bary;
       if (free_normal_[p] && dot(fn[i], vnormal_[p]) < cos_dev) {
         ok = false;
         break;
@@ -716,6 +736,12 @@ bool Simplifier::choose_target(uint32_t u, Removal& x) {
     }
     if (ok && input_triangles_stay_unfolded(r, t, x.js, x.carried, probe)) {
       x.target = int(t);
+      // For the commit (probe_ is cold by then, other evaluations ran since).
+      x.placed.resize(x.carried.size());
+      for (size_t ci = 0; ci < x.carried.size(); ++ci) {
+        const Probe& pr = probe_[x.carried[ci].first];
+        x.placed[ci] = {pr.face, pr.bary};
+      }
       return true;
     }
   }
@@ -724,7 +750,7 @@ bool Simplifier::choose_target(uint32_t u, Removal& x) {
 
 // Apply the collapse u -> n[target] that evaluate() chose: new faces, the carried points
 // re-parameterized on them, incidences, feature lines, and what must be looked at again.
-void Simplifier::commit(const Removal& x) {
+__attribute__((noinline)) void Simplifier::commit(const Removal& x) {
   const Ring& r = x.r;
   const uint32_t u = x.u;
   const size_t m = r.n.size();
@@ -739,9 +765,8 @@ void Simplifier::commit(const Removal& x) {
   }
   for (size_t ci = 0; ci < x.carried.size(); ++ci) {
     const uint32_t p = x.carried[ci].first;
-    // Where choose_target located it in the chosen fan (no other evaluation writes p's).
-    size_t i = probe_face_[p];
-    std::array<double, 3> bary = probe_bary_[p];
+    size_t i = x.placed[ci].first;
+    std::array<double, 3> bary = x.placed[ci].second;
     const EdgePoint& ep = x.on_edge[ci];
     if (ep.a != kNone)
       for (size_t k = 0; k < new_faces.size(); ++k) {
@@ -767,12 +792,10 @@ void Simplifier::commit(const Removal& x) {
     std::vector<uint32_t>().swap(face_pts_[f]);
   }
 
-  // Incidence update.
+  // Incidence update: the lists hold alive faces, so the dead ones are u's old star.
   for (size_t j = 0; j < m; ++j) {
     auto& list = vf_[r.n[j]];
-    list.erase(std::remove_if(list.begin(), list.end(),
-                              [&](uint32_t f) { return std::find(r.f.begin(), r.f.end(), f) != r.f.end(); }),
-               list.end());
+    list.erase(std::remove_if(list.begin(), list.end(), [&](uint32_t f) { return !face_alive_[f]; }), list.end());
   }
   for (uint32_t f : new_faces)
     for (uint32_t w : faces_[f]) vf_[w].push_back(f);
@@ -902,11 +925,10 @@ bool Simplifier::claimed(uint32_t w) const {
 // The next batch from order[next...]: candidates still eligible, up to the first whose
 // closed 1-ring meets an earlier one's (or whose eligibility an earlier commit may change:
 // a settled vertex next to the batch). Sets batch_[0..n) with their probe ids.
-size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next) {
+__attribute__((noinline)) size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next) {
   if (batch_.size() < kMaxBatch) batch_.resize(kMaxBatch);
   if (next_probe_ > UINT32_MAX - kProbeStride * (kMaxBatch + 1)) {
-    std::fill(probe_stamp_.begin(), probe_stamp_.end(), 0);
-    std::fill(tri_stamp_.begin(), tri_stamp_.end(), 0);
+    for (Probe& q : probe_) q.stamp = 0;
     next_probe_ = 1;
   }
   if (++claim_id_ == 0) {
@@ -955,21 +977,17 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
       ++alive_count_;
     }
   detect_features();
-  tri_start_.assign(nv + 1, 0);
+  corner_start_.assign(nv + 1, 0);
   for (const Tri& t : in_.triangles)
-    for (uint32_t w : t) ++tri_start_[w + 1];
-  for (size_t i = 0; i < nv; ++i) tri_start_[i + 1] += tri_start_[i];
-  tri_list_.resize(nt * 3);
+    for (uint32_t w : t) ++corner_start_[w + 1];
+  for (size_t i = 0; i < nv; ++i) corner_start_[i + 1] += corner_start_[i];
+  corners_.resize(nt * 3);
   {
-    std::vector<uint32_t> fill(tri_start_.begin(), tri_start_.end() - 1);
-    for (uint32_t f = 0; f < nt; ++f)
-      for (uint32_t w : in_.triangles[f]) tri_list_[fill[w]++] = f;
+    std::vector<uint32_t> fill(corner_start_.begin(), corner_start_.end() - 1);
+    for (const Tri& t : in_.triangles)
+      for (uint32_t w : t) corners_[fill[w]++] = t;
   }
-  probe_stamp_.assign(nv, 0);
-  tri_stamp_.assign(nt, 0);
-  probe_pos_.assign(nv, Vec2{});
-  probe_face_.assign(nv, 0);
-  probe_bary_.assign(nv, {1, 0, 0});
+  probe_.assign(nv, Probe{});
 
   // Constrained input vertices (boundary or feature): fixed by the later smoothing.
   out.constrained.assign(nv, 0);
