@@ -36,22 +36,6 @@ class ThreadLimit {
   tbb::global_control limit_;
 };
 
-template <class Fn>
-void parallel_for(size_t n, int threads, Fn&& fn, size_t grain = 256) {
-  const int t = resolve_threads(threads);
-  grain = std::max<size_t>(grain, 1);
-  if (t <= 1 || n <= grain) {
-    if (n) fn(size_t(0), n);
-    return;
-  }
-  // An arena caps the concurrency at `t`; its threads come from TBB's one global pool.
-  tbb::task_arena arena(t);
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, grain),
-                      [&](const tbb::blocked_range<size_t>& r) { fn(r.begin(), r.end()); });
-  });
-}
-
 // A fixed team of workers for many short parallel loops in a row (a simplification round
 // runs thousands): one arena for all of them instead of one per call.
 class Workers {
@@ -59,7 +43,7 @@ class Workers {
   explicit Workers(int threads) : threads_(resolve_threads(threads)), arena_(threads_) {}
   int count() const { return threads_; }
 
-  // As nmsh::parallel_for, on this team.
+  // fn(begin, end) over [0, n) in grain-sized pieces on this team.
   template <class Fn>
   void parallel_for(size_t n, Fn&& fn, size_t grain = 256) {
     grain = std::max<size_t>(grain, 1);
@@ -77,6 +61,12 @@ class Workers {
   int threads_;
   tbb::task_arena arena_;
 };
+
+// One loop on a team of `threads` workers of its own.
+template <class Fn>
+void parallel_for(size_t n, int threads, Fn&& fn, size_t grain = 256) {
+  Workers(threads).parallel_for(n, fn, grain);
+}
 
 // f() and g() at once (both on the calling thread, in that order, when threads == 1).
 template <class F, class G>

@@ -1,5 +1,8 @@
 // MAPS simplification: see maps_simplify.h. Flat arrays; each removal touches only the
-// removed vertex's star, so a round is linear and O(log N) rounds reach the base mesh.
+// removed vertex's star, so a round is linear and O(log N) rounds reach the base mesh
+// (every round re-parameterizes the points carried by the removed stars: N log N in all).
+// Removals are evaluated in batches on every core and committed in priority order, with
+// the result of one removal after the other (see simplify_round).
 #include "codec/param/maps_simplify.h"
 
 #include <algorithm>
@@ -232,7 +235,7 @@ size_t Simplifier::degree(uint32_t x) const {
 }
 
 // Star area and integrated |dihedral| along the spokes (a mean-curvature measure).
-__attribute__((noinline)) double Simplifier::priority_parts(uint32_t u, double* area, double* curv) const {
+double Simplifier::priority_parts(uint32_t u, double* area, double* curv) const {
   Ring r;
   *area = *curv = 0;
   if (!ring_of(u, r)) return -1;
@@ -467,7 +470,7 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
 
 // The removal of u: every guard on the current mesh, then (if one target passes them all)
 // x.target is the ring index u collapses into. Writes only x and u's probe scratch.
-__attribute__((noinline)) void Simplifier::evaluate(uint32_t u, Removal& x) {
+void Simplifier::evaluate(uint32_t u, Removal& x) {
   x.u = u;
   x.target = -1;
   if (!gather_star(u, x) || !flatten_star(u, x) || !guarded_targets(u, x)) return;
@@ -477,7 +480,7 @@ __attribute__((noinline)) void Simplifier::evaluate(uint32_t u, Removal& x) {
 
 // u's star and its constraint lines (boundary or feature: none, or exactly two of one
 // kind, rotated so the first is n[0]); false when u must stay.
-__attribute__((noinline)) bool Simplifier::gather_star(uint32_t u, Removal& x) const {
+bool Simplifier::gather_star(uint32_t u, Removal& x) const {
   Ring& r = x.r;
   if (!ring_of(u, r)) return false;
   const size_t nf = r.f.size();
@@ -517,7 +520,7 @@ __attribute__((noinline)) bool Simplifier::gather_star(uint32_t u, Removal& x) c
 }
 
 // Conformal flattening: angles at u scaled to fill the disk (or each half disk).
-__attribute__((noinline)) bool Simplifier::flatten_star(uint32_t u, Removal& x) const {
+bool Simplifier::flatten_star(uint32_t u, Removal& x) const {
   const Ring& r = x.r;
   const size_t m = r.n.size(), nf = r.f.size();
   const int* cons = x.cons;
@@ -649,7 +652,7 @@ bool Simplifier::guarded_targets(uint32_t u, Removal& x) const {
 }
 
 // Plane positions of everything carried by u's star, u itself last (target independent).
-__attribute__((noinline)) void Simplifier::gather_carried(uint32_t u, Removal& x) const {
+void Simplifier::gather_carried(uint32_t u, Removal& x) const {
   const Ring& r = x.r;
   const size_t m = r.n.size();
   auto plane_of = [&](uint32_t w) -> Vec2 {
@@ -711,7 +714,7 @@ size_t locate(const std::vector<std::array<Vec2, 3>>& uv, const Vec2& q, std::ar
 // The first passing target (best quality first) whose fan keeps every carried point near
 // its face's normal (the surface guard: each patch stays a height field) and folds no
 // input triangle. Leaves the carried points' new faces in probe_[p].face/bary.
-__attribute__((noinline)) bool Simplifier::choose_target(uint32_t u, Removal& x) {
+bool Simplifier::choose_target(uint32_t u, Removal& x) {
   (void)u;
   const Ring& r = x.r;
   const size_t m = r.n.size();
@@ -753,7 +756,7 @@ __attribute__((noinline)) bool Simplifier::choose_target(uint32_t u, Removal& x)
 
 // Apply the collapse u -> n[target] that evaluate() chose: new faces, the carried points
 // re-parameterized on them, incidences, feature lines, and what must be looked at again.
-__attribute__((noinline)) void Simplifier::commit(const Removal& x) {
+void Simplifier::commit(const Removal& x) {
   const Ring& r = x.r;
   const uint32_t u = x.u;
   const size_t m = r.n.size();
@@ -929,7 +932,7 @@ bool Simplifier::claimed(uint32_t w) const {
 // The next batch from order[next...]: candidates still eligible, up to the first whose
 // closed 1-ring meets an earlier one's (or whose eligibility an earlier commit may change:
 // a settled vertex next to the batch). Sets batch_[0..n) with their probe ids.
-__attribute__((noinline)) size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next) {
+size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next) {
   if (batch_.size() < kMaxBatch) batch_.resize(kMaxBatch);
   if (next_probe_ > UINT32_MAX - kProbeStride * (kMaxBatch + 1)) {
     for (Probe& q : probe_) q.stamp = 0;
