@@ -44,6 +44,9 @@ void usage() {
       "                      nothing written, if no file is that small\n"
       "  --best-effort       a target out of reach writes the closest file with a warning\n"
       "                      (default off)\n"
+      "  --no-input-base     keep a simplified base mesh: by default, with automatic levels,\n"
+      "                      the input itself is also tried as the base mesh and kept when it\n"
+      "                      is the smaller file (small or faceted inputs at high quality)\n"
       "  --max-vertices N    at most N vertices at the finest level (default 0 = automatic:\n"
       "                      4 x the input's, at least 524288; fewer when the target needs fewer)\n"
       "  --method M          inm | vnm | vvm (default vnm)\n"
@@ -100,6 +103,7 @@ int main(int argc, char** argv) {
       if (!(n >= 0 && n <= 1e12 && n == std::floor(n))) fail("--max-vertices must be a whole number >= 0");
       opt.max_vertices = static_cast<uint64_t>(n);
     } else if (a == "--best-effort") best_effort = true;
+    else if (a == "--no-input-base") opt.try_input_base = false;
     else if (cli::remesh_flag(a, value, &opt.remesh, &opt.vnm_levels, &popt)) continue;
     else if (a == "--predictor") {
       const std::string p = value();
@@ -211,6 +215,7 @@ int main(int argc, char** argv) {
       if (rate.goal == RateGoal::Quality) rc.num("quality", opt.quality).num("aimed_psnr", rate.aimed_psnr);
       rc.add("reached", rate.reached ? "true" : "false").add("at_ceiling", rate.at_ceiling ? "true" : "false");
       rc.num("psnr", rate.psnr).integer("levels", rate.levels).num("step", rate.step);
+      rc.add("input_base", res.input_base ? "true" : "false");
       rc.num("ceiling_psnr", rate.ceiling_psnr).integer("ceiling_levels", rate.ceiling_levels);
       rc.integer("vertex_cap", rate.vertex_cap).integer("level_cap", rate.level_cap);
       rc.integer("trial_count", rate.trials.size()).add("trials", json_array(trials));

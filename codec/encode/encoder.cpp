@@ -64,6 +64,64 @@ DistanceOptions distance_options(size_t samples) {
   return d;
 }
 
+// The input as its own base mesh: the identity parameterization (nothing simplified, so
+// nothing folds) over the same validated mesh.
+bool input_as_base(const PreparedInput& in, PreparedInput* out, std::string* error) {
+  ParamOptions po;
+  po.target_base_vertices = int(in.input().positions.size());
+  po.smooth = false;
+  out->name = in.name;
+  out->mesh = in.input();
+  std::string perr;
+  out->param = build_maps_parameterization(out->mesh, po, perr);
+  if (!out->param) {
+    *error = perr;
+    return false;
+  }
+  out->bvh = std::make_unique<TriangleBVH>(out->param->input());
+  return true;
+}
+
+// Whether candidate b serves the controller's goal better than a.
+bool better_for_goal(const EncodeOptions& opt, const EncodeResult& a, const EncodeResult& b) {
+  if (a.rate.reached != b.rate.reached) return b.rate.reached;
+  if (a.rate.at_ceiling != b.rate.at_ceiling) return a.rate.at_ceiling;  // -q: the nominal PSNR delivered
+  if (opt.target_size > 0) return b.rate.psnr > a.rate.psnr;
+  if (!b.rate.reached) return b.rate.psnr > a.rate.psnr;  // neither reached: the closer one
+  return b.bytes.size() < a.bytes.size();
+}
+
+// The input-as-base candidate (EncodeOptions::try_input_base). One encode at the chosen
+// finest step first: it is at least as accurate there (its one level interpolates the
+// input), so if it is not smaller at that step the controller is not run on it.
+bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
+                    EncodeResult* out, std::string* error) {
+  if (in.param->base().positions.size() >= in.input().positions.size()) return true;  // already the input
+  // Coding the input directly costs its connectivity (about 2 bits per vertex) plus its
+  // positions (Draco at 54-60 dB on 1.6k-8.6k-vertex meshes: 9-13 bits per vertex): below
+  // kInputBaseMinBits per input vertex the pyramid wins without trying, which keeps the
+  // extra encode off large meshes, where the pyramid costs 1-3 bits per vertex.
+  constexpr double kInputBaseMinBits = 4;
+  if (8.0 * double(out->bytes.size()) < kInputBaseMinBits * double(in.input().positions.size())) return true;
+  PreparedInput alt;
+  if (!input_as_base(in, &alt, error)) return false;
+  EncodeOptions o = opt;
+  o.remesh.levels = 1;
+  o.probe_cache = nullptr;
+  EncodeResult first;
+  if (!encode_fixed(alt, o, 1, out->step, &first, error)) return false;
+  if (opt.target_size == 0 && first.bytes.size() >= out->bytes.size()) return true;
+  EncodeResult cand;
+  if (!run_rate_control(alt, o, reference, &cand, error)) return false;
+  if (opt.verbose)
+    std::fprintf(stderr, "nmenc: rate: input as base: %zu bytes, %.2f dB (pyramid: %zu bytes, %.2f dB)\n",
+                 cand.bytes.size(), cand.rate.psnr, out->bytes.size(), out->rate.psnr);
+  if (!better_for_goal(opt, *out, cand)) return true;
+  *out = std::move(cand);
+  out->input_base = true;
+  return true;
+}
+
 }  // namespace
 
 bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult* out, std::string* error) {
@@ -76,6 +134,8 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
     reference = std::make_unique<DistanceReference>(in.input(), distance_options(opt.distance_samples));
   if (controlled) {
     if (!run_rate_control(in, opt, *reference, out, error)) return false;
+    if (opt.try_input_base && opt.remesh.levels == 0 && !try_input_base(in, opt, *reference, out, error))
+      return false;
   } else {
     const int L = opt.remesh.levels > 0
                       ? opt.remesh.levels

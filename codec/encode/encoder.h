@@ -33,6 +33,11 @@ struct EncodeOptions {
   int format_version = 2;     // 1: for old decoders (forces the midpoint predictor)
   bool verbose = false;
   RateProbeCache* probe_cache = nullptr;  // optional: reuse ceiling probes across runs (not owned)
+  // Controlled encodes with an automatic level count also try the input itself as the base
+  // mesh (one level of zero offsets over it) and keep it when it is the smaller file for the
+  // goal: a small or faceted input resamples badly at high rates, and coded directly it
+  // costs about what a single-rate codec pays (encoder.cpp, input_as_base).
+  bool try_input_base = true;
 };
 
 struct EncodeLevelStats {
@@ -52,6 +57,7 @@ struct EncodeResult {
   double step = 0;         // finest-level quantization step (model units)
   double psnr = -1;        // finest level vs input, when measured
   RateReport rate;         // what the controller tried and chose (empty under fixed steps)
+  bool input_base = false; // the base mesh is the input itself (try_input_base won)
   double seconds = 0;
 };
 

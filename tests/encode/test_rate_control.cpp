@@ -69,10 +69,12 @@ TEST_CASE("-q: PSNR rises with q and lands within 1.5 dB of nominal or at the re
 }
 
 TEST_CASE("-q above the ceiling writes the same file: no bytes for nothing") {
+  // The pyramid's ceiling (the input as base mesh has none below the quantizer's: tested below).
   const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
   EncodeOptions a, b;
   a.quality = 90;
   b.quality = 100;
+  a.try_input_base = b.try_input_base = false;
   const EncodeResult ra = encode(in, a), rb = encode(in, b);
   REQUIRE(ra.rate.at_ceiling);
   CHECK(ra.bytes == rb.bytes);
@@ -98,6 +100,7 @@ TEST_CASE("--target-psnr: reached on generated and real meshes, or out of reach 
   const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
   EncodeOptions opt;
   opt.target_psnr = 95;
+  opt.try_input_base = false;  // the pyramid alone cannot reach 95 dB on spot
   const EncodeResult r = encode(in, opt);
   CHECK_FALSE(r.rate.reached);
   CHECK(r.rate.message.find("highest PSNR reached is") != std::string::npos);
@@ -154,4 +157,30 @@ TEST_CASE("finest_vertices follows the 1-to-4 refinement") {
   CHECK(finest_vertices(6, 12, 8, 0) == 6);
   CHECK(finest_vertices(6, 12, 8, 1) == 18);
   CHECK(finest_vertices(6, 12, 8, 2) == 66);
+}
+
+TEST_CASE("the input as base mesh: taken where it is the smaller file for the goal, never otherwise") {
+  // spot (2,930 vertices) at 95 dB: out of the pyramid's reach, reached with the input as base.
+  {
+    const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
+    EncodeOptions opt;
+    opt.target_psnr = 95;
+    const EncodeResult r = encode(in, opt);
+    CHECK(r.input_base);
+    CHECK(r.rate.reached);
+    CHECK(decoded_psnr(in, r) >= 95 - 0.3);
+    REQUIRE(!r.remesh.levels.empty());
+    CHECK(r.remesh.levels.front().positions.size() == in.input().positions.size());
+    CHECK(r.remesh.levels.front().triangles.size() == in.input().triangles.size());
+  }
+  // A smooth sphere of 10k vertices: the pyramid is far smaller; the option changes nothing.
+  {
+    const PreparedInput in = prepare("zone-sphere:5");
+    EncodeOptions with, without;
+    with.target_psnr = without.target_psnr = 70;
+    without.try_input_base = false;
+    const EncodeResult a = encode(in, with), b = encode(in, without);
+    CHECK_FALSE(a.input_base);
+    CHECK(a.bytes == b.bytes);
+  }
 }
