@@ -93,7 +93,8 @@ bool better_for_goal(const EncodeOptions& opt, const EncodeResult& a, const Enco
 
 // The input-as-base candidate (EncodeOptions::try_input_base). One encode at the chosen
 // finest step first: it is at least as accurate there (its one level interpolates the
-// input), so if it is not smaller at that step the controller is not run on it.
+// input), so if it is not smaller at that step the controller is not run on it, unless the
+// pyramid fell short of the goal.
 bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
                     EncodeResult* out, std::string* error) {
   if (in.param->base().positions.size() >= in.input().positions.size()) return true;  // already the input
@@ -101,8 +102,12 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   // positions (Draco at 54-60 dB on 1.6k-8.6k-vertex meshes: 9-13 bits per vertex): below
   // kInputBaseMinBits per input vertex the pyramid wins without trying, which keeps the
   // extra encode off large meshes, where the pyramid costs 1-3 bits per vertex.
+  // A pyramid short of its goal (out of reach, or -q at its ceiling) is no reference: the
+  // candidate may reach the goal, so it is always tried then.
+  const bool short_of_goal = !out->rate.reached || out->rate.at_ceiling;
   constexpr double kInputBaseMinBits = 4;
-  if (8.0 * double(out->bytes.size()) < kInputBaseMinBits * double(in.input().positions.size())) return true;
+  if (!short_of_goal && 8.0 * double(out->bytes.size()) < kInputBaseMinBits * double(in.input().positions.size()))
+    return true;
   PreparedInput alt;
   if (!input_as_base(in, &alt, error)) return false;
   EncodeOptions o = opt;
@@ -110,7 +115,7 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   o.probe_cache = nullptr;
   EncodeResult first;
   if (!encode_fixed(alt, o, 1, out->step, &first, error)) return false;
-  if (opt.target_size == 0 && first.bytes.size() >= out->bytes.size()) return true;
+  if (opt.target_size == 0 && !short_of_goal && first.bytes.size() >= out->bytes.size()) return true;
   EncodeResult cand;
   if (!run_rate_control(alt, o, reference, &cand, error)) return false;
   if (opt.verbose)
