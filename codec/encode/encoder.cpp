@@ -58,9 +58,12 @@ bool encode_fixed(const PreparedInput& in, const EncodeOptions& opt, int levels,
 
 namespace {
 
-DistanceOptions distance_options(size_t samples) {
+// The controller reads only the PSNR (RMS over area samples): the per-vertex maximum is
+// worth its queries only when the per-level figures (Hausdorff) are asked for.
+DistanceOptions distance_options(size_t samples, bool hausdorff) {
   DistanceOptions d;
   d.samples = samples;
+  d.vertex_max = hausdorff;
   return d;
 }
 
@@ -73,7 +76,7 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
   std::unique_ptr<DistanceReference> reference;
   const bool controlled = !opt.explicit_steps && (!opt.fixed_quality || opt.target_psnr > 0 || opt.target_size > 0);
   if (controlled || opt.level_errors)
-    reference = std::make_unique<DistanceReference>(in.input(), distance_options(opt.distance_samples));
+    reference = std::make_unique<DistanceReference>(in.input(), distance_options(opt.distance_samples, opt.level_errors));
   if (controlled) {
     if (!run_rate_control(in, opt, *reference, out, error)) return false;
   } else {

@@ -47,6 +47,7 @@ constexpr double kCoarsestNominal = 30; // no step coarser than a nominal 30 dB
 constexpr double kPriorA = 71;          // quantizer PSNR at a nominal 64 dB (igea 74, spot 68, fandisk 72)
 constexpr int kMaxTrials = 14;          // whole search, probes included
 constexpr int kMaxStepTrials = 5;       // per level count and goal
+constexpr double kGainSlack = 1.2;      // the next level's ceiling gain: about the last's / this
 
 using ResultPtr = std::shared_ptr<EncodeResult>;
 
@@ -76,6 +77,8 @@ class Controller {
   ResultPtr best_, fallback_;
   RateTrial best_t_, fallback_t_;
   double aim_ = 0;  // quality: the PSNR aimed at
+  int est_level_ = 0;        // a level count chosen without its probe (0: none) ...
+  double est_ceiling_ = -1;  // ... and its estimated ceiling
 
   double bound(int L) const {
     double b = -1;
@@ -83,6 +86,9 @@ class Controller {
     if (auto it = lower_.find(L); it != lower_.end()) b = std::max(b, it->second);
     return b;
   }
+  // L's ceiling for the step model: its bound, else the estimate of a level count not probed.
+  double model_ceiling(int L) const { return bound(L) >= 0 ? bound(L) : L == est_level_ ? est_ceiling_ : -1; }
+  bool finish(int L, double P);
   bool limits(std::string* error);
   int start_level() const;
   ResultPtr trial(int L, double step, bool probe, bool measure);
@@ -148,8 +154,11 @@ ResultPtr Controller::trial(int L, double step, bool probe, bool measure) {
   if (probe) {
     ceiling_[L] = t.psnr;
     // Level k of this pyramid is a k-level stream at a finer step than any trial would use.
+    // A level count already bounded (probed, or a prefix of an earlier probe): measuring
+    // it again would only repeat it (hundredths of a dB apart) at a quarter of this cost.
     prefix_psnr_.clear();
     for (int k = 1; k < L; ++k) {
+      if (bound(k) >= 0) continue;
       prefix_psnr_[k] = ref_.measure(r->remesh.levels[k]).psnr;
       lower_[k] = std::max(bound(k), prefix_psnr_[k]);
     }
@@ -227,7 +236,7 @@ int Controller::best_ceiling_level() const {
 
 // Trials at L until one lands in [lo, hi] (aiming at `aim`) or the budget is spent.
 void Controller::search_psnr(int L, double aim, double lo, double hi) {
-  const double mse_c = bound(L) >= 0 ? mse_of(bound(L)) : 0;
+  const double mse_c = model_ceiling(L) >= 0 ? mse_of(model_ceiling(L)) : 0;
   const double s_min = step_of_nominal(kProbeNominal, diag_), s_max = step_of_nominal(kCoarsestNominal, diag_);
   double A = kPriorA;
   std::vector<std::pair<double, double>> pts;  // (log10 step, PSNR)
@@ -360,45 +369,85 @@ bool Controller::psnr_goal(std::string* error) {
   while (choose_levels(P) < 0 && top < max_levels_) {
     const double gain = bound(top) - (top > min_levels_ ? bound(top - 1) : -1e9);
     if (gain < 0.5) break;  // one more level did not help: the remesh is the limit
-    if (!probe(top + 1)) break;
+    // The next level gains about as much as the last one or less (cow: +7.1, +5.6, +4.6
+    // dB; bones: +7.0, +8.0, +7.9, +7.2; with kGainSlack).
+    const int next = top + 1;
+    // The most levels under the cap need no probe when the estimate clears the target by
+    // the margin: the choice is that level count whether its ceiling clears or not (it is
+    // the highest), and its ceiling only feeds the step model (the trials measure).
+    // Saves the largest remesh of the search (bones, sphereWithHole: 1 of 3 at 5-6 levels).
+    const double est = bound(top) + gain / kGainSlack;
+    const bool cached = opt_.probe_cache && opt_.probe_cache->probes.count(next);
+    if (next == max_levels_ && top > min_levels_ && !cached && est >= P + kLevelMargin) {
+      est_level_ = next;
+      est_ceiling_ = est;
+      if (opt_.verbose)
+        std::fprintf(stderr, "nmenc: rate: %d levels not probed: ceiling estimated %.2f dB\n", next, est);
+      break;
+    }
+    if (!probe(next)) break;
     ++top;
   }
-  int L = choose_levels(P);
-  if (L < 0) {
-    // Out of reach with margin: the level count with the highest ceiling, probed itself if
-    // only a longer probe's level bounds it.
-    L = best_ceiling_level();
-    if (!ceiling_.count(L) && probe(L)) L = best_ceiling_level();
+  const auto choose = [&] {
+    int L = choose_levels(P);
+    if (L < 0) {
+      // Out of reach with margin: the level count with the highest ceiling, probed itself if
+      // only a longer probe's level bounds it.
+      L = best_ceiling_level();
+      if (!ceiling_.count(L) && probe(L)) L = best_ceiling_level();
+    }
+    return L;
+  };
+  const int skipped = est_level_;
+  if (!finish(skipped ? skipped : choose(), P) && skipped) {
+    // The estimate was wrong (no trial landed, or the remesh failed): probe, decide as usual.
+    if (opt_.verbose) std::fprintf(stderr, "nmenc: rate: %d levels: no trial landed, probing\n", skipped);
+    est_level_ = 0;
+    probe(skipped);
+    finish(choose(), P);
   }
-  const double C = bound(L);
-  rep_.ceiling_psnr = fallback_t_.psnr;
-  rep_.ceiling_levels = fallback_t_.levels;
-  rep_.ceiling_step = fallback_t_.step;
+  return true;
+}
+
+// The search at L for the PSNR goals; true if a trial landed (within the tolerance, or at
+// or above the target PSNR).
+bool Controller::finish(int L, double P) {
+  const double C = model_ceiling(L);
+  bool landed = false;
   if (rep_.goal == RateGoal::Quality) {
     aim_ = P;
+    rep_.at_ceiling = false;
     if (P > C - kCeilingBackoff) {
       aim_ = C - kCeilingBackoff;
       rep_.at_ceiling = true;
     }
     rep_.aimed_psnr = aim_;
     search_psnr(L, aim_, aim_ - kQualityTolerance, aim_ + kQualityTolerance);
+    landed = best_ && std::fabs(best_t_.psnr - aim_) <= kQualityTolerance;
     if (!best_) {  // no trial besides probes (budget spent): the closest probe
       best_ = fallback_;
       best_t_ = fallback_t_;
     }
   } else {
     rep_.aimed_psnr = P;
-    // Even when a probe already reaches P, a coarser step (at the chosen level count) is smaller.
-    if (fallback_t_.psnr >= P) search_psnr(L, P + 0.35 * kPsnrOvershoot, P, P + kPsnrOvershoot);
-    if (!best_) {
-      char b[256];
-      std::snprintf(b, sizeof b, "cannot reach %.2f dB: the highest PSNR reached is %.2f dB (%d level%s, step %.3g)", P,
-                    rep_.ceiling_psnr, rep_.ceiling_levels, rep_.ceiling_levels == 1 ? "" : "s", rep_.ceiling_step);
-      rep_.message = b;
-      rep_.reached = false;
-    }
+    // Even when a probe already reaches P, a coarser step (at the chosen level count) is
+    // smaller; without L's probe (estimated) the trials find out.
+    if (fallback_t_.psnr >= P || L == est_level_) search_psnr(L, P + 0.35 * kPsnrOvershoot, P, P + kPsnrOvershoot);
+    landed = best_ != nullptr;
   }
-  return true;
+  rep_.ceiling_psnr = fallback_t_.psnr;
+  rep_.ceiling_levels = fallback_t_.levels;
+  rep_.ceiling_step = fallback_t_.step;
+  rep_.reached = true;
+  rep_.message.clear();
+  if (rep_.goal == RateGoal::Psnr && !best_) {
+    char b[256];
+    std::snprintf(b, sizeof b, "cannot reach %.2f dB: the highest PSNR reached is %.2f dB (%d level%s, step %.3g)", P,
+                  rep_.ceiling_psnr, rep_.ceiling_levels, rep_.ceiling_levels == 1 ? "" : "s", rep_.ceiling_step);
+    rep_.message = b;
+    rep_.reached = false;
+  }
+  return landed;
 }
 
 bool Controller::size_goal(std::string* error) {

@@ -5,9 +5,13 @@
 //      controller first encodes at a very fine step ("probe") at the level count whose finest
 //      level is about the input's vertex count (at most kProbeStartVertices), and measures
 //      every level of that pyramid: level k of an L-level probe is a k-level stream at a
-//      still finer step, so one probe bounds the ceiling of every k <= L from below. It
-//      probes one level more while the target needs more and the ceiling still rises (it
-//      stops when a level gains nothing: the remesh is the limit, e.g. a broken one).
+//      still finer step, so one probe bounds the ceiling of every k <= L from below (only
+//      the k not probed themselves are measured). It probes more levels while the target
+//      needs more and the ceiling still rises (it stops when a level gains nothing: the
+//      remesh is the limit, e.g. a broken one). The most levels under the vertex cap are
+//      not probed when the last gain says their ceiling clears the target by the margin:
+//      that level count is the choice either way, the estimate feeds the step model, and
+//      if no trial lands the probe is taken after all.
 //   2. Level count: the fewest levels whose ceiling clears the target by kLevelMargin dB
 //      (below that the step has to be very fine and the file is larger than with one more
 //      level), within the vertex cap; none: the level count with the highest ceiling.
@@ -17,7 +21,8 @@
 // The encoder is closed loop: the pierce points of level l+1 depend on the quantized level
 // l, so the step changes the remesh and every trial is a remesh. What trials share is the
 // parameterization, the BVH over the input and the distance reference (its samples and
-// BVH), all built once.
+// BVH), all built once. Trials measure RMS only (DistanceOptions::vertex_max off, unless
+// per-level figures are asked for): the PSNR is the same number at about half the queries.
 //
 // Goals. Quality q: nominal PSNR 40 + 0.6 q dB, delivered within kQualityTolerance, or
 // the ceiling setting when the mesh cannot reach it (the same file for every q above the

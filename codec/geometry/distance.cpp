@@ -112,10 +112,12 @@ struct Side {
   }
 };
 
-DirectedDistance directed(const Side& from, const Side& to, double diag, double floor, double tiny2, int threads) {
+DirectedDistance directed(const Side& from, const Side& to, double diag, double floor, double tiny2, int threads,
+                          bool vertex_max) {
   const auto t0 = Clock::now();
   const Sums area = measure(from.samples, *to.bvh, floor, tiny2, threads);
-  const Sums verts = measure(from.vertices, *to.bvh, floor, tiny2, threads);
+  // Without vertex_max the vertices are still needed when there is no area to sample.
+  const Sums verts = vertex_max || area.n == 0 ? measure(from.vertices, *to.bvh, floor, tiny2, threads) : Sums{};
   const Sums& avg = area.n > 0 ? area : verts;  // zero-area surface: its vertices are all there is
   DirectedDistance d;
   d.samples = area.n;
@@ -133,13 +135,13 @@ DirectedDistance directed(const Side& from, const Side& to, double diag, double 
 
 uint64_t seed_of_b(uint64_t seed) { return seed ^ 0x5bd1e9955bd1e995ULL; }  // B's samples independent of A's
 
-DistanceReport compare(const Side& side_a, const Side& side_b, int threads, Clock::time_point t0) {
+DistanceReport compare(const Side& side_a, const Side& side_b, int threads, bool vertex_max, Clock::time_point t0) {
   DistanceReport r;
   r.diag = bounding_box(side_a.vertices).diagonal();
   const double floor = 16 * DBL_EPSILON * std::max(side_a.max_coordinate, side_b.max_coordinate);
   const double tiny2 = floor * floor;
-  r.a_to_b = directed(side_a, side_b, r.diag, floor, tiny2, threads);
-  r.b_to_a = directed(side_b, side_a, r.diag, floor, tiny2, threads);
+  r.a_to_b = directed(side_a, side_b, r.diag, floor, tiny2, threads, vertex_max);
+  r.b_to_a = directed(side_b, side_a, r.diag, floor, tiny2, threads, vertex_max);
   r.hausdorff_abs = std::max(r.a_to_b.max_abs, r.b_to_a.max_abs);
   r.mean_abs = std::max(r.a_to_b.mean_abs, r.b_to_a.mean_abs);
   r.rms_abs = std::max(r.a_to_b.rms_abs, r.b_to_a.rms_abs);
@@ -171,7 +173,7 @@ DistanceReport DistanceReference::measure(const Mesh& b) const {
   const auto t0 = Clock::now();
   const int threads = resolve_threads(impl_->options.threads);
   const Side side_b(b, impl_->options.samples, seed_of_b(impl_->options.seed), threads);
-  return compare(impl_->side, side_b, threads, t0);
+  return compare(impl_->side, side_b, threads, impl_->options.vertex_max, t0);
 }
 
 DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options) {
@@ -179,7 +181,7 @@ DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions
   const int threads = resolve_threads(options.threads);
   const Side side_a(a, options.samples, options.seed, threads);
   const Side side_b(b, options.samples, seed_of_b(options.seed), threads);
-  return compare(side_a, side_b, threads, t0);
+  return compare(side_a, side_b, threads, options.vertex_max, t0);
 }
 
 }  // namespace nmsh

@@ -28,6 +28,10 @@ struct DistanceOptions {
   size_t samples = 1000000;  // area samples per surface (expected count)
   uint64_t seed = 1;
   int threads = 0;  // 0: every core (common/parallel.h)
+  // Test every vertex too (for the maximum only). Off: the maximum is over area samples
+  // only (a lower bound); mean, RMS and PSNR are unchanged, and B's vertices are not
+  // queried (the rate controller's trials: half the queries at 5 levels over a small input).
+  bool vertex_max = true;
 };
 
 struct DirectedDistance {
@@ -36,7 +40,7 @@ struct DirectedDistance {
   // The same in mesh units.
   double max_abs = 0, mean_abs = 0, rms_abs = 0;
   size_t samples = 0;   // area samples (mean, RMS and max)
-  size_t vertices = 0;  // vertices tested (max only)
+  size_t vertices = 0;  // vertices tested (max only; 0 without vertex_max)
   double seconds = 0;   // time of the queries in this direction
 };
 

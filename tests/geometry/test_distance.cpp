@@ -246,6 +246,32 @@ TEST_CASE("a prepared reference measures exactly like mesh_distance, for several
   }
 }
 
+TEST_CASE("without vertex_max: the same RMS, mean and PSNR, no vertex queries, the maximum a lower bound") {
+  const Mesh a = icosphere(4, 1.0), b = transformed(icosphere(2, 1.0), 1.01, {0.01, 0, 0});
+  DistanceOptions full, rms_only;
+  full.samples = rms_only.samples = 50000;
+  rms_only.vertex_max = false;
+  const DistanceReference ref(a, rms_only);
+  for (const DistanceReport& x : {mesh_distance(a, b, rms_only), ref.measure(b)}) {
+    const DistanceReport y = mesh_distance(a, b, full);
+    CHECK(x.psnr == y.psnr);
+    CHECK(x.rms == y.rms);
+    CHECK(x.mean == y.mean);
+    CHECK(x.a_to_b.samples == y.a_to_b.samples);
+    CHECK(x.a_to_b.vertices == 0);
+    CHECK(x.b_to_a.vertices == 0);
+    CHECK(y.b_to_a.vertices == b.positions.size());
+    CHECK(x.hausdorff <= y.hausdorff);
+    CHECK(x.hausdorff > 0);
+  }
+  // A zero-area surface has only its vertices: they are still measured.
+  Mesh flat = a;
+  for (Vec3& p : flat.positions) p = {p.x, 0, 0};
+  const DistanceReport z = mesh_distance(a, flat, rms_only);
+  CHECK(z.b_to_a.vertices > 0);
+  CHECK(std::isfinite(z.rms));
+}
+
 TEST_CASE("degenerate triangles, zero-area and empty meshes give no NaN") {
   const Mesh a = grid_cube(4);
   Mesh b = a;
