@@ -155,3 +155,17 @@ TEST_CASE("finest_vertices follows the 1-to-4 refinement") {
   CHECK(finest_vertices(6, 12, 8, 1) == 18);
   CHECK(finest_vertices(6, 12, 8, 2) == 66);
 }
+
+TEST_CASE("-q: the most levels under the cap are chosen without their probe when the last gain clears the target") {
+  // cow (2.9k vertices): probes at 2, 3, 4 levels; 5 is the cap and 4 -> 5 is estimated.
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/cow.off");
+  EncodeOptions opt;
+  opt.quality = 60;
+  const EncodeResult r = encode(in, opt);
+  CAPTURE(r.rate.levels);
+  CHECK(r.rate.levels == r.rate.level_cap);
+  for (const RateTrial& t : r.rate.trials) CHECK(!(t.probe && t.levels == r.rate.levels));
+  CHECK(!r.rate.at_ceiling);
+  CHECK(std::fabs(r.rate.psnr - nominal_psnr(60)) <= kQualityTolerance);
+  CHECK(std::fabs(decoded_psnr(in, r) - r.rate.psnr) < 0.5);
+}
