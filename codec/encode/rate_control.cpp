@@ -375,7 +375,8 @@ bool Controller::psnr_goal(std::string* error) {
     // The most levels under the cap need no probe when the estimate clears the target by
     // the margin: the choice is that level count whether its ceiling clears or not (it is
     // the highest), and its ceiling only feeds the step model (the trials measure).
-    // Saves the largest remesh of the search (bones, sphereWithHole: 1 of 3 at 5-6 levels).
+    // Saves the largest remesh of the search: 7 of the 28 runs in docs/benchmarks (cow, bones,
+    // elephant-with-holes, armadillo, bunny70k at -q 60; fandisk, rotor_small at 70 dB).
     const double est = bound(top) + gain / kGainSlack;
     const bool cached = opt_.probe_cache && opt_.probe_cache->probes.count(next);
     if (next == max_levels_ && top > min_levels_ && !cached && est >= P + kLevelMargin) {
