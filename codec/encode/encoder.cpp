@@ -1,11 +1,13 @@
 #include "codec/encode/encoder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include "codec/geometry/distance.h"
+#include "codec/mesh/topology.h"
 
 namespace nmsh {
 
@@ -111,6 +113,17 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   constexpr double kInputBaseMinBits = 4;
   if (!short_of_goal && 8.0 * double(out->bytes.size()) < kInputBaseMinBits * double(in.input().positions.size()))
     return true;
+  // Its one level has V + E vertices; it must fit the vertex cap the controller worked under.
+  {
+    const Mesh& R = in.input();
+    std::vector<uint64_t> edges;
+    edges.reserve(3 * R.triangles.size());
+    for (const Tri& t : R.triangles)
+      for (int k = 0; k < 3; ++k) edges.push_back(undirected_edge_key(t[k], t[(k + 1) % 3]));
+    std::sort(edges.begin(), edges.end());
+    const uint64_t E = uint64_t(std::unique(edges.begin(), edges.end()) - edges.begin());
+    if (finest_vertices(R.positions.size(), E, R.triangles.size(), 1) > out->rate.vertex_cap) return true;
+  }
   PreparedInput alt;
   if (!input_as_base(in, &alt, error)) return false;
   EncodeOptions o = opt;

@@ -12,16 +12,20 @@ stat_of() {  # stat_of FILE.json EXPR: a value from nmenc's --stats JSON
   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print($2)" "$1"
 }
 
-# Out of reach: spot's remesh stays below 80 dB at any level count under the vertex cap.
-check_error "--target-psnr 95 out of reach" "highest PSNR reached is" "$mesh" -o "$tmp/x.nmsh" --target-psnr 95
+# Out of reach: spot's remesh stays below 80 dB at any level count under the vertex cap
+# (with a simplified base: the input as base mesh reaches 95 dB, checked after these).
+check_error "--target-psnr 95 out of reach" "highest PSNR reached is" "$mesh" -o "$tmp/x.nmsh" --target-psnr 95 --no-input-base
 [ ! -e "$tmp/x.nmsh" ] || fail "--target-psnr out of reach wrote a file"
 grep -qE "cannot reach 95.00 dB: the highest PSNR reached is [0-9.]+ dB \([0-9]+ levels?, step" "$tmp/check_err" ||
   fail "message names neither the PSNR reached nor the setting: $(cat "$tmp/check_err")"
-"$tool" "$mesh" -o "$tmp/b.nmsh" --target-psnr 95 --best-effort --stats "$tmp/b.json" 2>"$tmp/b.err" ||
+"$tool" "$mesh" -o "$tmp/b.nmsh" --target-psnr 95 --no-input-base --best-effort --stats "$tmp/b.json" 2>"$tmp/b.err" ||
   fail "--best-effort exits non-zero"
 [ -s "$tmp/b.nmsh" ] || fail "--best-effort wrote nothing"
 grep -q "^nmenc: warning: cannot reach 95.00 dB" "$tmp/b.err" || fail "--best-effort gave no warning: $(cat "$tmp/b.err")"
 [ "$(stat_of "$tmp/b.json" 'd["rate_control"]["reached"]')" = False ] || fail "--stats does not say the target was missed"
+"$tool" "$mesh" -o "$tmp/i.nmsh" --quiet --target-psnr 95 --stats "$tmp/i.json" || fail "--target-psnr 95 with the input as base failed"
+python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['rate_control']; assert r['reached'] and r['input_base'] is True, r" "$tmp/i.json" ||
+  fail "--target-psnr 95: not reached with the input as base"
 
 # Reachable target: reached, and said so in the stats.
 "$tool" "$mesh" -o "$tmp/p.nmsh" --quiet --target-psnr 62 --stats "$tmp/p.json" || fail "--target-psnr 62 failed"
