@@ -1,6 +1,5 @@
 #include "codec/encode/encoder.h"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -70,7 +69,7 @@ DistanceOptions distance_options(size_t samples, bool hausdorff) {
 }
 
 // The input as its own base mesh: the identity parameterization (nothing simplified, so
-// nothing folds) over the same validated mesh.
+// nothing folds) over the same validated mesh, sharing its BVH.
 bool input_as_base(const PreparedInput& in, PreparedInput* out, std::string* error) {
   ParamOptions po;
   po.target_base_vertices = int(in.input().positions.size());
@@ -83,7 +82,7 @@ bool input_as_base(const PreparedInput& in, PreparedInput* out, std::string* err
     *error = perr;
     return false;
   }
-  out->bvh = std::make_unique<TriangleBVH>(out->param->input());
+  out->bvh = in.bvh;  // the same triangles in the same order
   return true;
 }
 
@@ -116,13 +115,9 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   // Its one level has V + E vertices; it must fit the vertex cap the controller worked under.
   {
     const Mesh& R = in.input();
-    std::vector<uint64_t> edges;
-    edges.reserve(3 * R.triangles.size());
-    for (const Tri& t : R.triangles)
-      for (int k = 0; k < 3; ++k) edges.push_back(undirected_edge_key(t[k], t[(k + 1) % 3]));
-    std::sort(edges.begin(), edges.end());
-    const uint64_t E = uint64_t(std::unique(edges.begin(), edges.end()) - edges.begin());
-    if (finest_vertices(R.positions.size(), E, R.triangles.size(), 1) > out->rate.vertex_cap) return true;
+    EdgeTable edges;
+    build_edge_table(R, edges);
+    if (finest_vertices(R.positions.size(), edges.num_edges(), R.triangles.size(), 1) > out->rate.vertex_cap) return true;
   }
   PreparedInput alt;
   if (!input_as_base(in, &alt, error)) return false;

@@ -16,7 +16,7 @@ struct PreparedInput {
   Mesh mesh;                                     // validated (and safely repaired) input
   ValidationReport report;                       // topology figures and repairs
   std::unique_ptr<Parameterization> param;       // over `mesh` (or its own generated input)
-  std::unique_ptr<TriangleBVH> bvh;              // over param->input()
+  std::shared_ptr<const TriangleBVH> bvh;        // over param->input() (shared by inputs over the same mesh)
   double read_seconds = 0, param_seconds = 0;
   const Mesh& input() const { return param->input(); }
 };

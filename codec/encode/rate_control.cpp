@@ -10,6 +10,7 @@
 
 #include "codec/encode/encoder.h"
 #include "codec/geometry/distance.h"
+#include "codec/mesh/topology.h"
 
 namespace nmsh {
 
@@ -104,10 +105,9 @@ class Controller {
 
 bool Controller::limits(std::string* error) {
   const Mesh& base = in_.param->base();
-  std::set<std::pair<uint32_t, uint32_t>> edges;
-  for (const Tri& t : base.triangles)
-    for (int k = 0; k < 3; ++k) edges.insert(std::minmax(t[k], t[(k + 1) % 3]));
-  const uint64_t V = base.positions.size(), E = edges.size(), F = base.triangles.size();
+  EdgeTable edges;
+  build_edge_table(base, edges);
+  const uint64_t V = base.positions.size(), E = edges.num_edges(), F = base.triangles.size();
   for (int l = 0; l < 12; ++l) finest_.push_back(finest_vertices(V, E, F, l));
   const uint64_t in_v = in_.mesh.positions.size();
   rep_.vertex_cap = opt_.max_vertices > 0 ? opt_.max_vertices : std::max<uint64_t>(4 * in_v, kMinVertexCap);
