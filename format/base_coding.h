@@ -1,13 +1,17 @@
-// Base chunk of format version 2 (spec/nmsh-format.md section 6.2): the base
-// connectivity as a traversal over triangle edges, each new triangle given by its apex
-// (a new vertex, the front neighbour of one of the gate's ends, or an explicit index),
-// then the positions with the parallelogram rule. Written once over the coder, like
-// coefficient_coding.h; the coder tells encoder from decoder by C::kEncoding.
+// Base chunk of format versions 2 and 3 (spec/nmsh-format.md sections 6.2, 6.3): the
+// base connectivity as a traversal over triangle edges, each new triangle given by its
+// apex (a new vertex, the front neighbour of one of the gate's ends, a vertex further
+// along the front (version 3), or an explicit index), then the positions with
+// parallelogram rules. Written once over the coder, like coefficient_coding.h; the
+// coder tells encoder from decoder by C::kEncoding.
 //
 // The traversal fixes the triangle order, corner rotation and vertex numbering. A base
 // in any order is first put into that order with base_traversal_order(); coding such a
 // base reproduces it exactly, which the writer checks.
 #pragma once
+#include <array>
+#include <cmath>
+#include <memory>
 #include <unordered_map>
 
 #include "format/coefficient_coding.h"
@@ -26,19 +30,50 @@ struct VertexBirth {
 
 namespace detail {
 inline uint64_t edge_key(uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; }
+inline int64_t floor_div(int64_t a, int64_t b) {  // b > 0
+  const int64_t q = a / b;
+  return (a % b != 0 && a < 0) ? q - 1 : q;
+}
 }  // namespace detail
+
+// Version 3: the farthest an explicit apex may lie along the front (section 6.3).
+inline constexpr int kMaxFrontWalk = 64;
+
+// How base positions are predicted (version 3's Base_Predictor byte; version 2 is
+// {2, kBirthGate}). A parallelogram across edge (a, b) of a decoded triangle with apex
+// x, damped by `damping` quarters: (a + b) / 2 + damping / 4 * ((a + b) / 2 - x);
+// 4 is the full parallelogram a + b - x, 0 the midpoint.
+struct BasePredictor {
+  enum Mode : uint8_t {
+    kBirthGate = 0,  // the gate the vertex was born across
+    kMean = 1,       // the mean of every parallelogram of decoded vertices
+    kChosen = 2,     // one of those or their mean, chosen per vertex (coded)
+  };
+  uint8_t damping = 2;  // quarters, 0..4
+  uint8_t mode = kBirthGate;
+  bool operator==(const BasePredictor&) const = default;
+};
+inline uint8_t predictor_byte(BasePredictor p) { return uint8_t(p.damping | p.mode << 3); }
+inline bool parse_predictor_byte(uint8_t b, BasePredictor* p) {
+  p->damping = b & 7;
+  p->mode = b >> 3;
+  return p->damping <= 4 && p->mode <= BasePredictor::kChosen;
+}
 
 // Connectivity. Encoder: `tris` holds the input (any order) on entry; decoder: F is
 // `decoded_triangles`, and every array grows as triangles decode. Both sides: `tris`
 // holds the triangles in traversal order and numbering on exit, `new_to_old` the input
 // vertex of each traversal vertex (encoder; decoder: identity), `births` how each
 // vertex was introduced. False on invalid data (decoder) or input the traversal cannot
-// describe (non-manifold, unused vertices).
+// describe (non-manifold, unused vertices). Version 2 takes gates first in, first out;
+// version 3 last in, first out (the traversal spirals, and its front neighbours predict
+// more apexes: 0.6-0.9 bits per vertex less) and finds explicit apexes along the front.
 template <class C>
 bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& tris,
-                            std::vector<uint32_t>* new_to_old, std::vector<VertexBirth>* births,
+                            std::vector<uint32_t>* new_to_old, std::vector<VertexBirth>* births, int version,
                             size_t decoded_triangles = 0) {
   constexpr bool enc = C::kEncoding;
+  const bool lifo = version >= 3;
   const size_t F = enc ? tris.size() : decoded_triangles;
   c.stream(Stream::BaseConnectivity);
   // Encoder only: the input, its directed edges, and which input triangles are coded.
@@ -123,12 +158,21 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
     const int n = std::bit_width(seen - 1);
     return c.direct(id, n);
   };
+  // Version 3: the vertex `steps` steps along the front from u, backwards (through the
+  // last open gate into each vertex) or forwards (out of it); kNoVertex if the front ends.
+  auto front_walk = [&](uint32_t u, bool forward, int steps) {
+    for (int s = 0; s < steps && u != kNoVertex; ++s) {
+      const uint32_t gu = last_open(forward ? out_gates[u] : in_gates[u]);
+      u = gu == kNoVertex ? kNoVertex : forward ? gates[gu].to : gates[gu].from;
+    }
+    return u;
+  };
 
   size_t head = 0;
   int prev = 0;  // previous apex symbol class: 0 new, 1 via a, 2 other
   while (out.size() < F) {
     if (!c.ok()) return false;
-    if (head == queue.size()) {
+    if (lifo ? queue.empty() : head == queue.size()) {
       // Seed: the first input triangle not yet coded, corners as stored.
       Tri t{0, 0, 0};
       if constexpr (enc) {
@@ -153,7 +197,13 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       if (!add_triangle(t)) return false;
       continue;
     }
-    const uint32_t g = queue[head++];
+    uint32_t g;
+    if (lifo) {
+      g = queue.back();
+      queue.pop_back();
+    } else {
+      g = queue[head++];
+    }
     if (!gates[g].open) continue;
     const uint32_t a = gates[g].from, b = gates[g].to;
     uint32_t across_t = 0;
@@ -200,8 +250,30 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       symbol = 2;
     } else {
       if (seen == 0) return false;
-      y = explicit_index(enc ? y : 0);
-      if (y >= seen) return false;
+      // Version 3: the apex is mostly a few steps along the front from a (backwards) or
+      // b (forwards); the encoder codes the shorter walk, at least 2 steps (1 is ca, cb).
+      int walk = 0;
+      bool forward = false;
+      if constexpr (enc) {
+        if (lifo)
+          for (int s = 2; s <= kMaxFrontWalk && !walk; ++s)
+            for (const bool fw : {false, true})
+              if (!walk && front_walk(fw ? b : a, fw, s) == y) {
+                walk = s;
+                forward = fw;
+              }
+      }
+      if (lifo && c.bit(M.apex_walk[prev], walk != 0)) {
+        forward = c.bit(M.walk_forward, forward);
+        bool bad = false;
+        const int64_t s = 2 + code_int(c, M.kinds[kBaseIndex], forward, 0, 0, walk - 2, kMaxOrderBase, &bad);
+        if (bad || s < 2 || s > kMaxFrontWalk) return false;
+        y = front_walk(forward ? b : a, forward, int(s));
+        if (y == kNoVertex) return false;
+      } else {
+        y = explicit_index(enc ? y : 0);
+        if (y >= seen) return false;
+      }
       symbol = 3;
     }
     c.symbol(symbol);
@@ -213,11 +285,60 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
   return c.ok();
 }
 
-// Positions in traversal order: residuals against (3(a + b) - 2x) >> 2 across a gate, else the
-// seed rule (midpoint of the two earlier seed corners, the one, or the previous vertex).
+// The parallelograms that predict vertex v from decoded vertices (all < v): for each
+// triangle (v, a, b) of `tris` in order whose edge b -> a is in a triangle with apex x,
+// a, b, x < v. Built once for the positions; `opposite` maps a directed edge to its apex.
+struct Parallelograms {
+  std::vector<uint32_t> first;             // per vertex: its triangles in `corner`
+  std::vector<uint32_t> corner;            // 3 t + k of each vertex's corners, by triangle
+  std::unordered_map<uint64_t, uint32_t> opposite;
+
+  explicit Parallelograms(const std::vector<Tri>& tris, size_t V) : first(V + 1, 0), corner(3 * tris.size()) {
+    for (const Tri& t : tris)
+      for (uint32_t v : t) ++first[v + 1];
+    for (size_t v = 0; v < V; ++v) first[v + 1] += first[v];
+    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+    opposite.reserve(3 * tris.size());
+    for (uint32_t t = 0; t < tris.size(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        corner[fill[tris[t][k]]++] = 3 * t + k;
+        opposite.emplace(detail::edge_key(tris[t][k], tris[t][(k + 1) % 3]), tris[t][(k + 2) % 3]);
+      }
+  }
+  // Calls f(a, b, x) for each parallelogram of v, in triangle order.
+  template <class F>
+  void each(const std::vector<Tri>& tris, uint32_t v, F&& f) const {
+    for (uint32_t i = first[v]; i < first[v + 1]; ++i) {
+      const Tri& t = tris[corner[i] / 3];
+      const int k = int(corner[i] % 3);
+      const uint32_t a = t[(k + 1) % 3], b = t[(k + 2) % 3];
+      if (a >= v || b >= v) continue;
+      const auto it = opposite.find(detail::edge_key(b, a));
+      if (it != opposite.end() && it->second < v) f(a, b, it->second);
+    }
+  }
+};
+
+// 8 x the damped parallelogram across (a, b) with apex x, per component.
+inline void parallelogram8(const std::vector<IVec3>& g, uint32_t a, uint32_t b, uint32_t x, int damping,
+                           int64_t out[3]) {
+  for (int d = 0; d < 3; ++d)
+    out[d] = (4 + damping) * (int64_t(g[a][d]) + int64_t(g[b][d])) - 2 * damping * int64_t(g[x][d]);
+}
+
+// Encoder: a stand-in for a residual's cost, to choose among candidate predictions.
+inline double residual_cost(const IVec3& g, const int64_t pred[3]) {
+  double bits = 0;
+  for (int d = 0; d < 3; ++d) bits += std::log2(1.0 + double(magnitude(int64_t(g[d]) - pred[d])));
+  return bits;
+}
+
+// Positions in traversal order. A vertex born across a gate: residuals against the
+// parallelogram rule of `p` (version 2: across its birth gate, damping 2); a seed
+// corner: the midpoint of the two earlier seed corners, the one, or the previous vertex.
 template <class C>
 bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, const std::vector<VertexBirth>& births,
-                         std::vector<IVec3>& grid) {
+                         BasePredictor p, std::vector<IVec3>& grid) {
   IntModels& mg = M.kinds[kBaseGrid];
   c.stream(Stream::BasePositions);
   // Seed corners: the seed triangle of each seed vertex, found in triangle order.
@@ -225,18 +346,49 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
   for (uint32_t t = 0; t < tris.size(); ++t)
     for (int k = 0; k < 3; ++k)
       if (seed_of[tris[t][k]] == kNoVertex) seed_of[tris[t][k]] = 3 * t + k;
+  std::unique_ptr<Parallelograms> pg;
+  if (p.mode != BasePredictor::kBirthGate) pg = std::make_unique<Parallelograms>(tris, grid.size());
+  std::vector<std::array<int64_t, 3>> cand;  // kChosen: 8 x each parallelogram
   for (uint32_t v = 0; v < grid.size(); ++v) {
     const VertexBirth& bv = births[v];
     int64_t pred[3] = {0, 0, 0};
-    for (int d = 0; d < 3; ++d) {
-      if (bv.across) {
-        // Half-way between the midpoint of a, b and the parallelogram a + b - x: a base
-        // mesh is coarse, its dihedral angles large, and the full parallelogram
-        // overshoots (base positions at q60: bunny 668 -> 649 bytes, armadillo 1,285
-        // -> 1,238, spot 306 -> 298, rocker-arm 390 -> 384; the midpoint alone is between).
-        pred[d] = (3 * (int64_t(grid[bv.a][d]) + int64_t(grid[bv.b][d])) - 2 * int64_t(grid[bv.x][d])) >> 2;
-      } else {
-        const Tri& t = tris[seed_of[v] / 3];
+    if (bv.across && p.mode == BasePredictor::kBirthGate) {
+      // Version 2 (damping 2): a base mesh is coarse, its dihedral angles large, and the
+      // full parallelogram overshoots (base positions at q60: bunny 668 -> 649 bytes).
+      parallelogram8(grid, bv.a, bv.b, bv.x, p.damping, pred);
+      for (int d = 0; d < 3; ++d) pred[d] >>= 3;
+    } else if (bv.across) {
+      // The birth gate's triangle is decoded, so v has at least one parallelogram.
+      cand.clear();
+      int64_t sum[3] = {0, 0, 0};
+      pg->each(tris, v, [&](uint32_t a, uint32_t b, uint32_t x) {
+        std::array<int64_t, 3> q;
+        parallelogram8(grid, a, b, x, p.damping, q.data());
+        for (int d = 0; d < 3; ++d) sum[d] += q[d];
+        cand.push_back(q);
+      });
+      const int n = int(cand.size());
+      for (int d = 0; d < 3; ++d) pred[d] = detail::floor_div(sum[d], 8 * int64_t(n));
+      if (p.mode == BasePredictor::kChosen && n >= 2) {
+        // Choice 0 is the mean, i >= 1 parallelogram i: unary, each bit "this one".
+        int choice = 0;
+        if constexpr (C::kEncoding) {
+          double best = residual_cost(grid[v], pred);
+          for (int i = 0; i < n; ++i) {
+            int64_t q[3];
+            for (int d = 0; d < 3; ++d) q[d] = cand[i][d] >> 3;
+            const double cost = residual_cost(grid[v], q);
+            if (cost < best) best = cost, choice = i + 1;
+          }
+        }
+        int i = 0;
+        while (i < n && !c.bit(M.base_choice[std::min(n, 4) - 2][std::min(i, 3)], choice == i)) ++i;
+        if (i > 0)
+          for (int d = 0; d < 3; ++d) pred[d] = cand[i - 1][d] >> 3;
+      }
+    } else {
+      const Tri& t = tris[seed_of[v] / 3];
+      for (int d = 0; d < 3; ++d) {
         if (bv.seed_corners == 2) pred[d] = (int64_t(grid[t[0]][d]) + int64_t(grid[t[1]][d])) >> 1;
         else if (bv.seed_corners == 1) pred[d] = grid[t[0]][d];
         else if (v > 0) pred[d] = grid[v - 1][d];
@@ -247,16 +399,18 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
   return true;
 }
 
-// The whole version-2 base chunk payload after its fixed fields. The decoder passes
-// `decoded_triangles` (the header's F) and gets `tris` and `grid` filled.
+// The whole base chunk payload of version 2 or 3 after its fixed fields (version 2:
+// `p` is {2, kBirthGate}). The decoder passes `decoded_triangles` (the header's F) and
+// gets `tris` and `grid` filled.
 template <class C>
-bool code_base_v2(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& tris, std::vector<IVec3>& grid,
-                  std::vector<uint32_t>* new_to_old, size_t decoded_triangles = 0) {
+bool code_base_traversal(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& tris, std::vector<IVec3>& grid,
+                         std::vector<uint32_t>* new_to_old, int version, BasePredictor p,
+                         size_t decoded_triangles = 0) {
   std::vector<VertexBirth> births;
-  if (!code_base_connectivity(c, M, V, tris, new_to_old, &births, decoded_triangles)) return false;
+  if (!code_base_connectivity(c, M, V, tris, new_to_old, &births, version, decoded_triangles)) return false;
   // Every vertex appeared in a decoded triangle: V is now backed by data.
   if constexpr (!C::kEncoding) grid.assign(V, IVec3{0, 0, 0});
-  return code_base_positions(c, M, tris, births, grid);
+  return code_base_positions(c, M, tris, births, p, grid);
 }
 
 // A coder that codes nothing: runs the encoder side of the traversal to find the order.
@@ -269,16 +423,16 @@ struct OrderOnlyCoder {
   bool ok() const { return true; }
 };
 
-// The base in version-2 traversal order: triangles (renumbered) and, for each new
-// vertex, its index in the input. False if the base is not an oriented manifold with
-// every vertex used.
+// The base in the traversal order of format `version` (2 or 3; version 1 codes any
+// order): triangles (renumbered) and, for each new vertex, its index in the input.
+// False if the base is not an oriented manifold with every vertex used.
 inline bool base_traversal_order(const std::vector<Tri>& tris, uint32_t V, std::vector<Tri>* ordered,
-                                 std::vector<uint32_t>* new_to_old) {
+                                 std::vector<uint32_t>* new_to_old, int version) {
   OrderOnlyCoder c;
   ChunkModels M;
   *ordered = tris;
   std::vector<VertexBirth> births;
-  return code_base_connectivity(c, M, V, *ordered, new_to_old, &births);
+  return code_base_connectivity(c, M, V, *ordered, new_to_old, &births, version);
 }
 
 }  // namespace nmsh::coding

@@ -78,6 +78,10 @@ struct ChunkModels {
   BitModel seed_new[3];      // per seed corner
   BitModel has_triangle;     // a triangle across the gate
   BitModel apex_new[3], apex_via_a[3], apex_via_b[3];  // per previous apex class
+  // Version 3 base: an apex along the front, its direction, the per-vertex predictor.
+  BitModel apex_walk[3];        // per previous apex class
+  BitModel walk_forward;
+  BitModel base_choice[3][4];   // 2, 3, 4+ parallelograms x choice 0..3+
 };
 
 inline int sign_context(int64_t v) { return v == 0 ? 0 : (v > 0 ? 1 : 2); }

@@ -12,7 +12,7 @@
 namespace nmsh::wire {
 
 inline constexpr uint8_t kMagic[4] = {'N', 'M', 'S', 'H'};
-inline constexpr uint8_t kVersion = 2;         // what the writer writes
+inline constexpr uint8_t kVersion = 3;         // what the writer writes
 inline constexpr uint8_t kOldestVersion = 1;   // the oldest version the decoder reads
 inline constexpr size_t kPreambleBytes = 5;  // magic + version
 
@@ -22,8 +22,9 @@ inline constexpr size_t kChunkTailBytes = 4;  // Chunk_CRC u32
 inline constexpr uint32_t kMaxChunkLength = 1u << 30;
 inline constexpr int kFormatMaxLevels = 30;
 // Base chunk fixed part: Origin (3 reals), Grid_Step (a real); reals are f64 in
-// version 1, f32 from version 2 on (as are the header's level steps).
-inline constexpr size_t base_fixed_bytes(int version) { return version >= 2 ? 16 : 32; }
+// version 1, f32 from version 2 on (as are the header's level steps); version 3 adds
+// the Base_Predictor byte.
+inline constexpr size_t base_fixed_bytes(int version) { return version >= 3 ? 17 : version == 2 ? 16 : 32; }
 // v rounded to binary32 and back. Through a volatile: GCC 12 at -O3 vectorized
 // `{double(float(x)), double(float(y)), double(float(z))}` into a copy that skipped
 // the conversions of x and y (seen in the remesher's base origin).

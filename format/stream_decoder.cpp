@@ -204,7 +204,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
       if (avail < wire::kPreambleBytes) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
       if (p[4] < wire::kOldestVersion || p[4] > wire::kVersion)
         return done(fail(NmshError::UnsupportedVersion, "stream: format version " + std::to_string(p[4]) +
-                                                            " (this decoder reads versions 1 and 2)"));
+                                                            " (this decoder reads versions 1 to 3)"));
       info_.version = p[4];
       pos += wire::kPreambleBytes;
       S.expect = Expect::HeaderChunk;
@@ -266,6 +266,10 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           B.origin = {wire::load_f32(payload), wire::load_f32(payload + 4), wire::load_f32(payload + 8)};
           B.step = wire::load_f32(payload + 12);
         }
+        coding::BasePredictor predictor;  // version 2: the damped birth-gate rule
+        if (info_.version >= 3 && !coding::parse_predictor_byte(payload[16], &predictor))
+          return done(fail(NmshError::MalformedField, name + ": base predictor " + std::to_string(payload[16]) +
+                                                          " is not defined"));
         if (!is_finite(B.origin) || !std::isfinite(B.step) || B.step < 0)
           return done(fail(NmshError::MalformedField, name + ": origin and grid step must be finite, step >= 0"));
         const size_t coded = length - fixed;
@@ -281,7 +285,8 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         const bool base_ok =
             info_.version == 1
                 ? coding::code_base(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid, L0.triangles)
-                : coding::code_base_v2(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid, &order, L0.triangles);
+                : coding::code_base_traversal(c, S.models, uint32_t(L0.vertices), B.triangles, B.grid, &order,
+                                              info_.version, predictor, L0.triangles);
         if (!base_ok)
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())

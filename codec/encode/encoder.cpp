@@ -28,6 +28,7 @@ bool encode_fixed(const PreparedInput& in, const EncodeOptions& opt, int levels,
   RemeshOptions ro = opt.remesh;
   ro.vnm_levels = opt.vnm_levels;
   if (opt.format_version == 1) ro.predictor = OddPredictor::Midpoint;
+  ro.format_version = opt.format_version;
   ro.levels = levels;
   if (!opt.explicit_steps) {
     // Level l of L gets step * ratio^(L-l): the few coarse coefficients are worth a finer

@@ -1,6 +1,8 @@
 #include "codec/encode/stream_writer.h"
 
 #include <cmath>
+#include <cstdint>
+#include <memory>
 
 #include "codec/encode/range_encoder.h"
 #include "format/base_coding.h"
@@ -84,6 +86,33 @@ bool check_level(const QuantizedLevel& q, uint64_t V, uint64_t E, int k, int ver
   return true;
 }
 
+// Version 3: the base position predictor that codes `grid` in the fewest bytes, each
+// candidate coded from the models the connectivity left (9 passes over the base's
+// positions: a fraction of the level chunks' work).
+coding::BasePredictor cheapest_base_predictor(const coding::ChunkModels& after_connectivity,
+                                              const std::vector<Tri>& tris,
+                                              const std::vector<coding::VertexBirth>& births,
+                                              const std::vector<IVec3>& grid) {
+  coding::BasePredictor best;
+  size_t best_bytes = SIZE_MAX;
+  std::vector<uint8_t> scratch;
+  for (uint8_t mode : {coding::BasePredictor::kBirthGate, coding::BasePredictor::kMean,
+                       coding::BasePredictor::kChosen})
+    for (uint8_t damping : {2, 3, 4}) {
+      const coding::BasePredictor p{damping, mode};
+      auto models = std::make_unique<coding::ChunkModels>(after_connectivity);
+      scratch.clear();
+      RangeEncoder enc(&scratch);
+      ChunkStats cs;
+      EncodingCoder c{enc, &cs, false};
+      std::vector<IVec3> g = grid;
+      coding::code_base_positions(c, *models, tris, births, p, g);
+      enc.flush();
+      if (scratch.size() < best_bytes) best_bytes = scratch.size(), best = p;
+    }
+  return best;
+}
+
 }  // namespace
 
 bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vector<uint8_t>* out,
@@ -92,7 +121,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
   const int L = static_cast<int>(P.levels.size());
   const int version = meta.format_version;
   if (version < wire::kOldestVersion || version > wire::kVersion)
-    return fail(error, "format version " + std::to_string(version) + " cannot be written (1 or 2)");
+    return fail(error, "format version " + std::to_string(version) + " cannot be written (1 to 3)");
 
   if (L > wire::kFormatMaxLevels) return fail(error, "too many levels (" + std::to_string(L) + ", at most 30)");
   const uint32_t V = static_cast<uint32_t>(B.grid.size());
@@ -101,7 +130,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
   if (!is_finite(B.origin) || !valid_step(B.step)) return fail(error, "base origin and step must be finite, step >= 0");
   if (version >= 2 && !(wire::exact_in_f32(B.origin.x) && wire::exact_in_f32(B.origin.y) &&
                         wire::exact_in_f32(B.origin.z) && wire::exact_in_f32(B.step)))
-    return fail(error, "base origin and step must be binary32 values in format version 2 (round them before coding)");
+    return fail(error, "base origin and step must be binary32 values from format version 2 on (round them before coding)");
   for (const IVec3& g : B.grid)
     for (int d = 0; d < 3; ++d)
       if (g[d] < -coding::kMaxBaseGrid || g[d] > coding::kMaxBaseGrid)
@@ -168,6 +197,8 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
       if (version == 1) wire::put_f64(v, &payload);
       else wire::put_f32(float(v), &payload);
     }
+    const size_t predictor_at = payload.size();
+    if (version >= 3) payload.push_back(0);  // Base_Predictor, chosen below
     RangeEncoder enc(&payload);
     ChunkStats* cs = stats ? &stats->levels[0] : &scratch;
     EncodingCoder c{enc, cs, stats && options.collect_symbols};
@@ -177,12 +208,21 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
       coding::code_base(c, models, V, tris, grid);
     } else {
       std::vector<uint32_t> order;
-      if (!coding::code_base_v2(c, models, V, tris, grid, &order))
+      std::vector<coding::VertexBirth> births;
+      if (!coding::code_base_connectivity(c, models, V, tris, &order, &births, version))
         return fail(error, "base mesh: not an oriented manifold with every vertex in a triangle");
       bool same = tris == B.triangles;
       for (uint32_t v = 0; same && v < V; ++v) same = order[v] == v;
       if (!same)
         return fail(error, "base mesh is not in traversal order (put it there with coding::base_traversal_order)");
+      coding::BasePredictor predictor;
+      if (version >= 3) {
+        if (meta.base_predictor < 0) predictor = cheapest_base_predictor(models, tris, births, grid);
+        else if (meta.base_predictor > 255 || !coding::parse_predictor_byte(uint8_t(meta.base_predictor), &predictor))
+          return fail(error, "base predictor " + std::to_string(meta.base_predictor) + " is not defined");
+        payload[predictor_at] = coding::predictor_byte(predictor);
+      }
+      coding::code_base_positions(c, models, tris, births, predictor, grid);
     }
     enc.flush();
     c.charge();

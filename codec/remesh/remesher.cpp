@@ -65,10 +65,10 @@ double coefficient_bits(int32_t q) {
 // The base mesh in the stream's traversal order (format/base_coding.h): the writer
 // codes it as it stands. The pyramid never refers to the parameterization's face
 // numbers, only to parameter points, so renumbering is free.
-Mesh base_in_coding_order(const Mesh& base, std::vector<uint32_t>* order) {
+Mesh base_in_coding_order(const Mesh& base, int format_version, std::vector<uint32_t>* order) {
   Mesh out;
   const uint32_t V = static_cast<uint32_t>(base.positions.size());
-  if (!coding::base_traversal_order(base.triangles, V, &out.triangles, order)) {
+  if (!coding::base_traversal_order(base.triangles, V, &out.triangles, order, format_version)) {
     out.triangles = base.triangles;  // build_base_topology reports what is wrong
     order->resize(V);
     for (uint32_t v = 0; v < V; ++v) (*order)[v] = v;
@@ -105,7 +105,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
 
   // Level 0: the base mesh in coding order, quantized on a grid.
   std::vector<uint32_t> base_order;  // new base vertex -> parameterization's base vertex
-  const Mesh base = base_in_coding_order(param.base(), &base_order);
+  const Mesh base = base_in_coding_order(param.base(), opt.format_version, &base_order);
   QuantizedPyramid& P = out->pyramid;
   P = QuantizedPyramid{};
   P.base.step = opt.base_step > 0 ? f32(opt.base_step) : step_of(1);

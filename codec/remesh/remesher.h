@@ -48,6 +48,7 @@ struct RemeshOptions {
   int vnm_levels = 0;                // VNM only on the finest N levels, INM below (0: all)
   OddPredictor predictor = OddPredictor::Butterfly;  // what coded normal offsets count from
   bool adaptive_predictor = true;  // butterfly: per level, fall back to the midpoint if cheaper
+  int format_version = 3;          // the stream's: fixes the base's traversal order
   double base_step = 0;              // base grid step; <= 0: same as the level-1 step
   int max_quadrature_side = 12;      // quadrature: m x m sub-triangles per triangle,
   int min_quadrature_side = 2;       // m from the input/remesh triangle-count ratio

@@ -1,15 +1,21 @@
-// Version-2 base connectivity (format/base_coding.h): the traversal order is a fixed
+// Version-2 and -3 base coding (format/base_coding.h): the traversal order is a fixed
 // point, the writer codes any manifold base in that order and the decoder gives back
 // the same triangles and positions, in a few bits per triangle; a base in another
 // order, or a version-1 stream with version-2 features, is refused by the writer.
+// Version 3: every base position predictor round-trips, the writer's choice is the
+// smallest, and a fine mesh codes smaller than in version 2.
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "codec/encode/stream_writer.h"
 #include "codec/mesh/generators.h"
 #include "format/base_coding.h"
+#include "format/checksum.h"
+#include "format/header.h"
 #include "format/nmsh_decoder.h"
 
 using namespace nmsh;
@@ -48,11 +54,11 @@ std::vector<std::pair<std::string, Mesh>> bases() {
   return out;
 }
 
-// The mesh renumbered into the version-2 traversal order.
-Mesh in_traversal_order(const Mesh& m) {
+// The mesh renumbered into the traversal order of format `version`.
+Mesh in_traversal_order(const Mesh& m, int version = wire::kVersion) {
   std::vector<uint32_t> order;
   Mesh out;
-  REQUIRE(coding::base_traversal_order(m.triangles, uint32_t(m.positions.size()), &out.triangles, &order));
+  REQUIRE(coding::base_traversal_order(m.triangles, uint32_t(m.positions.size()), &out.triangles, &order, version));
   for (uint32_t v : order) out.positions.push_back(m.positions[v]);
   return out;
 }
@@ -75,7 +81,7 @@ TEST_CASE("traversal order: a fixed point, and the decoder reproduces it bit for
     CAPTURE(file);
     std::vector<Tri> ordered;
     std::vector<uint32_t> order;
-    REQUIRE(coding::base_traversal_order(mesh.triangles, uint32_t(mesh.positions.size()), &ordered, &order));
+    REQUIRE(coding::base_traversal_order(mesh.triangles, uint32_t(mesh.positions.size()), &ordered, &order, wire::kVersion));
     REQUIRE(ordered.size() == mesh.triangles.size());
     // A renumbering of the same triangles (same corner cycles).
     std::vector<std::array<uint32_t, 3>> a, b;
@@ -90,7 +96,7 @@ TEST_CASE("traversal order: a fixed point, and the decoder reproduces it bit for
     CHECK(a == b);
     std::vector<Tri> again;
     std::vector<uint32_t> order2;
-    REQUIRE(coding::base_traversal_order(ordered, uint32_t(order.size()), &again, &order2));
+    REQUIRE(coding::base_traversal_order(ordered, uint32_t(order.size()), &again, &order2, wire::kVersion));
     CHECK(again == ordered);
     for (uint32_t v = 0; v < order2.size(); ++v) CHECK(order2[v] == v);
 
@@ -127,9 +133,10 @@ TEST_CASE("the writer refuses a base out of traversal order, and version 2 featu
   REQUIRE(decode_nmsh_pyramid(bytes.data(), bytes.size(), &D) == NmshError::None);
   CHECK(D.base.triangles == P.base.triangles);
   CHECK(bytes[4] == 1);
-  StreamMetadata v3;
-  v3.format_version = 3;
-  CHECK_FALSE(write_nmsh(P, v3, &bytes, nullptr, &err));
+  StreamMetadata v4;
+  v4.format_version = 4;
+  CHECK_FALSE(write_nmsh(P, v4, &bytes, nullptr, &err));
+  CHECK(err.find("cannot be written") != std::string::npos);
 }
 
 TEST_CASE("version 2 stores steps and origin as binary32: the writer refuses values that would change") {
@@ -145,4 +152,101 @@ TEST_CASE("version 2 stores steps and origin as binary32: the writer refuses val
   REQUIRE(decode_nmsh_pyramid(bytes.data(), bytes.size(), &D) == NmshError::None);
   CHECK(D.base.origin.x == P.base.origin.x);
   CHECK(D.base.step == P.base.step);
+}
+
+namespace {
+
+struct Coded {
+  std::vector<uint8_t> bytes;
+  double connectivity_bits = 0, position_bits = 0;
+};
+
+Coded code(const QuantizedPyramid& P, int version, int predictor = -1) {
+  Coded out;
+  StreamMetadata meta;
+  meta.format_version = version;
+  meta.base_predictor = predictor;
+  StreamStats stats;
+  std::string err;
+  REQUIRE_MESSAGE(write_nmsh(P, meta, &out.bytes, &stats, &err), err);
+  out.connectivity_bits = stats.levels[0].coded_bits[int(coding::Stream::BaseConnectivity)];
+  out.position_bits = stats.levels[0].coded_bits[int(coding::Stream::BasePositions)];
+  return out;
+}
+
+// A fine, smooth, irregular base: a bumpy icosphere with jittered vertices.
+Mesh fine_bumpy_sphere() {
+  Mesh m = icosphere(4);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.004, 0.004);
+  for (Vec3& p : m.positions) {
+    p = p * (1 + 0.05 * std::sin(5 * p.x) * std::cos(3 * p.y));
+    p = p + Vec3{jitter(rng), jitter(rng), jitter(rng)};
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("version 3: every base predictor round-trips, and the writer keeps the smallest") {
+  std::vector<std::pair<std::string, Mesh>> meshes = bases();
+  meshes.push_back({"fine-bumpy-sphere", fine_bumpy_sphere()});
+  for (auto& [name, mesh] : meshes) {
+    const std::string file = name;
+    CAPTURE(file);
+    const QuantizedPyramid P = base_only(in_traversal_order(mesh, 3));
+    const Coded chosen = code(P, 3);
+    size_t smallest = SIZE_MAX;
+    for (uint8_t mode = 0; mode <= coding::BasePredictor::kChosen; ++mode)
+      for (uint8_t damping = 0; damping <= 4; ++damping) {
+        CAPTURE(int(mode));
+        CAPTURE(int(damping));
+        const Coded c = code(P, 3, coding::predictor_byte({damping, mode}));
+        QuantizedPyramid D;
+        REQUIRE(decode_nmsh_pyramid(c.bytes.data(), c.bytes.size(), &D) == NmshError::None);
+        CHECK(D.base.triangles == P.base.triangles);
+        CHECK(D.base.grid == P.base.grid);
+        if (damping >= 2) smallest = std::min(smallest, c.bytes.size());  // the writer's candidates
+      }
+    CHECK(chosen.bytes.size() == smallest);
+  }
+}
+
+// Measured on this mesh: connectivity 2,798 -> 1,105 bits, positions 47,080 -> 34,808.
+TEST_CASE("version 3 codes a fine mesh's base smaller than version 2") {
+  const Mesh m = fine_bumpy_sphere();
+  const Coded v2 = code(base_only(in_traversal_order(m, 2)), 2);
+  const Coded v3 = code(base_only(in_traversal_order(m, 3)), 3);
+  CAPTURE(v2.connectivity_bits);
+  CAPTURE(v3.connectivity_bits);
+  CAPTURE(v2.position_bits);
+  CAPTURE(v3.position_bits);
+  CHECK(v3.connectivity_bits < 0.8 * v2.connectivity_bits);
+  CHECK(v3.position_bits < 0.9 * v2.position_bits);
+}
+
+TEST_CASE("version 3: an undefined base predictor byte is refused by the writer and the decoder") {
+  const QuantizedPyramid P = base_only(in_traversal_order(torus(2, 0.5, 10, 6), 3));
+  std::vector<uint8_t> bytes;
+  std::string err;
+  StreamMetadata meta;
+  meta.base_predictor = 5;  // damping 5
+  CHECK_FALSE(write_nmsh(P, meta, &bytes, nullptr, &err));
+  CHECK(err.find("base predictor") != std::string::npos);
+  meta.base_predictor = coding::predictor_byte({4, coding::BasePredictor::kChosen});
+  REQUIRE(write_nmsh(P, meta, &bytes, nullptr, &err));
+  // The base chunk follows the header chunk; its byte 16 is Base_Predictor.
+  const size_t base = 5 + 9 + wire::load_u32(&bytes[6]);
+  REQUIRE(bytes[base] == wire::kBaseChunk);
+  const uint32_t len = wire::load_u32(&bytes[base + 1]);
+  for (uint8_t bad : {uint8_t(5), uint8_t(0x18), uint8_t(0x80)}) {
+    std::vector<uint8_t> b = bytes;
+    b[base + 5 + 16] = bad;
+    const uint32_t crc = crc32(&b[base], 5 + len);
+    for (int i = 0; i < 4; ++i) b[base + 5 + len + i] = uint8_t(crc >> (8 * i));
+    Mesh out;
+    std::string detail;
+    CHECK(decode_nmsh(b.data(), b.size(), -1, &out, nullptr, &detail) == NmshError::MalformedField);
+    CHECK(detail.find("base predictor") != std::string::npos);
+  }
 }

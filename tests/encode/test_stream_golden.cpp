@@ -8,6 +8,7 @@
 #include <map>
 
 #include "codec/encode/stream_writer.h"
+#include "format/base_coding.h"
 #include "format/checksum.h"
 #include "format/header.h"
 #include "format/nmsh_decoder.h"
@@ -25,6 +26,7 @@ struct GoldenSpec {
   const char* name;
   PyramidSpec spec;
   uint8_t version;  // 1: written as version 1 (no version-2 feature used, only the version byte differs)
+  int base_predictor = -1;  // version 3: StreamMetadata::base_predictor
 };
 
 std::vector<GoldenSpec> golden_specs() {
@@ -62,6 +64,17 @@ std::vector<GoldenSpec> golden_specs() {
       {"pinched-octahedra-inm-2-v2",
        make(BaseShape::PinchedOctahedra, 2, EvenUpdate::None, OddCoding::Flagged, true, 19, OddPredictor::Butterfly),
        2},
+      // Version 3: the last-in first-out traversal (the torus walks the front to its
+      // apexes), and each base position predictor: per-vertex choice, mean, birth gate.
+      {"torus-vnm-2-v3-chosen",
+       make(BaseShape::Torus, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 20, OddPredictor::Butterfly, 3), 3,
+       coding::predictor_byte({4, coding::BasePredictor::kChosen})},
+      {"icosahedron-vnm-3-v3-mean",
+       make(BaseShape::Icosahedron, 3, EvenUpdate::Scalar, OddCoding::Flagged, false, 21, OddPredictor::Butterfly, 3),
+       3, coding::predictor_byte({3, coding::BasePredictor::kMean})},
+      {"pinched-octahedra-inm-2-v3",
+       make(BaseShape::PinchedOctahedra, 2, EvenUpdate::None, OddCoding::Flagged, true, 22, OddPredictor::Butterfly, 3),
+       3, coding::predictor_byte({2, coding::BasePredictor::kBirthGate})},
   };
 }
 
@@ -117,8 +130,8 @@ std::vector<std::pair<std::string, std::vector<uint8_t>>> invalid_variants(const
   }
   {
     auto b = good;
-    b[4] = 3;
-    add("version-3.nmsh", b, "UnsupportedVersion");
+    b[4] = wire::kVersion + 1;
+    add("version-" + std::to_string(wire::kVersion + 1) + ".nmsh", b, "UnsupportedVersion");
   }
   {
     auto b = good;  // version 1: the butterfly bit of Modes is reserved
@@ -266,6 +279,7 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
     std::vector<uint8_t> bytes;
     StreamMetadata meta;
     meta.format_version = g.version;
+    meta.base_predictor = g.base_predictor;
     REQUIRE(write_nmsh(make_pyramid(g.spec), meta, &bytes));
     if (first.empty()) first = bytes;
     record(std::string(g.name) + ".nmsh", bytes, g.spec.levels);
@@ -299,6 +313,10 @@ TEST_CASE("reencodingGoldenCoefficientsDecodesToTheSameMeshes") {
     std::vector<uint8_t> again;
     StreamMetadata meta;
     meta.format_version = bytes[4];  // version 1 files stay version 1
+    if (bytes[4] >= 3) {  // the base predictor the file was written with
+      const ChunkAt base = chunks(bytes)[1];
+      meta.base_predictor = bytes[base.offset + 5 + 16];
+    }
     REQUIRE(write_nmsh(p, meta, &again));
     if (name.find("unknown-chunks") == std::string::npos) CHECK(again == bytes);  // the writer is deterministic
     for (int k = 0; k < levels; ++k) {

@@ -26,7 +26,7 @@ struct PyramidSpec {
   EvenUpdate even = EvenUpdate::None;
   OddCoding odd = OddCoding::Flagged;
   OddPredictor predictor = OddPredictor::Midpoint;
-  int version = 2;  // 2: base put into the version-2 traversal order
+  int version = 3;  // >= 2: base put into that version's traversal order
   bool random = false;          // random coefficients instead of a surface fit
   double step = 1.0 / 1024;     // normal step of every level
   double non_normal = 0.05;     // fraction of flagged odd vertices made non-normal
@@ -120,7 +120,7 @@ inline QuantizedPyramid make_pyramid(const PyramidSpec& spec) {
   if (spec.version >= 2) {
     std::vector<Tri> ordered;
     std::vector<uint32_t> order;
-    coding::base_traversal_order(P.base.triangles, uint32_t(pos.size()), &ordered, &order);
+    coding::base_traversal_order(P.base.triangles, uint32_t(pos.size()), &ordered, &order, spec.version);
     std::vector<Vec3> moved;
     for (uint32_t v : order) moved.push_back(pos[v]);
     P.base.triangles = ordered;

@@ -1,8 +1,9 @@
-// What the golden files cover (spec/nmsh-format.md; issue 12): each feature of version 2
-// is exercised by at least one golden stream, checked here from the streams themselves
-// so a regenerated golden set cannot silently lose one: midpoint and butterfly levels,
-// flagged and all-vector odd coding with vector coefficients, scalar and vector even
-// updates, several components (several traversal seeds), explicit apex indices.
+// What the golden files cover (spec/nmsh-format.md; issue 12): each feature of versions
+// 2 and 3 is exercised by at least one golden stream, checked here from the streams
+// themselves so a regenerated golden set cannot silently lose one: midpoint and
+// butterfly levels, flagged and all-vector odd coding with vector coefficients, scalar
+// and vector even updates, several components (several traversal seeds), explicit apex
+// indices; in version 3 apexes found along the front and each base position predictor.
 #include <doctest/doctest.h>
 
 #include <fstream>
@@ -34,10 +35,13 @@ struct CountingDecoder {
   std::map<int64_t, int>* symbols;
   const coding::ChunkModels* models;
   int explicit_seeds = 0;  // seed corners decoded as "not new" (an explicit index follows)
+  int front_walks = 0;     // version 3 apexes found along the front
   int bit(BitModel& m, int) {
     const int b = rc.bit(m);
     for (const BitModel& s : models->seed_new)
       if (&m == &s && b == 0) ++explicit_seeds;
+    for (const BitModel& s : models->apex_walk)
+      if (&m == &s && b == 1) ++front_walks;
     return b;
   }
   uint32_t direct(uint32_t, int n) { return rc.direct_bits(n); }
@@ -49,6 +53,8 @@ struct CountingDecoder {
 struct BaseFacts {
   int seeds = 0;
   bool explicit_seed = false;
+  int front_walks = 0;
+  coding::BasePredictor predictor;
   std::map<int64_t, int> apex;
 };
 
@@ -66,7 +72,9 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
   std::vector<uint32_t> order;
   std::vector<coding::VertexBirth> births;
   REQUIRE(coding::code_base_connectivity(c, models, uint32_t(info.levels[0].vertices), tris, &order, &births,
-                                         info.levels[0].triangles));
+                                         info.version, info.levels[0].triangles));
+  if (info.version >= 3) REQUIRE(coding::parse_predictor_byte(b[base + 5 + 16], &facts.predictor));
+  facts.front_walks = c.front_walks;
   for (const coding::VertexBirth& v : births) facts.seeds += !v.across && v.seed_corners == 0;
   facts.explicit_seed = c.explicit_seeds > 0;
 
@@ -75,8 +83,8 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
 
 }  // namespace
 
-TEST_CASE("theVersion2GoldenFilesCoverEveryFeature") {
-  std::set<std::string> seen;
+TEST_CASE("theVersion2And3GoldenFilesCoverEveryFeature") {
+  std::set<std::string> seen[4];  // per version
   std::ifstream list(kGolden + "hashes.txt");
   REQUIRE(list.good());
   std::set<std::string> names;
@@ -87,30 +95,38 @@ TEST_CASE("theVersion2GoldenFilesCoverEveryFeature") {
     const std::vector<uint8_t> b = read_file(kGolden + name);
     NmshInfo info;
     REQUIRE(nmsh_peek_header(b.data(), b.size(), &info).status == NmshStatus::HeaderReady);
-    if (info.version != 2) continue;
+    if (info.version < 2) continue;
+    std::set<std::string>& s = seen[info.version];
     for (int l = 1; l <= info.level_count; ++l) {
       const LevelParams& p = info.levels[l].params;
-      seen.insert(p.predictor == OddPredictor::Butterfly ? "butterfly level" : "midpoint level");
-      seen.insert(p.odd == OddCoding::AllVector ? "all-vector odd" : "flagged odd");
-      if (p.even == EvenUpdate::Scalar) seen.insert("scalar even");
-      if (p.even == EvenUpdate::Vector) seen.insert("vector even");
+      s.insert(p.predictor == OddPredictor::Butterfly ? "butterfly level" : "midpoint level");
+      s.insert(p.odd == OddCoding::AllVector ? "all-vector odd" : "flagged odd");
+      if (p.even == EvenUpdate::Scalar) s.insert("scalar even");
+      if (p.even == EvenUpdate::Vector) s.insert("vector even");
     }
     QuantizedPyramid q;
     REQUIRE(decode_nmsh_pyramid(b.data(), b.size(), &q) == NmshError::None);
     for (const QuantizedLevel& l : q.levels)
       if (l.params.odd == OddCoding::Flagged)
         for (uint8_t f : l.non_normal)
-          if (f) seen.insert("flagged odd vector");
+          if (f) s.insert("flagged odd vector");
     BaseFacts facts = base_facts(b, info);
-    if (facts.seeds > 1) seen.insert("several components");
-    if (facts.apex[3] > 0) seen.insert("explicit apex");
-    if (facts.explicit_seed) seen.insert("explicit seed");
-    if (facts.apex[1] + facts.apex[2] > 0) seen.insert("front-neighbour apex");
+    if (facts.seeds > 1) s.insert("several components");
+    if (facts.apex[3] > 0) s.insert("explicit apex");
+    if (facts.explicit_seed) s.insert("explicit seed");
+    if (facts.apex[1] + facts.apex[2] > 0) s.insert("front-neighbour apex");
+    if (facts.front_walks > 0) s.insert("apex along the front");
+    if (info.version >= 3) s.insert("predictor mode " + std::to_string(facts.predictor.mode));
   }
   for (const char* feature : {"butterfly level", "midpoint level", "all-vector odd", "flagged odd", "scalar even",
                               "vector even", "flagged odd vector", "several components", "explicit apex", "explicit seed",
                               "front-neighbour apex"}) {
     CAPTURE(feature);
-    CHECK(seen.count(feature) == 1);
+    CHECK(seen[2].count(feature) == 1);
+  }
+  for (const char* feature : {"several components", "front-neighbour apex", "apex along the front", "explicit seed",
+                              "predictor mode 0", "predictor mode 1", "predictor mode 2"}) {
+    CAPTURE(feature);
+    CHECK(seen[3].count(feature) == 1);
   }
 }

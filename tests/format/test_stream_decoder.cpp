@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "format/checksum.h"
+#include "format/header.h"
 #include "format/nmsh_decoder.h"
 #include "format/reconstruct.h"
 #include "format/refine_triangles.h"
@@ -210,7 +211,13 @@ TEST_CASE("everySingleBitFlipIsReportedAsAnError") {
       }
     CHECK(seen[NmshError::ChecksumMismatch] > int(good.size()));
     CHECK(seen[NmshError::BadMagic] == 32);
-    CHECK(seen[NmshError::UnsupportedVersion] == 8);
+    // Flips of the version byte that leave 1..kVersion are other (typed) errors.
+    int unsupported = 0;
+    for (int bit = 0; bit < 8; ++bit) {
+      const int v = good[4] ^ (1 << bit);
+      unsupported += v < wire::kOldestVersion || v > wire::kVersion;
+    }
+    CHECK(seen[NmshError::UnsupportedVersion] == unsupported);
   }
 }
 
