@@ -104,15 +104,20 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
   std::vector<Gate> gates;
   std::vector<uint32_t> queue;
   std::unordered_map<uint64_t, uint32_t> gate_of;
-  std::vector<std::vector<uint32_t>> in_gates, out_gates;  // per vertex, grown as vertices appear
+  // Per vertex, the open gates into and out of it as stacks linked through the gates
+  // (most recent first; closed ones are unlinked when met): flat arrays, no per-vertex
+  // allocation. Grown as vertices appear.
+  std::vector<uint32_t> in_top, out_top, in_next, out_next;
   std::vector<Tri> out;
   if constexpr (enc) {  // trusted counts: reserve; the decoder grows with what decodes
     gates.reserve(3 * F);
     queue.reserve(3 * F);
     gate_of.reserve(3 * F);
     out.reserve(F);
-    in_gates.reserve(V);
-    out_gates.reserve(V);
+    in_top.reserve(V);
+    out_top.reserve(V);
+    in_next.reserve(3 * F);
+    out_next.reserve(3 * F);
   }
   uint32_t seen = 0;
 
@@ -123,6 +128,8 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
     for (int k = 0; k < 3; ++k) {
       const uint32_t u = t[k], v = t[(k + 1) % 3], g = static_cast<uint32_t>(gates.size());
       gates.push_back({u, v, t[(k + 2) % 3], 1});
+      in_next.push_back(kNoVertex);
+      out_next.push_back(kNoVertex);
       gate_of.emplace(detail::edge_key(u, v), g);
       auto opposite = gate_of.find(detail::edge_key(v, u));
       if (opposite != gate_of.end()) {
@@ -130,17 +137,25 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
         gates[g].open = 0;
       } else {
         queue.push_back(g);
-        in_gates[v].push_back(g);
-        out_gates[u].push_back(g);
+        in_next[g] = in_top[v];
+        in_top[v] = g;
+        out_next[g] = out_top[u];
+        out_top[u] = g;
       }
     }
     out.push_back(t);
     return true;
   };
-  // The most recent open gate of a list (closed ones are dropped from its end).
-  auto last_open = [&](std::vector<uint32_t>& list) -> uint32_t {
-    while (!list.empty() && !gates[list.back()].open) list.pop_back();
-    return list.empty() ? kNoVertex : list.back();
+  // The most recent open gate into (out of) vertex u; closed ones are unlinked.
+  auto last_open_in = [&](uint32_t u) -> uint32_t {
+    uint32_t& top = in_top[u];
+    while (top != kNoVertex && !gates[top].open) top = in_next[top];
+    return top;
+  };
+  auto last_open_out = [&](uint32_t u) -> uint32_t {
+    uint32_t& top = out_top[u];
+    while (top != kNoVertex && !gates[top].open) top = out_next[top];
+    return top;
   };
   auto new_vertex = [&](uint32_t old, const VertexBirth& birth) {
     if constexpr (enc) {
@@ -150,8 +165,8 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       new_to_old->push_back(seen);
     }
     births->push_back(birth);
-    in_gates.emplace_back();
-    out_gates.emplace_back();
+    in_top.push_back(kNoVertex);
+    out_top.push_back(kNoVertex);
     return seen++;
   };
   auto explicit_index = [&](uint32_t id) -> uint32_t {
@@ -162,7 +177,7 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
   // last open gate into each vertex) or forwards (out of it); kNoVertex if the front ends.
   auto front_walk = [&](uint32_t u, bool forward, int steps) {
     for (int s = 0; s < steps && u != kNoVertex; ++s) {
-      const uint32_t gu = last_open(forward ? out_gates[u] : in_gates[u]);
+      const uint32_t gu = forward ? last_open_out(u) : last_open_in(u);
       u = gu == kNoVertex ? kNoVertex : forward ? gates[gu].to : gates[gu].from;
     }
     return u;
@@ -220,7 +235,7 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       gates[g].open = 0;  // a boundary edge
       continue;
     }
-    const uint32_t ga = last_open(in_gates[a]), gb = last_open(out_gates[b]);
+    const uint32_t ga = last_open_in(a), gb = last_open_out(b);
     const uint32_t ca = ga == kNoVertex ? kNoVertex : gates[ga].from;
     const uint32_t cb = gb == kNoVertex ? kNoVertex : gates[gb].to;
     uint32_t y_old = 0, y = kNoVertex;
@@ -255,13 +270,17 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       int walk = 0;
       bool forward = false;
       if constexpr (enc) {
-        if (lifo)
+        if (lifo) {
+          uint32_t u[2] = {ca, cb};  // one step along each direction
           for (int s = 2; s <= kMaxFrontWalk && !walk; ++s)
-            for (const bool fw : {false, true})
-              if (!walk && front_walk(fw ? b : a, fw, s) == y) {
+            for (const bool fw : {false, true}) {
+              u[fw] = front_walk(u[fw], fw, 1);
+              if (!walk && u[fw] == y && u[fw] != kNoVertex) {
                 walk = s;
                 forward = fw;
               }
+            }
+        }
       }
       if (lifo && c.bit(M.apex_walk[prev], walk != 0)) {
         forward = c.bit(M.walk_forward, forward);
@@ -287,34 +306,40 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
 
 // The parallelograms that predict vertex v from decoded vertices (all < v): for each
 // triangle (v, a, b) of `tris` in order whose edge b -> a is in a triangle with apex x,
-// a, b, x < v. Built once for the positions; `opposite` maps a directed edge to its apex.
+// a, b, x < v. Vertex -> corner lists in flat arrays; the triangle across b -> a is
+// found among b's corners (a few per vertex), so no hash table is needed.
 struct Parallelograms {
-  std::vector<uint32_t> first;             // per vertex: its triangles in `corner`
-  std::vector<uint32_t> corner;            // 3 t + k of each vertex's corners, by triangle
-  std::unordered_map<uint64_t, uint32_t> opposite;
+  const std::vector<Tri>& tris;
+  std::vector<uint32_t> first;   // per vertex: its corners in `corner`
+  std::vector<uint32_t> corner;  // 3 t + k of each vertex's corners, by triangle
 
-  explicit Parallelograms(const std::vector<Tri>& tris, size_t V) : first(V + 1, 0), corner(3 * tris.size()) {
-    for (const Tri& t : tris)
-      for (uint32_t v : t) ++first[v + 1];
+  Parallelograms(const std::vector<Tri>& t, size_t V) : tris(t), first(V + 1, 0), corner(3 * t.size()) {
+    for (const Tri& f : tris)
+      for (uint32_t v : f) ++first[v + 1];
     for (size_t v = 0; v < V; ++v) first[v + 1] += first[v];
     std::vector<uint32_t> fill(first.begin(), first.end() - 1);
-    opposite.reserve(3 * tris.size());
-    for (uint32_t t = 0; t < tris.size(); ++t)
-      for (int k = 0; k < 3; ++k) {
-        corner[fill[tris[t][k]]++] = 3 * t + k;
-        opposite.emplace(detail::edge_key(tris[t][k], tris[t][(k + 1) % 3]), tris[t][(k + 2) % 3]);
-      }
+    for (uint32_t f = 0; f < tris.size(); ++f)
+      for (int k = 0; k < 3; ++k) corner[fill[tris[f][k]]++] = 3 * f + k;
+  }
+  // The apex of the triangle with directed edge u -> w, or kNoVertex.
+  uint32_t apex(uint32_t u, uint32_t w) const {
+    for (uint32_t i = first[u]; i < first[u + 1]; ++i) {
+      const Tri& t = tris[corner[i] / 3];
+      const int k = int(corner[i] % 3);
+      if (t[(k + 1) % 3] == w) return t[(k + 2) % 3];
+    }
+    return kNoVertex;
   }
   // Calls f(a, b, x) for each parallelogram of v, in triangle order.
   template <class F>
-  void each(const std::vector<Tri>& tris, uint32_t v, F&& f) const {
+  void each(uint32_t v, F&& f) const {
     for (uint32_t i = first[v]; i < first[v + 1]; ++i) {
       const Tri& t = tris[corner[i] / 3];
       const int k = int(corner[i] % 3);
       const uint32_t a = t[(k + 1) % 3], b = t[(k + 2) % 3];
       if (a >= v || b >= v) continue;
-      const auto it = opposite.find(detail::edge_key(b, a));
-      if (it != opposite.end() && it->second < v) f(a, b, it->second);
+      const uint32_t x = apex(b, a);
+      if (x < v) f(a, b, x);  // kNoVertex (a boundary edge) is never < v
     }
   }
 };
@@ -336,9 +361,10 @@ inline double residual_cost(const IVec3& g, const int64_t pred[3]) {
 // Positions in traversal order. A vertex born across a gate: residuals against the
 // parallelogram rule of `p` (version 2: across its birth gate, damping 2); a seed
 // corner: the midpoint of the two earlier seed corners, the one, or the previous vertex.
+// `pg` (optional): the parallelograms of `tris`, when the caller codes several times.
 template <class C>
 bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, const std::vector<VertexBirth>& births,
-                         BasePredictor p, std::vector<IVec3>& grid) {
+                         BasePredictor p, std::vector<IVec3>& grid, const Parallelograms* pg = nullptr) {
   IntModels& mg = M.kinds[kBaseGrid];
   c.stream(Stream::BasePositions);
   // Seed corners: the seed triangle of each seed vertex, found in triangle order.
@@ -346,8 +372,8 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
   for (uint32_t t = 0; t < tris.size(); ++t)
     for (int k = 0; k < 3; ++k)
       if (seed_of[tris[t][k]] == kNoVertex) seed_of[tris[t][k]] = 3 * t + k;
-  std::unique_ptr<Parallelograms> pg;
-  if (p.mode != BasePredictor::kBirthGate) pg = std::make_unique<Parallelograms>(tris, grid.size());
+  std::unique_ptr<Parallelograms> own;
+  if (p.mode != BasePredictor::kBirthGate && !pg) pg = (own = std::make_unique<Parallelograms>(tris, grid.size())).get();
   std::vector<std::array<int64_t, 3>> cand;  // kChosen: 8 x each parallelogram
   for (uint32_t v = 0; v < grid.size(); ++v) {
     const VertexBirth& bv = births[v];
@@ -361,7 +387,7 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
       // The birth gate's triangle is decoded, so v has at least one parallelogram.
       cand.clear();
       int64_t sum[3] = {0, 0, 0};
-      pg->each(tris, v, [&](uint32_t a, uint32_t b, uint32_t x) {
+      pg->each(v, [&](uint32_t a, uint32_t b, uint32_t x) {
         std::array<int64_t, 3> q;
         parallelogram8(grid, a, b, x, p.damping, q.data());
         for (int d = 0; d < 3; ++d) sum[d] += q[d];

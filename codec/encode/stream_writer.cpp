@@ -96,6 +96,7 @@ coding::BasePredictor cheapest_base_predictor(const coding::ChunkModels& after_c
   coding::BasePredictor best;
   size_t best_bytes = SIZE_MAX;
   std::vector<uint8_t> scratch;
+  const coding::Parallelograms pg(tris, grid.size());
   for (uint8_t mode : {coding::BasePredictor::kBirthGate, coding::BasePredictor::kMean,
                        coding::BasePredictor::kChosen})
     for (uint8_t damping : {2, 3, 4}) {
@@ -106,7 +107,7 @@ coding::BasePredictor cheapest_base_predictor(const coding::ChunkModels& after_c
       ChunkStats cs;
       EncodingCoder c{enc, &cs, false};
       std::vector<IVec3> g = grid;
-      coding::code_base_positions(c, *models, tris, births, p, g);
+      coding::code_base_positions(c, *models, tris, births, p, g, &pg);
       enc.flush();
       if (scratch.size() < best_bytes) best_bytes = scratch.size(), best = p;
     }
