@@ -9,6 +9,7 @@
 // in any order is first put into that order with base_traversal_order(); coding such a
 // base reproduces it exactly, which the writer checks.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
@@ -306,29 +307,35 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
 
 // The parallelograms that predict vertex v from decoded vertices (all < v): for each
 // triangle (v, a, b) of `tris` in order whose edge b -> a is in a triangle with apex x,
-// a, b, x < v. Vertex -> corner lists in flat arrays; the triangle across b -> a is
-// found among b's corners (a few per vertex), so no hash table is needed.
+// a, b, x < v. Flat arrays: each vertex's corners, and the directed edges sorted (a
+// binary search per edge: no hash table, and no scan of a high-valence vertex's fan,
+// which would make a fan of n triangles cost n^2).
 struct Parallelograms {
   const std::vector<Tri>& tris;
   std::vector<uint32_t> first;   // per vertex: its corners in `corner`
   std::vector<uint32_t> corner;  // 3 t + k of each vertex's corners, by triangle
+  std::vector<uint32_t> across;  // per corner 3 t + k: the apex across its opposite edge, or kNoVertex
 
-  Parallelograms(const std::vector<Tri>& t, size_t V) : tris(t), first(V + 1, 0), corner(3 * t.size()) {
+  Parallelograms(const std::vector<Tri>& t, size_t V)
+      : tris(t), first(V + 1, 0), corner(3 * t.size()), across(3 * t.size(), kNoVertex) {
     for (const Tri& f : tris)
       for (uint32_t v : f) ++first[v + 1];
     for (size_t v = 0; v < V; ++v) first[v + 1] += first[v];
     std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+    std::vector<std::pair<uint64_t, uint32_t>> edge_apex;  // (directed edge, apex), sorted
+    edge_apex.reserve(3 * tris.size());
     for (uint32_t f = 0; f < tris.size(); ++f)
-      for (int k = 0; k < 3; ++k) corner[fill[tris[f][k]]++] = 3 * f + k;
-  }
-  // The apex of the triangle with directed edge u -> w, or kNoVertex.
-  uint32_t apex(uint32_t u, uint32_t w) const {
-    for (uint32_t i = first[u]; i < first[u + 1]; ++i) {
-      const Tri& t = tris[corner[i] / 3];
-      const int k = int(corner[i] % 3);
-      if (t[(k + 1) % 3] == w) return t[(k + 2) % 3];
-    }
-    return kNoVertex;
+      for (int k = 0; k < 3; ++k) {
+        corner[fill[tris[f][k]]++] = 3 * f + k;
+        edge_apex.push_back({detail::edge_key(tris[f][k], tris[f][(k + 1) % 3]), tris[f][(k + 2) % 3]});
+      }
+    std::sort(edge_apex.begin(), edge_apex.end());
+    for (uint32_t f = 0; f < tris.size(); ++f)
+      for (int k = 0; k < 3; ++k) {  // corner k's opposite edge a -> b; the twin b -> a
+        const uint64_t key = detail::edge_key(tris[f][(k + 2) % 3], tris[f][(k + 1) % 3]);
+        const auto it = std::lower_bound(edge_apex.begin(), edge_apex.end(), std::pair<uint64_t, uint32_t>{key, 0});
+        if (it != edge_apex.end() && it->first == key) across[3 * f + k] = it->second;
+      }
   }
   // Calls f(a, b, x) for each parallelogram of v, in triangle order.
   template <class F>
@@ -336,10 +343,8 @@ struct Parallelograms {
     for (uint32_t i = first[v]; i < first[v + 1]; ++i) {
       const Tri& t = tris[corner[i] / 3];
       const int k = int(corner[i] % 3);
-      const uint32_t a = t[(k + 1) % 3], b = t[(k + 2) % 3];
-      if (a >= v || b >= v) continue;
-      const uint32_t x = apex(b, a);
-      if (x < v) f(a, b, x);  // kNoVertex (a boundary edge) is never < v
+      const uint32_t a = t[(k + 1) % 3], b = t[(k + 2) % 3], x = across[corner[i]];
+      if (a < v && b < v && x < v) f(a, b, x);  // kNoVertex (a boundary edge) is never < v
     }
   }
 };
