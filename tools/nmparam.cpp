@@ -14,6 +14,7 @@
 #include "codec/param/patch_colors.h"
 #include "codec/param/parameterization.h"
 #include "common/cli.h"
+#include "common/parallel.h"
 #include "common/mesh_io.h"
 
 using namespace nmsh;
@@ -42,6 +43,7 @@ const char* kUsage =
     "                       created (default 3; 0: no limit)\n"
     "  --feature-angle DEG  dihedral angle above which an edge is a feature kept on base\n"
     "                       edges (default 60; 0: no features)\n"
+    "  --threads N          worker threads (default 0 = every core); same output for any N\n"
     "  -v                   progress of the simplification on stderr\n"
     "  -q, --quiet          print nothing but errors\n"
     "  -h, --help           show this help and exit\n"
@@ -78,6 +80,7 @@ int main(int argc, char** argv) {
   cli::program_name() = "nmparam";
   std::string input, base_out, patches_out;
   bool json = false, quiet = false;
+  int threads = 0;
   ParamOptions opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -109,6 +112,8 @@ int main(int argc, char** argv) {
       opt.max_base_area_ratio = cli::number(a, value(), 0, 1e300);
     } else if (a == "--feature-angle") {
       opt.feature_angle_deg = cli::number(a, value(), 0, 180);
+    } else if (a == "--threads") {
+      threads = cli::threads(a, value());
     } else if (!a.empty() && a[0] == '-' && a != "-") {
       return fail("unknown option '" + a + "' (see --help)");
     } else if (input.empty()) {
@@ -119,6 +124,7 @@ int main(int argc, char** argv) {
   }
   if (input.empty()) return fail("no input file (see --help)");
   if (quiet) opt.verbose = false;
+  const ThreadLimit thread_limit(threads);
 
   Mesh mesh;
   std::string err;

@@ -47,8 +47,8 @@ else
   fail "--patches-out wrote nothing"
 fi
 
-# 3. Deterministic: a second run gives the same map (all but the timings).
-"$tool" "$mesh" --json >"$tmp/b.json" 2>/dev/null || fail "second run failed"
+# 3. Deterministic: a second run, on one thread, gives the same map (all but the timings).
+"$tool" "$mesh" --json --threads 1 >"$tmp/b.json" 2>/dev/null || fail "second run failed"
 python3 - "$tmp/a.json" "$tmp/b.json" <<'PY' || fail "two runs differ"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
@@ -58,6 +58,7 @@ for r in (a, b):
             r.pop(k)
 assert a == b, (a, b)
 PY
+"$tool" "$mesh" --threads -1 2>/dev/null && fail "--threads -1 accepted"
 
 # 3b. The stretch relaxation (off by default) lowers the L2 stretch on the same base.
 if "$tool" "$mesh" --json --stretch-rounds 4 >"$tmp/s4.json" 2>/dev/null &&
