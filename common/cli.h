@@ -24,6 +24,13 @@ inline std::string& program_name() {
   std::exit(1);
 }
 
+// The value of option argv[i] (the next argument; i advances to it), or a one-line
+// error when the option ends the command line.
+inline std::string option_value(int argc, char** argv, int& i) {
+  if (i + 1 >= argc) fail(std::string("option ") + argv[i] + " needs a value");
+  return argv[++i];
+}
+
 // The whole of `v` must be a finite number; `opt` names the option in the message.
 inline double number(const std::string& opt, const std::string& v) {
   char* end = nullptr;

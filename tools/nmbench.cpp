@@ -518,25 +518,30 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
   // The sweep shares its ceiling probes (one per level count); the target nearest the speed
   // PSNR runs first, cold, so that its time is a whole nmenc run.
   RateProbeCache probes;
+  // A controlled nmenc run (the probes shared) as a row of `codec`.
+  auto controlled_row = [&](const char* codec, EncodeOptions opt, Row* r, EncodeResult* res, size_t* encoded) {
+    r->mesh = ms->mesh;
+    r->codec = codec;
+    r->input_vertices = input.positions.size();
+    r->input_triangles = input.triangles.size();
+    opt.remesh.method = c.method;
+    opt.probe_cache = &probes;
+    encode_and_check(c, in, opt, input, ref, in.param_seconds, r, res);
+    *encoded = 0;
+    for (const RateTrial& t : res->rate.trials) *encoded += !t.cached;
+  };
   std::vector<double> targets = c.targets;
   std::stable_sort(targets.begin(), targets.end(), [](double a, double b) {
     return std::fabs(a - kSpeedPsnr) < std::fabs(b - kSpeedPsnr) && std::fabs(a - kSpeedPsnr) < 1e-9;
   });
   for (double P : targets) {
     Row r;
-    r.mesh = ms->mesh;
-    r.codec = "nmsh-auto";
-    r.input_vertices = input.positions.size();
-    r.input_triangles = input.triangles.size();
     EncodeOptions opt;
-    opt.remesh.method = c.method;
     opt.target_psnr = P;
-    opt.probe_cache = &probes;
     EncodeResult res;
-    encode_and_check(c, in, opt, input, ref, in.param_seconds, &r, &res);
-    char set[96];
     size_t encoded = 0;
-    for (const RateTrial& t : res.rate.trials) encoded += !t.cached;
+    controlled_row("nmsh-auto", opt, &r, &res, &encoded);
+    char set[96];
     std::snprintf(set, sizeof set, "target %g dB: L%d, %zu trials", P, res.rate.levels, encoded);
     r.setting = set;
     r.levels = res.rate.levels;
@@ -551,19 +556,12 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
   // What -q delivers against its nominal PSNR (the same probes).
   for (double q : c.q_sweep) {
     Row r;
-    r.mesh = ms->mesh;
-    r.codec = "nmsh-q";
     r.quality = q;
-    r.input_vertices = input.positions.size();
-    r.input_triangles = input.triangles.size();
     EncodeOptions opt;
-    opt.remesh.method = c.method;
     opt.quality = q;
-    opt.probe_cache = &probes;
     EncodeResult res;
-    encode_and_check(c, in, opt, input, ref, in.param_seconds, &r, &res);
     size_t encoded = 0;
-    for (const RateTrial& t : res.rate.trials) encoded += !t.cached;
+    controlled_row("nmsh-q", opt, &r, &res, &encoded);
     char set[128];
     std::snprintf(set, sizeof set, "q %g: L%d, %zu trials", q, res.rate.levels, encoded);
     r.setting = set;
@@ -915,10 +913,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail("option " + a + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&] { return cli::option_value(argc, argv, i); };
     if (a == "-h" || a == "--help") { usage(); return 0; }
     else if (a == "--out" || a == "-o") out_dir = value();
     else if (a == "--targets") { targets = value(); set_t = true; }

@@ -115,10 +115,7 @@ int main(int argc, char** argv) {
   bool info = false, force = false, quiet = false, verbose = false, use_double = false, have_input = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail(a + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&] { return cli::option_value(argc, argv, i); };
     if (a == "-h" || a == "--help") {
       usage();
       return 0;

@@ -77,10 +77,7 @@ int main(int argc, char** argv) {
   int verbosity = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail(arg + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&] { return cli::option_value(argc, argv, i); };
     if (arg == "-h" || arg == "--help") {
       std::fputs(kUsage, stdout);
       return 0;

@@ -85,10 +85,7 @@ int main(int argc, char** argv) {
   int threads = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) fail("option " + a + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&] { return cli::option_value(argc, argv, i); };
     if (a == "-h" || a == "--help") { usage(); return 0; }
     else if (a == "-o") output = value();
     else if (a == "-f" || a == "--force") force = true;

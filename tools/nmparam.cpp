@@ -84,10 +84,7 @@ int main(int argc, char** argv) {
   ParamOptions opt;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) cli::fail(a + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&] { return cli::option_value(argc, argv, i); };
     if (a == "-h" || a == "--help") {
       std::fputs(kUsage, stdout);
       return 0;
