@@ -54,7 +54,8 @@ bool encode_fixed(const PreparedInput& in, const EncodeOptions& opt, int levels,
   meta.source_bbox_max = bb.hi;
   meta.format_version = opt.format_version;
   if (!write_nmsh(out->remesh.pyramid, meta, &out->bytes, &out->stream, error)) return false;
-  out->step = out->remesh.pyramid.levels.empty() ? 0 : out->remesh.pyramid.levels.back().params.step;
+  out->step = out->remesh.pyramid.levels.empty() ? out->remesh.pyramid.base.step
+                                                 : out->remesh.pyramid.levels.back().params.step;
   return true;
 }
 
@@ -124,6 +125,7 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   if (!input_as_base(in, &alt, error)) return false;
   EncodeOptions o = opt;
   o.remesh.levels = 1;
+  o.remesh.base_only = true;  // the controller's one level count: the base alone
   o.probe_cache = nullptr;
   EncodeResult first;
   if (!encode_fixed(alt, o, 1, out->step, &first, error)) return false;

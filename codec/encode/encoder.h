@@ -34,7 +34,7 @@ struct EncodeOptions {
   bool verbose = false;
   RateProbeCache* probe_cache = nullptr;  // optional: reuse ceiling probes across runs (not owned)
   // Controlled encodes with an automatic level count also try the input itself as the base
-  // mesh (one level of zero offsets over it) and keep it when it is the smaller file for the
+  // mesh (no refinement level: the quantized input itself) and keep it when it is the smaller file for the
   // goal: a small or faceted input resamples badly at high rates, and coded directly it
   // costs about what a single-rate codec pays (encoder.cpp, input_as_base).
   bool try_input_base = true;

@@ -1,10 +1,13 @@
 #include "codec/remesh/remesher.h"
 
+#include "codec/remesh/grid_alignment.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "codec/remesh/grid_alignment.h"
 #include "codec/remesh/pierce.h"
 #include "codec/remesh/variational_solve.h"
 #include "format/base_coding.h"
@@ -94,7 +97,9 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     *error = "input has an empty bounding box";
     return false;
   }
-  const int L = opt.levels > 0 ? opt.levels : auto_levels(param.base().triangles.size(), input.triangles.size());
+  const int L = opt.base_only     ? 0
+                : opt.levels > 0 ? opt.levels
+                                 : auto_levels(param.base().triangles.size(), input.triangles.size());
   // Steps and the base origin are binary32 values: the stream stores them as such.
   auto f32 = [](double x) { return wire::round_to_f32(x); };
   auto step_of = [&](int level) {  // level >= 1
@@ -108,9 +113,10 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
   const Mesh base = base_in_coding_order(param.base(), opt.format_version, &base_order);
   QuantizedPyramid& P = out->pyramid;
   P = QuantizedPyramid{};
-  P.base.step = opt.base_step > 0 ? f32(opt.base_step) : step_of(1);
   const Vec3 lo = bounding_box(base.positions).lo;
   P.base.origin = {f32(lo.x), f32(lo.y), f32(lo.z)};
+  P.base.step = opt.base_step > 0 ? f32(opt.base_step) : step_of(1);
+  if (opt.base_only) P.base.step = f32(aligned_grid_step(base, P.base.origin, P.base.step));
   P.base.triangles = base.triangles;
   for (const Vec3& p : base.positions) {
     const Vec3 d = (p - P.base.origin) / P.base.step;

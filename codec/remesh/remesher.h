@@ -50,6 +50,10 @@ struct RemeshOptions {
   bool adaptive_predictor = true;  // butterfly: per level, fall back to the midpoint if cheaper
   int format_version = 3;          // the stream's: fixes the base's traversal order
   double base_step = 0;              // base grid step; <= 0: same as the level-1 step
+  // The base is the final surface (the input as its own base): no refinement levels (the
+  // stream is the quantized base, in the input's own connectivity), and the base step,
+  // up to 3 % coarser, that puts its flat parts on the grid (codec/remesh/grid_alignment.h).
+  bool base_only = false;
   int max_quadrature_side = 12;      // quadrature: m x m sub-triangles per triangle,
   int min_quadrature_side = 2;       // m from the input/remesh triangle-count ratio
   int threads = 0;  // 0: every core; the output does not depend on it

@@ -169,7 +169,9 @@ TEST_CASE("the input as base mesh: taken where it is the smaller file for the go
     CHECK(r.input_base);
     CHECK(r.rate.reached);
     CHECK(decoded_psnr(in, r) >= 95 - 0.3);
-    REQUIRE(!r.remesh.levels.empty());
+    // No refinement level: the stream is the quantized input in its own connectivity.
+    REQUIRE(r.remesh.levels.size() == 1);
+    CHECK(r.remesh.pyramid.levels.empty());
     CHECK(r.remesh.levels.front().positions.size() == in.input().positions.size());
     CHECK(r.remesh.levels.front().triangles.size() == in.input().triangles.size());
   }
