@@ -143,11 +143,12 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
 bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult* out, std::string* error) {
   const auto t0 = std::chrono::steady_clock::now();
   const double diag = bounding_box(in.input().positions).diagonal();
-  // The input side of every measurement (BVH, samples) is prepared once.
+  // The input side of every measurement (samples; the BVH is the remesher's) is prepared once.
   std::unique_ptr<DistanceReference> reference;
   const bool controlled = !opt.explicit_steps && (!opt.fixed_quality || opt.target_psnr > 0 || opt.target_size > 0);
   if (controlled || opt.level_errors)
-    reference = std::make_unique<DistanceReference>(in.input(), distance_options(opt.distance_samples, opt.level_errors));
+    reference = std::make_unique<DistanceReference>(in.input(), in.bvh,
+                                                    distance_options(opt.distance_samples, opt.level_errors));
   if (controlled) {
     if (!run_rate_control(in, opt, *reference, out, error)) return false;
     if (opt.try_input_base && opt.remesh.levels == 0 && !try_input_base(in, opt, *reference, out, error))

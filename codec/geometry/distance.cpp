@@ -95,20 +95,26 @@ Sums measure(const std::vector<Vec3>& points, const TriangleBVH& target, double 
 
 // One surface prepared for measuring: its BVH (as target) and its samples (as source).
 // The BVH builds while the surface is sampled.
+// A BVH given to it (over the same mesh) is used as is.
 struct Side {
   const Mesh& mesh;
-  std::unique_ptr<TriangleBVH> bvh;
+  std::shared_ptr<const TriangleBVH> bvh;
   std::vector<Vec3> samples, vertices;
   double max_coordinate = 0;
-  Side(const Mesh& m, size_t n, uint64_t seed, int threads) : mesh(m) {
-    parallel_invoke(threads, [&] { bvh = std::make_unique<TriangleBVH>(m); }, [&] {
+  Side(const Mesh& m, size_t n, uint64_t seed, int threads, std::shared_ptr<const TriangleBVH> built = nullptr)
+      : mesh(m), bvh(std::move(built)) {
+    const auto sample = [&] {
       sample_surface(m, n, seed, samples);
       sort_morton(samples);
       vertices = referenced_vertices(m);
       for (const Vec3& p : vertices)
         max_coordinate = std::max({max_coordinate, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
       sort_morton(vertices);
-    });
+    };
+    if (bvh)
+      sample();
+    else
+      parallel_invoke(threads, [&] { bvh = std::make_shared<const TriangleBVH>(m); }, sample);
   }
 };
 
@@ -158,12 +164,16 @@ DistanceReport compare(const Side& side_a, const Side& side_b, int threads, bool
 struct DistanceReference::Impl {
   DistanceOptions options;
   Side side;
-  Impl(const Mesh& a, const DistanceOptions& o)
-      : options(o), side(a, o.samples, o.seed, resolve_threads(o.threads)) {}
+  Impl(const Mesh& a, const DistanceOptions& o, std::shared_ptr<const TriangleBVH> bvh)
+      : options(o), side(a, o.samples, o.seed, resolve_threads(o.threads), std::move(bvh)) {}
 };
 
 DistanceReference::DistanceReference(const Mesh& a, const DistanceOptions& options)
-    : impl_(std::make_unique<Impl>(a, options)) {}
+    : impl_(std::make_unique<Impl>(a, options, nullptr)) {}
+
+DistanceReference::DistanceReference(const Mesh& a, std::shared_ptr<const TriangleBVH> bvh,
+                                     const DistanceOptions& options)
+    : impl_(std::make_unique<Impl>(a, options, bvh && &bvh->mesh() == &a ? std::move(bvh) : nullptr)) {}
 
 DistanceReference::~DistanceReference() = default;
 

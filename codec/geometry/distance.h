@@ -65,9 +65,14 @@ DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions
 // mesh_distance(a, b, options) without rebuilding A's side. Keeps a reference to `a`
 // (must outlive this object, unchanged). measure() is const but not meant to be called
 // concurrently (it already uses options.threads).
+class TriangleBVH;
+
 class DistanceReference {
  public:
   explicit DistanceReference(const Mesh& a, const DistanceOptions& options = {});
+  // The same with A's BVH already built (`bvh` over `a`, e.g. the encoder's over its
+  // input): the numbers are the same, A's side only samples.
+  DistanceReference(const Mesh& a, std::shared_ptr<const TriangleBVH> bvh, const DistanceOptions& options = {});
   ~DistanceReference();
   DistanceReference(const DistanceReference&) = delete;
   DistanceReference& operator=(const DistanceReference&) = delete;

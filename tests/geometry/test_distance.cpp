@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <tuple>
 
+#include "codec/geometry/bvh.h"
 #include "codec/geometry/distance.h"
 #include "codec/geometry/sampling.h"
 #include "codec/mesh/generators.h"
@@ -244,6 +246,25 @@ TEST_CASE("a prepared reference measures exactly like mesh_distance, for several
     CHECK(x.psnr == y.psnr);
     CHECK(x.rms > 0);
   }
+}
+
+TEST_CASE("a reference over a BVH built elsewhere measures the same; a BVH over another mesh is not used") {
+  const Mesh a = icosphere(4, 1.0), other = icosphere(2, 1.0);
+  DistanceOptions opt;
+  opt.samples = 50000;
+  const DistanceReference own(a, opt);
+  const DistanceReference shared(a, std::make_shared<const TriangleBVH>(a), opt);
+  const DistanceReference wrong(a, std::make_shared<const TriangleBVH>(other), opt);  // builds its own
+  const DistanceReference none(a, nullptr, opt);
+  const Mesh b = transformed(a, 1.02, {0.01, 0, 0});
+  const DistanceReport x = own.measure(b);
+  for (const DistanceReference* r : {&shared, &wrong, &none}) {
+    const DistanceReport y = r->measure(b);
+    CHECK(same(x.a_to_b, y.a_to_b));
+    CHECK(same(x.b_to_a, y.b_to_a));
+    CHECK(x.psnr == y.psnr);
+  }
+  CHECK(x.rms > 0);
 }
 
 TEST_CASE("without vertex_max: the same RMS, mean and PSNR, no vertex queries, the maximum a lower bound") {
