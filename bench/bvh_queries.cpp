@@ -3,11 +3,12 @@
 // identical results as well as speed. Queries: area samples of the mesh itself pushed off
 // the surface by up to 0.1 % of the diagonal (as the remesher's quadrature points and the
 // distance's samples are), unbounded (the remesher) and bounded by the previous answer
-// (the distance's Morton-ordered chunks). One thread: the time is the code's, not the pool's.
+// (the distance's Morton-ordered chunks). Queries run on one thread (the time is the code's,
+// not the pool's); the build on THREADS workers (default every core).
 //
 // Not built by CMake; by hand, after a build:
 //   g++ -O2 -std=c++20 -I. bench/bvh_queries.cpp build/libnmsh_geometry.a build/libnmsh_common.a \
-//       -ltbb -o /tmp/bvh_queries && /tmp/bvh_queries MESH [REPEATS]
+//       -ltbb -o /tmp/bvh_queries && /tmp/bvh_queries MESH [REPEATS [THREADS]]
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -17,6 +18,7 @@
 #include "codec/geometry/bvh.h"
 #include "codec/geometry/sampling.h"
 #include "common/mesh_io.h"
+#include "common/parallel.h"
 
 namespace {
 
@@ -50,6 +52,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 3;
+  const nmsh::ThreadLimit limit(argc > 3 ? std::atoi(argv[3]) : 0);
   const double diag = nmsh::bounding_box(m.positions).diagonal();
   std::vector<nmsh::Vec3> q;
   nmsh::sample_surface(m, 500000, 7, q);

@@ -4,7 +4,7 @@
 usage: bench/scale_table.py [--build DIR] [--reference DIR] [--scratch DIR] [--no-x16] [--samples N] [--threads N] [MESH ...]
 Default meshes: horse and igea from ../shared/corpus, igea x4 and x16 from --scratch
 (made there by bench/make_scale_meshes.py when missing). One encoder at a time; per
-run: wall time and peak memory (/usr/bin/time -v), bytes, PSNR of the decoded mesh
+run: wall time, CPU time and peak memory (/usr/bin/time -v), bytes, PSNR of the decoded mesh
 against the input (build/nmdist, --no-validate so Draco's degenerate faces are
 measured too). Prints a markdown table, the nmenc/Draco time ratios and the growth
 of nmenc's time from igea x1 to x16. --reference DIR also runs DIR/nmenc (an older
@@ -93,12 +93,13 @@ for mesh in meshes:
         print(f"scale_table: {name}: {label} {t:.1f} s", file=sys.stderr)
         os.remove(nm_ply)
 
-print("| mesh | input V | codec | time s | CPU s | peak MB | KB / input V | bytes | PSNR dB | time / Draco |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("| mesh | input V | codec | time s | CPU s | peak MB | KB / input V | bytes | PSNR dB | time / Draco | CPU / Draco |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
     draco = next(d for d in rows if d["mesh"] == r["mesh"] and d["codec"].startswith("draco"))
     print(f"| {r['mesh']} | {r['V']} | {r['codec']} | {r['s']:.1f} | {r['cpu']:.1f} | {r['mem'] / 2**20:.0f} | "
-          f"{r['mem'] / 1024 / max(r['V'], 1):.2f} | {r['bytes']} | {r['psnr']:.1f} | {r['s'] / max(draco['s'], 1e-9):.1f}x |")
+          f"{r['mem'] / 1024 / max(r['V'], 1):.2f} | {r['bytes']} | {r['psnr']:.1f} | {r['s'] / max(draco['s'], 1e-9):.1f}x | "
+          f"{r['cpu'] / max(draco['cpu'], 1e-9):.1f}x |")
 nm = {r["mesh"]: r for r in rows if r["codec"] == "nmenc (defaults)"}
 if "igea" in nm and "igeax16" in nm:
     print(f"\nnmenc time growth igea x1 -> x16: {nm['igeax16']['s'] / nm['igea']['s']:.1f}x "

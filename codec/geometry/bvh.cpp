@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+
 namespace nmsh {
 
 namespace {
@@ -36,15 +40,13 @@ struct Box {
   }
 };
 
-// Squared distance from p to an axis-aligned box (0 inside).
+// Squared distance from p to an axis-aligned box (0 inside). Branch-free: per axis at
+// most one of the two gaps is positive (lo <= hi), so the sum is that gap, exactly.
 inline double box_dist2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
-  double d2 = 0;
-  for (int k = 0; k < 3; ++k) {
-    const double v = p[k];
-    const double e = v < lo[k] ? lo[k] - v : (v > hi[k] ? v - hi[k] : 0.0);
-    d2 += e * e;
-  }
-  return d2;
+  const double ex = std::max(lo.x - p.x, 0.0) + std::max(p.x - hi.x, 0.0);
+  const double ey = std::max(lo.y - p.y, 0.0) + std::max(p.y - hi.y, 0.0);
+  const double ez = std::max(lo.z - p.z, 0.0) + std::max(p.z - hi.z, 0.0);
+  return ex * ex + ey * ey + ez * ez;
 }
 
 }  // namespace
@@ -91,10 +93,14 @@ inline PointTriangle make_result(const Vec3& p, const Vec3& a, const Vec3& ab, c
 // num / den where den > 0 in exact arithmetic; 0 when rounding made it vanish.
 inline double safe_ratio(double num, double den) { return den > 0 ? std::clamp(num / den, 0.0, 1.0) : 0.0; }
 
-// Inline body of closest_point_on_triangle, so the BVH query loop can inline it.
-inline PointTriangle point_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+// Zero-area test of closest_point_on_triangle (the BVH stores it per triangle).
+inline bool zero_area(const Vec3& a, const Vec3& b, const Vec3& c) { return !(norm2(cross(b - a, c - a)) > 0); }
+
+// Inline body of closest_point_on_triangle, so the BVH query loop can inline it;
+// `flat` = zero_area(a, b, c).
+inline PointTriangle point_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, bool flat) {
   const Vec3 ab = b - a, ac = c - a;
-  if (!(norm2(cross(ab, ac)) > 0)) {
+  if (flat) {
     const Vec3 v[3] = {a, b, c};
     return closest_on_degenerate(p, v);
   }
@@ -130,7 +136,7 @@ inline PointTriangle point_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
 }  // namespace
 
 PointTriangle closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  return point_triangle(p, a, b, c);
+  return point_triangle(p, a, b, c, zero_area(a, b, c));
 }
 
 bool line_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c,
@@ -156,13 +162,22 @@ bool line_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, c
   return std::isfinite(t);
 }
 
-// Builds nodes_ and order_ from per-triangle boxes and centroids, iteratively.
+// Builds nodes_ and order_ from per-triangle boxes and centroids. Large ranges build their
+// two halves at once (TBB tasks); the nodes are numbered as the serial depth-first build
+// numbers them (a node's two children next to each other, allocated when it splits; a
+// subtree's descendants contiguous, the left subtree's first), so the layout, and with it
+// every query's answer, is the same for any thread count.
 struct BVHBuilder {
+  using Node = TriangleBVH::Node;
   TriangleBVH& bvh;
   std::vector<Box> tri_box;
   std::vector<Vec3> centroid;
 
   explicit BVHBuilder(TriangleBVH& b) : bvh(b) {}
+
+  // Below this many triangles a subtree builds on one thread (about a millisecond).
+  static constexpr uint32_t kParallelTriangles = 1 << 15;
+  static constexpr int kParallelDepth = 6;  // up to 64 subtrees at once
 
   void build() {
     const Mesh& m = bvh.mesh_;
@@ -170,41 +185,78 @@ struct BVHBuilder {
     tri_box.resize(n);
     centroid.resize(n);
     bvh.order_.resize(n);
-    for (uint32_t t = 0; t < n; ++t) {
-      Box b;
-      for (int k = 0; k < 3; ++k) b.add(m.positions[m.triangles[t][k]]);
-      tri_box[t] = b;
-      centroid[t] = (b.lo + b.hi) * 0.5;
-      bvh.order_[t] = t;
-    }
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 4096), [&](const tbb::blocked_range<uint32_t>& r) {
+      for (uint32_t t = r.begin(); t < r.end(); ++t) {
+        Box b;
+        for (int k = 0; k < 3; ++k) b.add(m.positions[m.triangles[t][k]]);
+        tri_box[t] = b;
+        centroid[t] = (b.lo + b.hi) * 0.5;
+        bvh.order_[t] = t;
+      }
+    });
     bvh.nodes_.clear();
     if (n == 0) return;
-    bvh.nodes_.reserve(2 * static_cast<size_t>(n) / kLeafSize + 2);
-    bvh.nodes_.push_back({});
+    bvh.nodes_ = build_range(0, n, 0);
+    copy_triangles();
+  }
+
+  // The subtree over order_[first, first+count): its root at index 0, its descendants
+  // numbered from 1 in the serial order.
+  std::vector<Node> build_range(uint32_t first, uint32_t count, int depth) {
+    if (count < kParallelTriangles || depth >= kParallelDepth) return build_serial(first, count, depth);
+    Box bounds;
+    for (uint32_t i = first; i < first + count; ++i) bounds.add(tri_box[bvh.order_[i]]);
+    const uint32_t left_count = split(first, count, bounds, depth);
+    if (left_count == 0) return build_serial(first, count, depth);  // a leaf (recomputes the bounds)
+    std::vector<Node> L, R;
+    tbb::parallel_invoke([&] { L = build_range(first, left_count, depth + 1); },
+                         [&] { R = build_range(first + left_count, count - left_count, depth + 1); });
+    // Serial numbering: root, its children (1, 2), the left subtree's descendants from 3,
+    // then the right one's.
+    std::vector<Node> out(1 + L.size() + R.size());
+    out[0] = {bounds.lo, bounds.hi, 1, 0};
+    const auto place = [&](const std::vector<Node>& sub, uint32_t root, uint32_t base) {
+      const auto at = [&](uint32_t i) { return i == 0 ? root : base + i - 1; };
+      for (uint32_t i = 0; i < sub.size(); ++i) {
+        Node nd = sub[i];
+        if (nd.count == 0) nd.first = at(nd.first);
+        out[at(i)] = nd;
+      }
+    };
+    place(L, 1, 3);
+    place(R, 2, 3 + static_cast<uint32_t>(L.size()) - 1);
+    return out;
+  }
+
+  // Iterative depth-first build of one range (the serial order build_range reproduces).
+  std::vector<Node> build_serial(uint32_t first, uint32_t count, int depth) {
+    std::vector<Node> nodes;
+    nodes.reserve(2 * static_cast<size_t>(count) / kLeafSize + 2);
+    nodes.push_back({});
     struct Work { uint32_t node, first, count; int depth; };
-    std::vector<Work> work{{0, 0, n, 0}};
+    std::vector<Work> work{{0, first, count, depth}};
     while (!work.empty()) {
       const Work w = work.back();
       work.pop_back();
       Box bounds;
       for (uint32_t i = w.first; i < w.first + w.count; ++i) bounds.add(tri_box[bvh.order_[i]]);
-      bvh.nodes_[w.node].lo = bounds.lo;
-      bvh.nodes_[w.node].hi = bounds.hi;
+      nodes[w.node].lo = bounds.lo;
+      nodes[w.node].hi = bounds.hi;
       const uint32_t left_count = w.count <= kLeafSize ? 0 : split(w.first, w.count, bounds, w.depth);
       if (left_count == 0) {
-        bvh.nodes_[w.node].first = w.first;
-        bvh.nodes_[w.node].count = w.count;
+        nodes[w.node].first = w.first;
+        nodes[w.node].count = w.count;
         continue;
       }
-      const uint32_t left = static_cast<uint32_t>(bvh.nodes_.size());
-      bvh.nodes_.push_back({});
-      bvh.nodes_.push_back({});
-      bvh.nodes_[w.node].first = left;
-      bvh.nodes_[w.node].count = 0;
+      const uint32_t left = static_cast<uint32_t>(nodes.size());
+      nodes.push_back({});
+      nodes.push_back({});
+      nodes[w.node].first = left;
+      nodes[w.node].count = 0;
       work.push_back({left + 1, w.first + left_count, w.count - left_count, w.depth + 1});
       work.push_back({left, w.first, left_count, w.depth + 1});
     }
-    copy_triangles();
+    return nodes;
   }
 
   // Partitions order_[first, first+count) and returns the size of the left part, or 0
@@ -285,8 +337,13 @@ struct BVHBuilder {
   void copy_triangles() {
     const Mesh& m = bvh.mesh_;
     bvh.corners_.resize(3 * bvh.order_.size());
-    for (size_t i = 0; i < bvh.order_.size(); ++i)
-      for (int k = 0; k < 3; ++k) bvh.corners_[3 * i + k] = m.positions[m.triangles[bvh.order_[i]][k]];
+    bvh.flat_.resize(bvh.order_.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, bvh.order_.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i < r.end(); ++i) {
+        for (int k = 0; k < 3; ++k) bvh.corners_[3 * i + k] = m.positions[m.triangles[bvh.order_[i]][k]];
+        bvh.flat_[i] = zero_area(bvh.corners_[3 * i], bvh.corners_[3 * i + 1], bvh.corners_[3 * i + 2]);
+      }
+    });
     bvh.scale_ = bvh.nodes_.empty() ? 0.0 : norm(bvh.nodes_[0].hi - bvh.nodes_[0].lo);
   }
 };
@@ -300,15 +357,22 @@ TriangleBVH::Closest TriangleBVH::closest_point(const Vec3& p, double max_dist2)
   Closest best;
   if (nodes_.empty() || !is_finite(p)) return best;  // a NaN point would visit every node
   double best_d2 = max_dist2;
-  uint32_t stack[kStackSize];
+  // Each entry keeps its box distance, computed when it was pushed: a popped node is
+  // pruned against the bound as it is now without measuring its box a second time.
+  struct Entry {
+    uint32_t node;
+    double d2;
+  };
+  Entry stack[kStackSize];
   int sp = 0;
-  stack[sp++] = 0;
+  stack[sp++] = {0, box_dist2(p, nodes_[0].lo, nodes_[0].hi)};
   while (sp > 0) {
-    const Node& node = nodes_[stack[--sp]];
-    if (box_dist2(p, node.lo, node.hi) > best_d2) continue;
+    const Entry top = stack[--sp];
+    if (top.d2 > best_d2) continue;
+    const Node& node = nodes_[top.node];
     if (node.count > 0) {
       for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-        const PointTriangle r = point_triangle(p, corners_[3 * i], corners_[3 * i + 1], corners_[3 * i + 2]);
+        const PointTriangle r = point_triangle(p, corners_[3 * i], corners_[3 * i + 1], corners_[3 * i + 2], flat_[i]);
         // <= so that a query whose bound equals the answer still finds it; the
         // first face reaching the minimum wins, in a fixed traversal order.
         if (r.dist2 < best.dist2 && r.dist2 <= best_d2) {
@@ -328,8 +392,8 @@ TriangleBVH::Closest TriangleBVH::closest_point(const Vec3& p, double max_dist2)
     const bool left_first = dl <= dr;
     const uint32_t near = left_first ? l : r, far = left_first ? r : l;
     const double dnear = left_first ? dl : dr, dfar = left_first ? dr : dl;
-    if (dfar <= best_d2) stack[sp++] = far;
-    if (dnear <= best_d2) stack[sp++] = near;
+    if (dfar <= best_d2) stack[sp++] = {far, dfar};
+    if (dnear <= best_d2) stack[sp++] = {near, dnear};
   }
   return best;
 }

@@ -72,6 +72,7 @@ class TriangleBVH {
   std::vector<Node> nodes_;
   std::vector<uint32_t> order_;  // triangle indices, grouped by leaf
   std::vector<Vec3> corners_;    // 3 corners per entry of order_, same order (cache-friendly)
+  std::vector<uint8_t> flat_;    // per entry of order_: zero area (not tested again per query)
   double scale_ = 0;             // bounding-box diagonal: scale for the line-query tolerances
   friend struct BVHBuilder;
 };

@@ -9,6 +9,7 @@
 #include "codec/geometry/bvh.h"
 #include "codec/geometry/sampling.h"
 #include "codec/mesh/generators.h"
+#include "common/parallel.h"
 
 using namespace nmsh;
 
@@ -275,6 +276,33 @@ TEST_CASE("concurrent queries give the same answers as serial ones") {
   t1.join();
   t2.join();
   CHECK(serial == par);
+}
+
+TEST_CASE("a BVH large enough to build in parallel has the same layout and answers for 1 and 4 threads") {
+  Mesh m = icosphere(6, 1.0);  // 81920 triangles: its top levels split into tasks
+  Rng jitter(12);
+  for (Vec3& p : m.positions) p = p * (1 + 0.02 * (jitter.uniform() - 0.5));
+  std::vector<Vec3> pts;
+  Rng rng(6);
+  for (int i = 0; i < 4000; ++i)
+    pts.push_back(i % 2 ? random_point(rng, {-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5})
+                        : m.positions[rng.next() % m.positions.size()] + random_direction(rng) * 1e-3);
+  std::vector<TriangleBVH::Closest> answers[2];
+  size_t nodes[2];
+  for (int run = 0; run < 2; ++run) {
+    const ThreadLimit limit(run == 0 ? 1 : 4);
+    const TriangleBVH bvh(m);
+    nodes[run] = bvh.num_nodes();
+    for (const Vec3& p : pts) answers[run].push_back(bvh.closest_point(p));
+  }
+  CHECK(nodes[0] == nodes[1]);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const TriangleBVH::Closest &a = answers[0][i], &b = answers[1][i];
+    REQUIRE(a.face == b.face);
+    CHECK(a.dist2 == b.dist2);
+    CHECK((a.b[0] == b.b[0] && a.b[1] == b.b[1] && a.b[2] == b.b[2]));
+    if (i % 40 == 0) CHECK(a.dist2 == doctest::Approx(brute_force_dist2(m, pts[i])).epsilon(1e-12).scale(1.0));
+  }
 }
 
 TEST_CASE("empty mesh: no closest point, no hits") {
