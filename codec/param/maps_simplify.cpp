@@ -108,6 +108,12 @@ class Simplifier {
   size_t degree(uint32_t x) const;
   void neighbours(uint32_t x, std::vector<uint32_t>& out) const;
   void detect_features();
+  // Starts loading input vertex w's triangle copies (a hint: no effect on any result).
+  void prefetch_corners(uint32_t w) const {
+    const Tri* c = corners_.data() + corner_start_[w];
+    __builtin_prefetch(c);
+    __builtin_prefetch(reinterpret_cast<const char*>(c) + 64);
+  }
   Vec3 pos(uint32_t v) const { return in_.positions[v]; }
   Vec3 face_normal(uint32_t a, uint32_t b, uint32_t c) const { return cross(pos(b) - pos(a), pos(c) - pos(a)); }
 
@@ -282,9 +288,14 @@ bool Simplifier::input_triangles_stay_unfolded(const Ring& r, size_t t, const st
     probe_[w].pos = q;
   };
   mark(v, in_star, {0, 0});
-  for (size_t j = 0; j < m; ++j)
+  for (size_t j = 0; j < m; ++j) {
+    prefetch_corners(r.n[j]);  // for ring_fans_stay_unfolded
     if (j != t) mark(r.n[j], in_star, F[j]);
+  }
   for (const auto& [p, q] : carried) {
+    // The triangle checks below start with p's input triangles: a cache miss each (p is
+    // any input vertex), so their loads start here, while p is marked.
+    prefetch_corners(p);
     // Located in the plane fan by the caller (probe_[p].face/bary); map to the isometric
     // fan face by face.
     const auto& b = probe_[p].bary;
