@@ -6,6 +6,7 @@
 // symbols of a small base or level chunk are coded well too. Chosen by measurement
 // (spec "Changelog" has the comparison).
 #pragma once
+#include <array>
 #include <bit>
 #include <cstdint>
 
@@ -19,6 +20,19 @@
 
 namespace nmsh {
 
+namespace detail {
+// Per count: the fast shift min(w, 3) | the slow shift min(w, 7) << 4, with w the bit
+// width of count + 1 (a table lookup instead of bit_width and two minima per bit).
+inline constexpr std::array<uint8_t, 256> make_bit_model_shifts(int fast, int slow) {
+  std::array<uint8_t, 256> v{};
+  for (int c = 0; c < 256; ++c) {
+    const int w = std::bit_width(unsigned(c) + 1u);
+    v[c] = uint8_t((w < fast ? w : fast) | (w < slow ? w : slow) << 4);
+  }
+  return v;
+}
+}  // namespace detail
+
 struct BitModel {
   static constexpr int kBits = 15;
   static constexpr uint32_t kOne = 1u << kBits;  // probability 1.0
@@ -31,17 +45,22 @@ struct BitModel {
   uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
 
   void update(int bit) {
-    const int w = std::bit_width(count + 1u);
-    fast = step(fast, bit, w < kFastShift ? w : kFastShift);
-    slow = step(slow, bit, w < kSlowShift ? w : kSlowShift);
-    if (count < 255) ++count;
+    static constexpr std::array<uint8_t, 256> kShifts = detail::make_bit_model_shifts(kFastShift, kSlowShift);
+    const uint32_t shifts = kShifts[count];
+    fast = step(fast, bit, shifts & 15);
+    slow = step(slow, bit, shifts >> 4);
+    count = uint8_t(count + (count < 255));
   }
 
  private:
-  static uint16_t step(uint16_t p, int bit, int shift) {
-    if (bit) return static_cast<uint16_t>(p - (p >> shift));
-    return static_cast<uint16_t>(p + ((kOne - p) >> shift));
+  // Both candidates, then a select: the decoded bit is hard to predict, a branch on it
+  // costs more than the second shift.
+  static uint16_t step(uint16_t p, int bit, uint32_t shift) {
+    const uint16_t down = static_cast<uint16_t>(p - (p >> shift));
+    const uint16_t up = static_cast<uint16_t>(p + ((kOne - p) >> shift));
+    return bit ? down : up;
   }
+
 };
 
 }  // namespace nmsh

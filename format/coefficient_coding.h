@@ -80,7 +80,7 @@ struct ChunkModels {
   BitModel apex_new[3], apex_via_a[3], apex_via_b[3];  // per previous apex class
 };
 
-inline int sign_context(int64_t v) { return v == 0 ? 0 : (v > 0 ? 1 : 2); }
+inline int sign_context(int64_t v) { return int(v > 0) | int(v < 0) << 1; }  // 0, 1 or 2, branch-free
 inline uint64_t magnitude(int64_t v) { return v < 0 ? uint64_t(0) - uint64_t(v) : uint64_t(v); }
 
 // The part of code_int after a set zero flag, out of line: most coefficients are zero.
@@ -255,7 +255,14 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
   bool bad = false;
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
   const bool flagged = q.params.odd == OddCoding::Flagged;
-  auto normal_part = [&](uint32_t x) -> int64_t { return q.non_normal[x] ? q.odd_vector[x][0] : q.odd_scalar[x]; };
+  // |normal part of odd coefficient x| times `use` (0 or 1), without branches (the
+  // decoder's most mispredicted ones): both arrays are read and the flag selects; with
+  // use = 0 the entry may be one not coded yet, its value then multiplied away.
+  auto weighted_normal_magnitude = [&](uint32_t x, uint64_t use) -> uint64_t {
+    const int64_t a = q.odd_vector[x][0], b = q.odd_scalar[x];
+    const int64_t m = -int64_t(q.non_normal[x] != 0);
+    return use * magnitude((a & m) | (b & ~m));
+  };
   for (uint32_t e = 0; e < E; ++e) {
     int cls = 0, sctx = 0, fctx = 0;
     uint64_t act = 0;
@@ -264,7 +271,7 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
         const uint32_t p = P.prev_vertices + (e >> 1);
         cls = 1 + (e & 1);
         act = 2 * magnitude(P.coef[p]);
-        if (e & 1) act += magnitude(normal_part(e - 1));
+        act += weighted_normal_magnitude(e & ~1u, e & 1);  // the first half, if e is the second
         sctx = sign_context(P.coef[p]);
         fctx = 1 + P.flag[p];
       } else {  // interior edge of parent triangle t: its three edges' odd vertices
@@ -279,8 +286,7 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
         }
         // The corner child (first face of e) has two halves, both coded already.
         const auto& fe = coarse.face_edges[coarse.edge_faces[e][0]];
-        for (int j = 0; j < 3; ++j)
-          if (fe[j] != e) act += magnitude(normal_part(fe[j]));
+        for (int j = 0; j < 3; ++j) act += weighted_normal_magnitude(fe[j], fe[j] != e);
         cls = 3;
         sctx = sign_context(sum);
         fctx = 3 + std::min(flags, 2);
@@ -316,8 +322,10 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
   std::vector<uint64_t> around;
   if (hint) {
     around.assign(V, 0);
-    for (uint32_t e = 0; e < E; ++e)
-      for (uint32_t v : coarse.edge_vertices[e]) around[v] += magnitude(normal_part(e));
+    for (uint32_t e = 0; e < E; ++e) {
+      const uint64_t m = weighted_normal_magnitude(e, 1);
+      for (uint32_t v : coarse.edge_vertices[e]) around[v] += m;
+    }
   }
   for (uint32_t i = 0; i < V; ++i) {
     int cls = 0, sctx = 0;

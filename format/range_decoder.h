@@ -27,15 +27,10 @@ class RangeDecoder {
 
   NMSH_HOT_INLINE int bit(BitModel& m) {
     const uint32_t bound = (range_ >> BitModel::kBits) * m.p0();
-    int b;
-    if (code_ < bound) {
-      range_ = bound;
-      b = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      b = 1;
-    }
+    // Selects rather than a branch on the (unpredictable) decoded bit.
+    const int b = code_ >= bound;
+    code_ = b ? code_ - bound : code_;
+    range_ = b ? range_ - bound : bound;
     m.update(b);
     normalize();
     return b;
