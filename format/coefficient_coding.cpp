@@ -23,8 +23,8 @@ const char* stream_name(Stream s) {
 
 void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector<int32_t>* coef,
                     std::vector<uint8_t>* flag) {
-  coef->resize(size_t(V) + E);
-  flag->resize(size_t(V) + E);
+  resize_for_overwrite(*coef, size_t(V) + E);
+  resize_for_overwrite(*flag, size_t(V) + E);
   int32_t* c = coef->data();
   uint8_t* f = flag->data();
   if (q.params.even == EvenUpdate::Scalar)
@@ -42,8 +42,11 @@ void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector
 }
 
 void offset_hints(const std::vector<double>& offset, double step, std::vector<uint32_t>* hint) {
-  hint->assign(offset.size(), 0);
-  if (!(step > 0)) return;
+  if (!(step > 0)) {
+    hint->assign(offset.size(), 0);
+    return;
+  }
+  resize_for_overwrite(*hint, offset.size());
   // 4x: the activity buckets are logarithmic, and a quarter-step offset already tells
   // (q50, bytes without / with the hint at 1x, 4x: rocker-arm 5,223 / 5,191 / 5,106,
   // bunny 7,585 / 7,561 / 7,496; 8x and 16x no better).

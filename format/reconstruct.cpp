@@ -4,6 +4,9 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 #include "format/reconstruct.h"
 
 #include <algorithm>
+#include <cfloat>
+
+#include "format/bit_model.h"  // NMSH_HOT_INLINE
 
 namespace nmsh {
 
@@ -34,41 +37,65 @@ void reconstruct_base(const QuantizedBase& base, const LevelTopology& topo, Leve
 }
 
 namespace {
-// Fills pred->opposite: the corner opposite each edge in its first and second triangle.
-void opposite_corners(const LevelTopology& topo, OddPrediction* pred) {
+// normalized_or without branches, so that loops over it pipeline (and vectorize where
+// the compiler can): the same operations in the same order, the quotient simply
+// discarded when the fallback is taken.
+NMSH_HOT_INLINE Vec3 unit_or(const Vec3& a, const Vec3& fallback) {
+  const double len = std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+  const bool ok = (len > 1e-300) & (len <= DBL_MAX);
+  const Vec3 u{a.x / len, a.y / len, a.z / len};
+  return {ok ? u.x : fallback.x, ok ? u.y : fallback.y, ok ? u.z : fallback.z};
+}
+
+// Local index (0..2) of edge e in face f.
+NMSH_HOT_INLINE uint32_t local_edge(const std::array<uint32_t, 3>& fe, uint32_t e) {
+  return fe[0] == e ? 0 : (fe[1] == e ? 1 : 2);
+}
+
+// Fills pred->across (per face corner-edge 3t+k: the corner opposite edge k of t in the
+// other triangle of that edge, kNoFace on a boundary) and pred->edge_local (the local
+// indices of edge e in its first and second triangle, packed k0 | k1 << 2). One pass
+// over the edges; the butterfly then reads its stencil from the two triangles' rows.
+void corner_tables(const LevelTopology& topo, OddPrediction* pred) {
   const uint32_t E = topo.edge_count();
   const size_t F = topo.triangles.size();
-  pred->opposite.assign(E, {kNoFace, kNoFace});
-  for (size_t t = 0; t < F; ++t) {
-    const Tri& tri = topo.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t edge = topo.face_edges[t][k];
-      pred->opposite[edge][topo.edge_faces[edge][0] == t ? 0 : 1] = tri[(k + 2) % 3];
+  uint32_t* across = pred->across.get(3 * F);
+  uint8_t* local = pred->edge_local.get(E);
+  const uint32_t* T = topo.triangles.empty() ? nullptr : topo.triangles[0].data();
+  const auto* EF = topo.edge_faces.data();
+  const auto* FE = topo.face_edges.data();
+  static constexpr uint32_t kPrev[3] = {2, 0, 1};
+  for (uint32_t e = 0; e < E; ++e) {
+    const uint32_t f0 = EF[e][0], f1 = EF[e][1];
+    const uint32_t k0 = local_edge(FE[f0], e);
+    if (f1 == kNoFace) {
+      across[3 * size_t(f0) + k0] = kNoFace;
+      local[e] = uint8_t(k0);
+      continue;
     }
+    const uint32_t k1 = local_edge(FE[f1], e);
+    across[3 * size_t(f0) + k0] = T[3 * size_t(f1) + kPrev[k1]];
+    across[3 * size_t(f1) + k1] = T[3 * size_t(f0) + kPrev[k0]];
+    local[e] = uint8_t(k0 | k1 << 2);
   }
 }
 
 // Normal component of the butterfly stencil's correction to the midpoint of edge e:
 // (c + d) / 8 - (w0 + w1 + w2 + w3) / 16, with c, d the corners opposite e and w the
-// corners across the other edges of its two triangles; 0 where one is missing.
-double butterfly_offset(const LevelTopology& topo, const std::vector<std::array<uint32_t, 2>>& opposite,
-                        const Vec3* P, uint32_t e, const Vec3& n) {
-  const uint32_t faces[2] = {topo.edge_faces[e][0], topo.edge_faces[e][1]};
-  if (faces[1] == kNoFace) return 0;
-  uint32_t wing[4] = {0, 0, 0, 0};
-  for (int s = 0; s < 2; ++s) {
-    int j = 0;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t edge = topo.face_edges[faces[s]][k];
-      if (edge == e) continue;
-      // The corner across `edge`: opposite it in its triangle other than faces[s].
-      const uint32_t w = opposite[edge][topo.edge_faces[edge][0] == faces[s] ? 1 : 0];
-      if (w == kNoFace) return 0;
-      wing[2 * s + j++] = w;
-    }
-  }
-  const Vec3 c = (P[opposite[e][0]] + P[opposite[e][1]]) * 0.125 - (P[wing[0]] + P[wing[1]] + P[wing[2]] + P[wing[3]]) * 0.0625;
-  return dot(c, n);
+// corners across the other edges of its two triangles (those of the first triangle in
+// its edge order, then those of the second); 0 where one is missing.
+NMSH_HOT_INLINE double butterfly_offset(const uint32_t* T, const uint32_t* across, const Vec3* P, uint32_t f0,
+                                        uint32_t f1, uint32_t local, const Vec3& n) {
+  // For local edge k of a triangle: the corner opposite it and the other two edges in order.
+  static constexpr uint8_t kOpp[3] = {2, 0, 1}, kOther[3][2] = {{1, 2}, {0, 2}, {0, 1}};
+  const uint32_t k0 = local & 3, k1 = local >> 2;
+  const uint32_t* a0 = across + 3 * size_t(f0);
+  const uint32_t* a1 = across + 3 * size_t(f1);
+  const uint32_t w0 = a0[kOther[k0][0]], w1 = a0[kOther[k0][1]], w2 = a1[kOther[k1][0]], w3 = a1[kOther[k1][1]];
+  if ((w0 == kNoFace) | (w1 == kNoFace) | (w2 == kNoFace) | (w3 == kNoFace)) return 0;
+  const uint32_t c = T[3 * size_t(f0) + kOpp[k0]], d = T[3 * size_t(f1) + kOpp[k1]];
+  const Vec3 v = (P[c] + P[d]) * 0.125 - (P[w0] + P[w1] + P[w2] + P[w3]) * 0.0625;
+  return dot(v, n);
 }
 
 // Unit tangent of the edge frame: normalized_or(d - n (d.n), even_tangent(n)) for the
@@ -88,19 +115,38 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
   const Vec3* P = positions.data();
   const Vec3 zero{0, 0, 0};
   // Each triangle's unit normal once (every edge uses the normals of its two triangles).
-  pred->face_normal.resize(F);
-  for (size_t t = 0; t < F; ++t) pred->face_normal[t] = normalized_or(tri_cross(positions, topo.triangles[t]), zero);
+  Vec3* FN = pred->face_normal.get(F);
+  for (size_t t = 0; t < F; ++t) FN[t] = unit_or(tri_cross(positions, topo.triangles[t]), zero);
   const bool butterfly = predictor == OddPredictor::Butterfly;
-  if (butterfly) opposite_corners(topo, pred);
-  pred->normal.resize(E);
-  pred->offset.resize(E);
-  for (uint32_t e = 0; e < E; ++e) {
-    const uint32_t f0 = topo.edge_faces[e][0], f1 = topo.edge_faces[e][1];
-    const Vec3 n0 = f0 == kNoFace ? zero : pred->face_normal[f0];
-    const Vec3 n1 = f1 == kNoFace ? zero : pred->face_normal[f1];
-    const Vec3 n = normalized_or(n0 + n1, kZAxis);
-    pred->normal[e] = n;
-    pred->offset[e] = butterfly ? butterfly_offset(topo, pred->opposite, P, e, n) : 0.0;
+  if (butterfly) corner_tables(topo, pred);
+  resize_for_overwrite(pred->normal, E);
+  resize_for_overwrite(pred->offset, E);
+  Vec3* normal = pred->normal.data();
+  double* offset = pred->offset.data();
+  const auto* EF = topo.edge_faces.data();
+  if (butterfly) {
+    const uint32_t* T = F ? topo.triangles[0].data() : nullptr;
+    const uint32_t* across = pred->across.data();
+    const uint8_t* local = pred->edge_local.data();
+    for (uint32_t e = 0; e < E; ++e) {
+      const uint32_t f0 = EF[e][0], f1 = EF[e][1];
+      if (f1 == kNoFace) {  // boundary: the one triangle's normal (n0 + 0), no correction
+        normal[e] = unit_or(FN[f0] + zero, kZAxis);
+        offset[e] = 0.0;
+        continue;
+      }
+      const Vec3 n = unit_or(FN[f0] + FN[f1], kZAxis);
+      normal[e] = n;
+      offset[e] = butterfly_offset(T, across, P, f0, f1, local[e], n);
+    }
+  } else {
+    for (uint32_t e = 0; e < E; ++e) {
+      const uint32_t f0 = EF[e][0], f1 = EF[e][1];
+      const Vec3 n0 = f0 == kNoFace ? zero : FN[f0];
+      const Vec3 n1 = f1 == kNoFace ? zero : FN[f1];
+      normal[e] = unit_or(n0 + n1, kZAxis);
+      offset[e] = 0.0;
+    }
   }
   pred->frames = frames;
   if (!frames) {
@@ -126,20 +172,33 @@ Vec3 even_tangent(const Vec3& n) {
   return normalized_or(cross(n, axis), Vec3{1, 0, 0});
 }
 
-void apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const OddPrediction& pred,
+namespace {
+// False for an infinite or NaN component (|x| <= DBL_MAX fails exactly for those), without
+// branches, so the check rides along the loops that write the positions.
+NMSH_HOT_INLINE bool finite3(const Vec3& p) {
+  return (std::fabs(p.x) <= DBL_MAX) & (std::fabs(p.y) <= DBL_MAX) & (std::fabs(p.z) <= DBL_MAX);
+}
+}  // namespace
+
+bool apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const OddPrediction& pred,
                  const QuantizedLevel& q, LevelGeometry* fine, bool fine_normals) {
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
   const double s = q.params.step, ts = q.params.tangent_step;
-  fine->positions.resize(size_t(V) + E);
+  resize_for_overwrite(fine->positions, size_t(V) + E);
   Vec3* out = fine->positions.data();
   const Vec3* P = cg.positions.data();
   const Vec3* N = cg.normals.data();
+  bool finite = true;
   if (q.params.even == EvenUpdate::None) {
-    std::copy(P, P + V, out);
+    for (uint32_t i = 0; i < V; ++i) {
+      out[i] = P[i];
+      finite &= finite3(P[i]);
+    }
   } else if (q.params.even == EvenUpdate::Scalar) {
     for (uint32_t i = 0; i < V; ++i) {
       const double d = static_cast<double>(q.even_scalar[i]) * s;
       out[i] = P[i] + N[i] * d;
+      finite &= finite3(out[i]);
     }
   } else {
     for (uint32_t i = 0; i < V; ++i) {
@@ -151,20 +210,22 @@ void apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const Odd
       const double dt = static_cast<double>(c[1]) * ts;
       const double du = static_cast<double>(c[2]) * ts;
       out[i] = P[i] + n * dn + t * dt + u * du;
+      finite &= finite3(out[i]);
     }
   }
+  const auto* EV = coarse.edge_vertices.data();
+  const uint8_t* non_normal = q.non_normal.data();
   for (uint32_t e = 0; e < E; ++e) {
     const Vec3& n = pred.normal[e];
     Vec3 p;
     if (pred.frames) {
       p = pred.point[e];
     } else {
-      p = (P[coarse.edge_vertices[e][0]] + P[coarse.edge_vertices[e][1]]) * 0.5;
+      p = (P[EV[e][0]] + P[EV[e][1]]) * 0.5;
     }
-    if (q.non_normal[e]) {
+    if (non_normal[e]) {
       const IVec3& c = q.odd_vector[e];
-      const Vec3 t = pred.frames ? pred.tangent[e]
-                                 : edge_tangent(P[coarse.edge_vertices[e][1]] - P[coarse.edge_vertices[e][0]], n);
+      const Vec3 t = pred.frames ? pred.tangent[e] : edge_tangent(P[EV[e][1]] - P[EV[e][0]], n);
       const Vec3 u = cross(n, t);
       const double dn = pred.offset[e] + static_cast<double>(c[0]) * s;
       const double dt = static_cast<double>(c[1]) * ts;
@@ -175,14 +236,16 @@ void apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const Odd
       p = p + n * d;
     }
     out[V + e] = p;
+    finite &= finite3(p);
   }
   if (!fine_normals) {
     fine->normals.clear();
-    return;
+    return finite;
   }
-  fine->normals.resize(size_t(V) + E);
+  resize_for_overwrite(fine->normals, size_t(V) + E);
   std::copy(N, N + V, fine->normals.data());
   std::copy(pred.normal.begin(), pred.normal.end(), fine->normals.data() + V);
+  return finite;
 }
 
 bool reconstruct_pyramid(const QuantizedPyramid& p, std::vector<Mesh>* levels, std::string* error) {

@@ -3,6 +3,8 @@
 // decoder and encoder agree bit for bit. IEEE double, no FMA contraction
 // (-ffp-contract=off), the evaluation order exactly as written.
 #pragma once
+#include <memory>
+#include <new>
 #include <vector>
 
 #include "common/mesh.h"
@@ -18,6 +20,34 @@ struct LevelGeometry {
   std::vector<Vec3> normals;
 };
 
+// Scratch storage whose elements are all written before they are read, so it is not
+// zeroed when it grows (std::vector's resize zeroes: a memset of each level's new size).
+// A copy starts empty. T must be trivially copyable and destructible.
+template <class T>
+class ScratchArray {
+ public:
+  ScratchArray() = default;
+  ScratchArray(const ScratchArray&) {}
+  ScratchArray& operator=(const ScratchArray&) { return *this; }
+  // At least n elements; the contents are unspecified.
+  T* get(size_t n) {
+    if (n > capacity_) {
+      data_.reset();
+      data_.reset(static_cast<T*>(::operator new(n * sizeof(T))));
+      capacity_ = n;
+    }
+    return data_.get();
+  }
+  T* data() const { return data_.get(); }
+
+ private:
+  struct Free {
+    void operator()(T* p) const { ::operator delete(p); }
+  };
+  std::unique_ptr<T, Free> data_;
+  size_t capacity_ = 0;
+};
+
 // Prediction of the next level's odd vertices from a level's final positions:
 // per edge e, the midpoint, the unit normal bisecting the dihedral angle of its
 // triangles, and the unit tangent along the edge (orthogonal to the normal).
@@ -25,10 +55,12 @@ struct OddPrediction {
   std::vector<Vec3> point, normal, tangent;  // point, tangent: only with frames (predict_odd)
   std::vector<double> offset;  // predicted normal offset, added to the coded one (0: midpoint)
   bool frames = false;         // point and tangent are filled
-  // Scratch reused from level to level: unit normal per triangle, the corner opposite
-  // each edge in its first and second triangle (kNoFace on a boundary).
-  std::vector<Vec3> face_normal;
-  std::vector<std::array<uint32_t, 2>> opposite;
+  // Scratch reused from level to level: unit normal per triangle; per corner-edge 3t+k
+  // the corner across edge k of t (kNoFace on a boundary); per edge its local indices in
+  // its two triangles (k0 | k1 << 2). The butterfly's stencil comes from these rows.
+  ScratchArray<Vec3> face_normal;
+  ScratchArray<uint32_t> across;
+  ScratchArray<uint8_t> edge_local;
 };
 
 // Base positions (origin + grid * step, per component) and base vertex normals
@@ -50,7 +82,8 @@ Vec3 even_tangent(const Vec3& n);
 // made from it, and the level's quantized coefficients. Sizes must already match
 // (the decoder validates them before calling). fine_normals = false leaves
 // fine->normals empty (the decoder's last level: no level follows that would use them).
-void apply_level(const LevelTopology& coarse, const LevelGeometry& coarse_geom, const OddPrediction& pred,
+// Returns whether every fine position is finite (the decoder's NonFinite check).
+bool apply_level(const LevelTopology& coarse, const LevelGeometry& coarse_geom, const OddPrediction& pred,
                  const QuantizedLevel& q, LevelGeometry* fine, bool fine_normals = true);
 
 // Convenience: reconstruct every level of a complete pyramid (levels 0..L).

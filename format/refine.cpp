@@ -87,22 +87,13 @@ void refine_topology(const LevelTopology& c, LevelTopology* out) {
   const uint32_t F = static_cast<uint32_t>(c.triangles.size());
   LevelTopology& f = *out;
   f.vertex_count = V + E;
-  f.triangles.resize(size_t(4) * F);
-  f.face_edges.resize(size_t(4) * F);
-  f.edge_vertices.resize(size_t(2) * E + size_t(3) * F);
-  f.edge_faces.assign(size_t(2) * E + size_t(3) * F, {kNoFace, kNoFace});
+  resize_for_overwrite(f.triangles, size_t(4) * F);
+  resize_for_overwrite(f.face_edges, size_t(4) * F);
+  resize_for_overwrite(f.edge_vertices, size_t(2) * E + size_t(3) * F);
+  resize_for_overwrite(f.edge_faces, size_t(2) * E + size_t(3) * F);
 
-  for (uint32_t e = 0; e < E; ++e) {
-    const uint32_t m = V + e;
-    f.edge_vertices[2 * e] = {c.edge_vertices[e][0], m};
-    f.edge_vertices[2 * e + 1] = {m, c.edge_vertices[e][1]};
-  }
   // Half of coarse edge e that touches vertex x.
   auto half = [&](uint32_t e, uint32_t x) { return c.edge_vertices[e][0] == x ? 2 * e : 2 * e + 1; };
-  auto add_face = [&](uint32_t edge, uint32_t face) {
-    auto& ef = f.edge_faces[edge];
-    (ef[0] == kNoFace ? ef[0] : ef[1]) = face;
-  };
 
   for (uint32_t t = 0; t < F; ++t) {
     const Tri& tri = c.triangles[t];
@@ -123,26 +114,32 @@ void refine_topology(const LevelTopology& c, LevelTopology* out) {
     f.face_edges[t1] = {half(e0, b), half(e1, b), i1};
     f.face_edges[t2] = {i2, half(e1, cc), half(e2, cc)};
     f.face_edges[t3] = {i1, i2, i0};
+    // Interior edges: the corner child first, then the centre child (spec order).
+    f.edge_faces[i0] = {t0, t3};
+    f.edge_faces[i1] = {t1, t3};
+    f.edge_faces[i2] = {t2, t3};
   }
-  // Faces of every fine edge, in the order fixed by the spec: halves take the corner
-  // children of the coarse edge's faces in the coarse edge's face order; interior edges
-  // take the corner child first, then the centre child.
+  // Halves of coarse edge e: their vertices, and their faces, in the order fixed by the
+  // spec: the corner children of the coarse edge's faces in the coarse edge's face order
+  // (corner k of coarse triangle t is in its child 4t + k).
+  auto corner = [](const Tri& tri, uint32_t x) { return tri[0] == x ? 0u : (tri[1] == x ? 1u : 2u); };
   for (uint32_t e = 0; e < E; ++e) {
-    for (int s = 0; s < 2; ++s) {
-      const uint32_t t = c.edge_faces[e][s];
-      if (t == kNoFace) continue;
-      const Tri& tri = c.triangles[t];
-      for (int k = 0; k < 3; ++k) {
-        if (tri[k] == c.edge_vertices[e][0]) add_face(2 * e, 4 * t + k);
-        if (tri[k] == c.edge_vertices[e][1]) add_face(2 * e + 1, 4 * t + k);
-      }
+    const uint32_t a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
+    f.edge_vertices[2 * e] = {a, V + e};
+    f.edge_vertices[2 * e + 1] = {V + e, b};
+    const uint32_t t0 = c.edge_faces[e][0], t1 = c.edge_faces[e][1];
+    const Tri& tri0 = c.triangles[t0];
+    auto& h0 = f.edge_faces[2 * e];
+    auto& h1 = f.edge_faces[2 * e + 1];
+    h0[0] = 4 * t0 + corner(tri0, a);
+    h1[0] = 4 * t0 + corner(tri0, b);
+    if (t1 == kNoFace) {
+      h0[1] = h1[1] = kNoFace;
+    } else {
+      const Tri& tri1 = c.triangles[t1];
+      h0[1] = 4 * t1 + corner(tri1, a);
+      h1[1] = 4 * t1 + corner(tri1, b);
     }
-  }
-  for (uint32_t t = 0; t < F; ++t) {
-    const uint32_t i0 = 2 * E + 3 * t;
-    f.edge_faces[i0] = {4 * t + 0, 4 * t + 3};
-    f.edge_faces[i0 + 1] = {4 * t + 1, 4 * t + 3};
-    f.edge_faces[i0 + 2] = {4 * t + 2, 4 * t + 3};
   }
 }
 

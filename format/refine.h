@@ -23,6 +23,15 @@ namespace nmsh {
 
 inline constexpr uint32_t kNoFace = 0xFFFFFFFFu;
 
+// Resizes a vector whose every element the caller then overwrites: when it has to grow,
+// the old contents are dropped instead of copied into the new buffer (the decoder's
+// arrays grow fourfold per level; the copies were most of the WASM time in std::vector).
+template <class T>
+void resize_for_overwrite(std::vector<T>& v, size_t n) {
+  if (n > v.capacity()) v.clear();
+  v.resize(n);
+}
+
 struct LevelTopology {
   uint32_t vertex_count = 0;
   std::vector<Tri> triangles;

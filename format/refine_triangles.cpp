@@ -8,7 +8,7 @@ namespace nmsh {
 void refine_triangles(const LevelTopology& c, std::vector<Tri>* fine) {
   const uint32_t V = c.vertex_count;
   const size_t F = c.triangles.size();
-  fine->resize(4 * F);
+  resize_for_overwrite(*fine, 4 * F);
   Tri* out = fine->data();
   for (size_t t = 0; t < F; ++t) {
     const Tri& tri = c.triangles[t];

@@ -54,13 +54,9 @@ std::string chunk_name(Expect e, int level) {
   }
 }
 
-// The first vertex with an infinite or NaN coordinate, or positions.size(). A branch-free
-// pass first (|x| <= DBL_MAX fails exactly for infinite or NaN x), the search only on failure.
+// The first vertex with an infinite or NaN coordinate, or positions.size() (levels: only
+// called after apply_level found one).
 size_t first_non_finite(const std::vector<Vec3>& positions) {
-  bool bad = false;
-  for (const Vec3& p : positions)
-    bad |= !(std::fabs(p.x) <= DBL_MAX) | !(std::fabs(p.y) <= DBL_MAX) | !(std::fabs(p.z) <= DBL_MAX);
-  if (!bad) return positions.size();
   for (size_t i = 0; i < positions.size(); ++i)
     if (!is_finite(positions[i])) return i;
   return positions.size();
@@ -324,9 +320,18 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         QuantizedLevel& q = S.q;
         q.params = info_.levels[k].params;
         const bool all_vector = q.params.odd == OddCoding::AllVector;
-        q.non_normal.assign(E, all_vector ? 1 : 0);
-        q.odd_scalar.assign(E, 0);
-        q.odd_vector.assign(E, IVec3{0, 0, 0});
+        if (keep_pyramid_) {  // the pyramid's arrays: zero where nothing is coded
+          q.non_normal.assign(E, all_vector ? 1 : 0);
+          q.odd_scalar.assign(E, 0);
+          q.odd_vector.assign(E, IVec3{0, 0, 0});
+        } else {
+          // code_level writes every flag (Flagged) and, per edge, the one array its flag
+          // selects, which is all that is read afterwards: no zeroing pass over the rest.
+          if (all_vector) q.non_normal.assign(E, 1);
+          else resize_for_overwrite(q.non_normal, E);
+          resize_for_overwrite(q.odd_scalar, E);
+          resize_for_overwrite(q.odd_vector, E);
+        }
         if (q.params.even == EvenUpdate::Scalar) q.even_scalar.assign(V, 0);
         else q.even_scalar.clear();
         if (q.params.even == EvenUpdate::Vector) q.even_vector.assign(V, IVec3{0, 0, 0});
@@ -347,9 +352,8 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
         const bool last = k == info_.level_count || k == stop_after_level_;
-        apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom, /*fine_normals=*/!last);
-        if (const size_t bad = first_non_finite(S.fine_geom.positions); bad < S.fine_geom.positions.size())
-          return done(fail(NmshError::NonFinite, non_finite_detail(name, bad)));
+        if (!apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom, /*fine_normals=*/!last))
+          return done(fail(NmshError::NonFinite, non_finite_detail(name, first_non_finite(S.fine_geom.positions))));
         if (last) {
           // No level follows: only the triangles of the fine level are needed.
           refine_triangles(S.topo, &S.fine_topo.triangles);
@@ -360,7 +364,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         } else {
           refine_topology(S.topo, &S.fine_topo);
         }
-        coding::collect_parent(q, V, E, &S.coef, &S.flag);
+        if (!last) coding::collect_parent(q, V, E, &S.coef, &S.flag);  // contexts of the next level
         S.parent.present = true;
         S.parent.prev_vertices = V;
         S.parent.prev_edges = E;

@@ -119,6 +119,7 @@ class NmshLevel {
     if (this._f32) return this._f32;
     if (this.isView) {
       const p = wasm.nmsh_positions_f32(this._dec._ptr);  // may grow memory: read .buffer after
+      if (!p && this.vertices) throw new NmshError('OutOfMemory', 'cannot allocate the float32 positions');
       return new Float32Array(wasm.memory.buffer, p, this.vertices * 3);
     }
     return (this._f32 = new Float32Array(this._positions));

@@ -8,6 +8,7 @@
 // free of the same decoder.
 #include <cstdint>
 #include <cstdlib>
+#include <memory>
 #include <new>
 #include <vector>
 
@@ -20,7 +21,8 @@ namespace {
 struct WebDecoder {
   nmsh::NmshStreamDecoder dec;
   std::vector<uint8_t> input;      // scratch the JS side writes received bytes into
-  std::vector<float> positions32;  // positions converted for WebGL, on request
+  std::unique_ptr<float[]> positions32;  // positions converted for WebGL, on request
+  size_t positions32_capacity = 0;        // (not zeroed first: every value is written)
   nmsh::NmshResult last;
 };
 
@@ -36,7 +38,7 @@ NMSH_EXPORT WebDecoder* nmsh_new(double max_vertices, int max_levels) {
   nmsh::NmshLimits limits;
   if (max_vertices > 0 && max_vertices < double(limits.max_vertices)) limits.max_vertices = uint64_t(max_vertices);
   if (max_levels > 0 && max_levels < limits.max_levels) limits.max_levels = max_levels;
-  return new (std::nothrow) WebDecoder{nmsh::NmshStreamDecoder(limits), {}, {}, {}};
+  return new (std::nothrow) WebDecoder{nmsh::NmshStreamDecoder(limits), {}, {}, 0, {}};
 }
 
 NMSH_EXPORT void nmsh_free(WebDecoder* d) { delete d; }
@@ -82,12 +84,16 @@ NMSH_EXPORT const uint32_t* nmsh_triangles(const WebDecoder* d) {
 // because it is several times faster in WASM. Null if out of memory.
 NMSH_EXPORT const float* nmsh_positions_f32(WebDecoder* d) {
   const std::vector<nmsh::Vec3>& p = d->dec.positions();
-  if (d->positions32.size() != 3 * p.size()) {
-    d->positions32.clear();
-    d->positions32.shrink_to_fit();
-    d->positions32.resize(3 * p.size());
+  if (d->positions32_capacity < 3 * p.size()) {
+    d->positions32.reset();
+    d->positions32.reset(new (std::nothrow) float[3 * p.size()]);
+    if (!d->positions32) {
+      d->positions32_capacity = 0;
+      return nullptr;
+    }
+    d->positions32_capacity = 3 * p.size();
   }
-  float* out = d->positions32.data();
+  float* out = d->positions32.get();
   for (size_t i = 0; i < p.size(); ++i) {
     out[3 * i] = float(p[i].x);
     out[3 * i + 1] = float(p[i].y);
