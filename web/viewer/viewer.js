@@ -10,7 +10,8 @@ import { createRenderer } from './renderer.js';
 // The decoder's WASM is compiled once for the page while it downloads, before anything
 // else: the worker gets the compiled module (no fetch and compile of its own after its
 // scripts load) and this thread instantiates it for the base mesh.
-const compiled = compileDecoder(new URL('../dist/nmsh_decoder.wasm', import.meta.url));
+// index.html starts it before the module scripts load (window.nmshDecoderModule).
+const compiled = window.nmshDecoderModule ?? compileDecoder(new URL('../dist/nmsh_decoder.wasm', import.meta.url));
 const mainReady = compiled.then((module) => initNmsh(module));
 mainReady.catch(() => {});  // the worker reports a decoder that cannot load
 
