@@ -14,8 +14,10 @@
 // otherwise leave out of line: 8 % of the WASM decode time went to calling bit().
 #if defined(__GNUC__)
 #define NMSH_HOT_INLINE inline __attribute__((always_inline))
+#define NMSH_OUT_OF_LINE __attribute__((noinline))
 #else
 #define NMSH_HOT_INLINE inline
+#define NMSH_OUT_OF_LINE
 #endif
 
 namespace nmsh {

@@ -85,7 +85,7 @@ inline uint64_t magnitude(int64_t v) { return v < 0 ? uint64_t(0) - uint64_t(v) 
 
 // The part of code_int after a set zero flag, out of line: most coefficients are zero.
 template <class C>
-int64_t code_nonzero(C& c, IntModels& m, int b, int sign_ctx, int64_t v, int max_order, bool* bad) {
+NMSH_OUT_OF_LINE int64_t code_nonzero(C& c, IntModels& m, int b, int sign_ctx, int64_t v, int max_order, bool* bad) {
   const int negative = c.bit(m.sign[sign_ctx], v < 0);
   const uint64_t mag = magnitude(v);
   const int order = mag ? std::bit_width(mag) - 1 : 0;  // encoder side only
@@ -108,13 +108,21 @@ int64_t code_nonzero(C& c, IntModels& m, int b, int sign_ctx, int64_t v, int max
 // One signed integer: zero flag, sign, Exp-Golomb magnitude (unary order with
 // context bins, then the order's top bit modelled and the rest equiprobable).
 // Sets *bad (and returns 0) when the decoded order exceeds max_order.
+// code_int_hot is the same, forced inline: for the per-edge and per-vertex loops of
+// code_level (WASM decode 5-10 % faster); everything else calls code_int, so that the
+// base coding's many call sites do not grow the module.
 template <class C>
-inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v,
-                        int max_order, bool* bad) {
+NMSH_HOT_INLINE int64_t code_int_hot(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v,
+                                     int max_order, bool* bad) {
   c.symbol(v);
   const int b = bucket(activity);
   if (!c.bit(m.zero[cls][b], v != 0)) return 0;
   return code_nonzero(c, m, b, sign_ctx, v, max_order, bad);
+}
+template <class C>
+inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v, int max_order,
+                        bool* bad) {
+  return code_int_hot(c, m, cls, activity, sign_ctx, v, max_order, bad);
 }
 
 // ---- Base chunk ---------------------------------------------------------------
@@ -303,13 +311,13 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
     if (!nn) {
       c.stream(Stream::OddScalar);
       q.odd_scalar[e] =
-          int32_t(code_int(c, M.kinds[kOddScalar], cls, act, sctx, q.odd_scalar[e], kMaxOrderCoefficient, &bad));
+          int32_t(code_int_hot(c, M.kinds[kOddScalar], cls, act, sctx, q.odd_scalar[e], kMaxOrderCoefficient, &bad));
     } else {
       c.stream(Stream::OddVector);
       IVec3& x = q.odd_vector[e];
-      x[0] = int32_t(code_int(c, M.kinds[kOddNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
-      x[1] = int32_t(code_int(c, M.kinds[kOddTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
-      x[2] = int32_t(code_int(c, M.kinds[kOddTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
+      x[0] = int32_t(code_int_hot(c, M.kinds[kOddNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
+      x[1] = int32_t(code_int_hot(c, M.kinds[kOddTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
+      x[2] = int32_t(code_int_hot(c, M.kinds[kOddTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
     }
     if (bad || !c.ok()) return false;
   }
@@ -338,12 +346,12 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
     if (!around.empty()) act += around[i];
     if (!vector) {
       q.even_scalar[i] =
-          int32_t(code_int(c, M.kinds[kEvenScalar], cls, act, sctx, q.even_scalar[i], kMaxOrderCoefficient, &bad));
+          int32_t(code_int_hot(c, M.kinds[kEvenScalar], cls, act, sctx, q.even_scalar[i], kMaxOrderCoefficient, &bad));
     } else {
       IVec3& x = q.even_vector[i];
-      x[0] = int32_t(code_int(c, M.kinds[kEvenNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
-      x[1] = int32_t(code_int(c, M.kinds[kEvenTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
-      x[2] = int32_t(code_int(c, M.kinds[kEvenTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
+      x[0] = int32_t(code_int_hot(c, M.kinds[kEvenNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
+      x[1] = int32_t(code_int_hot(c, M.kinds[kEvenTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
+      x[2] = int32_t(code_int_hot(c, M.kinds[kEvenTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
     }
     if (bad || !c.ok()) return false;
   }
