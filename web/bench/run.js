@@ -42,7 +42,7 @@ try {
   // stream), `cold` a fresh page whose stream starts arriving while its worker and WASM
   // are still starting. Times from the arrival of level 0's last byte.
   const loads = Number(process.env.NMSH_BENCH_LOADS ?? 10);
-  for (const m of meshes) {
+  for (const m of loads > 0 ? meshes : []) {  // NMSH_BENCH_LOADS=0: decode throughput only
     const url = `/${dir}/${m.nmsh}?chunk=512&delay=20`;
     for (const mode of ['warm', 'cold']) {
       const decoded = [], shown = [];
