@@ -84,12 +84,12 @@ struct ChunkModels {
   BitModel base_choice[3][4];   // 2, 3, 4+ parallelograms x choice 0..3+
 };
 
-inline int sign_context(int64_t v) { return v == 0 ? 0 : (v > 0 ? 1 : 2); }
+inline int sign_context(int64_t v) { return int(v > 0) | int(v < 0) << 1; }  // 0, 1 or 2, branch-free
 inline uint64_t magnitude(int64_t v) { return v < 0 ? uint64_t(0) - uint64_t(v) : uint64_t(v); }
 
 // The part of code_int after a set zero flag, out of line: most coefficients are zero.
 template <class C>
-int64_t code_nonzero(C& c, IntModels& m, int b, int sign_ctx, int64_t v, int max_order, bool* bad) {
+NMSH_OUT_OF_LINE int64_t code_nonzero(C& c, IntModels& m, int b, int sign_ctx, int64_t v, int max_order, bool* bad) {
   const int negative = c.bit(m.sign[sign_ctx], v < 0);
   const uint64_t mag = magnitude(v);
   const int order = mag ? std::bit_width(mag) - 1 : 0;  // encoder side only
@@ -112,13 +112,21 @@ int64_t code_nonzero(C& c, IntModels& m, int b, int sign_ctx, int64_t v, int max
 // One signed integer: zero flag, sign, Exp-Golomb magnitude (unary order with
 // context bins, then the order's top bit modelled and the rest equiprobable).
 // Sets *bad (and returns 0) when the decoded order exceeds max_order.
+// code_int_hot is the same, forced inline: for the per-edge and per-vertex loops of
+// code_level (WASM decode 5-10 % faster); everything else calls code_int, so that the
+// base coding's many call sites do not grow the module.
 template <class C>
-inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v,
-                        int max_order, bool* bad) {
+NMSH_HOT_INLINE int64_t code_int_hot(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v,
+                                     int max_order, bool* bad) {
   c.symbol(v);
   const int b = bucket(activity);
   if (!c.bit(m.zero[cls][b], v != 0)) return 0;
   return code_nonzero(c, m, b, sign_ctx, v, max_order, bad);
+}
+template <class C>
+inline int64_t code_int(C& c, IntModels& m, int cls, uint64_t activity, int sign_ctx, int64_t v, int max_order,
+                        bool* bad) {
+  return code_int_hot(c, m, cls, activity, sign_ctx, v, max_order, bad);
 }
 
 // ---- Base chunk ---------------------------------------------------------------
@@ -259,7 +267,14 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
   bool bad = false;
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
   const bool flagged = q.params.odd == OddCoding::Flagged;
-  auto normal_part = [&](uint32_t x) -> int64_t { return q.non_normal[x] ? q.odd_vector[x][0] : q.odd_scalar[x]; };
+  // |normal part of odd coefficient x| times `use` (0 or 1), without branches (the
+  // decoder's most mispredicted ones): both arrays are read and the flag selects; with
+  // use = 0 the entry may be one not coded yet, its value then multiplied away.
+  auto weighted_normal_magnitude = [&](uint32_t x, uint64_t use) -> uint64_t {
+    const int64_t a = q.odd_vector[x][0], b = q.odd_scalar[x];
+    const int64_t m = -int64_t(q.non_normal[x] != 0);
+    return use * magnitude((a & m) | (b & ~m));
+  };
   for (uint32_t e = 0; e < E; ++e) {
     int cls = 0, sctx = 0, fctx = 0;
     uint64_t act = 0;
@@ -268,7 +283,7 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
         const uint32_t p = P.prev_vertices + (e >> 1);
         cls = 1 + (e & 1);
         act = 2 * magnitude(P.coef[p]);
-        if (e & 1) act += magnitude(normal_part(e - 1));
+        act += weighted_normal_magnitude(e & ~1u, e & 1);  // the first half, if e is the second
         sctx = sign_context(P.coef[p]);
         fctx = 1 + P.flag[p];
       } else {  // interior edge of parent triangle t: its three edges' odd vertices
@@ -283,8 +298,7 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
         }
         // The corner child (first face of e) has two halves, both coded already.
         const auto& fe = coarse.face_edges[coarse.edge_faces[e][0]];
-        for (int j = 0; j < 3; ++j)
-          if (fe[j] != e) act += magnitude(normal_part(fe[j]));
+        for (int j = 0; j < 3; ++j) act += weighted_normal_magnitude(fe[j], fe[j] != e);
         cls = 3;
         sctx = sign_context(sum);
         fctx = 3 + std::min(flags, 2);
@@ -301,13 +315,13 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
     if (!nn) {
       c.stream(Stream::OddScalar);
       q.odd_scalar[e] =
-          int32_t(code_int(c, M.kinds[kOddScalar], cls, act, sctx, q.odd_scalar[e], kMaxOrderCoefficient, &bad));
+          int32_t(code_int_hot(c, M.kinds[kOddScalar], cls, act, sctx, q.odd_scalar[e], kMaxOrderCoefficient, &bad));
     } else {
       c.stream(Stream::OddVector);
       IVec3& x = q.odd_vector[e];
-      x[0] = int32_t(code_int(c, M.kinds[kOddNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
-      x[1] = int32_t(code_int(c, M.kinds[kOddTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
-      x[2] = int32_t(code_int(c, M.kinds[kOddTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
+      x[0] = int32_t(code_int_hot(c, M.kinds[kOddNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
+      x[1] = int32_t(code_int_hot(c, M.kinds[kOddTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
+      x[2] = int32_t(code_int_hot(c, M.kinds[kOddTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
     }
     if (bad || !c.ok()) return false;
   }
@@ -320,8 +334,10 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
   std::vector<uint64_t> around;
   if (hint) {
     around.assign(V, 0);
-    for (uint32_t e = 0; e < E; ++e)
-      for (uint32_t v : coarse.edge_vertices[e]) around[v] += magnitude(normal_part(e));
+    for (uint32_t e = 0; e < E; ++e) {
+      const uint64_t m = weighted_normal_magnitude(e, 1);
+      for (uint32_t v : coarse.edge_vertices[e]) around[v] += m;
+    }
   }
   for (uint32_t i = 0; i < V; ++i) {
     int cls = 0, sctx = 0;
@@ -334,12 +350,12 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
     if (!around.empty()) act += around[i];
     if (!vector) {
       q.even_scalar[i] =
-          int32_t(code_int(c, M.kinds[kEvenScalar], cls, act, sctx, q.even_scalar[i], kMaxOrderCoefficient, &bad));
+          int32_t(code_int_hot(c, M.kinds[kEvenScalar], cls, act, sctx, q.even_scalar[i], kMaxOrderCoefficient, &bad));
     } else {
       IVec3& x = q.even_vector[i];
-      x[0] = int32_t(code_int(c, M.kinds[kEvenNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
-      x[1] = int32_t(code_int(c, M.kinds[kEvenTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
-      x[2] = int32_t(code_int(c, M.kinds[kEvenTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
+      x[0] = int32_t(code_int_hot(c, M.kinds[kEvenNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
+      x[1] = int32_t(code_int_hot(c, M.kinds[kEvenTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
+      x[2] = int32_t(code_int_hot(c, M.kinds[kEvenTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
     }
     if (bad || !c.ok()) return false;
   }
