@@ -114,13 +114,9 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   constexpr double kInputBaseMinBits = 4;
   if (!short_of_goal && 8.0 * double(out->bytes.size()) < kInputBaseMinBits * double(in.input().positions.size()))
     return true;
-  // Its one level has V + E vertices; it must fit the vertex cap the controller worked under.
-  {
-    const Mesh& R = in.input();
-    EdgeTable edges;
-    build_edge_table(R, edges);
-    if (finest_vertices(R.positions.size(), edges.num_edges(), R.triangles.size(), 1) > out->rate.vertex_cap) return true;
-  }
+  // It has no refinement level: its finest level is the input, which must fit the vertex cap
+  // the controller worked under.
+  if (in.input().positions.size() > out->rate.vertex_cap) return true;
   PreparedInput alt;
   if (!input_as_base(in, &alt, error)) return false;
   EncodeOptions o = opt;

@@ -110,12 +110,16 @@ bool Controller::limits(std::string* error) {
   const uint64_t V = base.positions.size(), E = edges.num_edges(), F = base.triangles.size();
   for (int l = 0; l < 12; ++l) finest_.push_back(finest_vertices(V, E, F, l));
   const uint64_t in_v = in_.mesh.positions.size();
-  rep_.vertex_cap = opt_.max_vertices > 0 ? opt_.max_vertices : std::max<uint64_t>(4 * in_v, kMinVertexCap);
+  // The automatic cap always allows one level (a high-genus base that kept every input vertex
+  // has more than 4 x its vertices at level 1).
+  rep_.vertex_cap = opt_.max_vertices > 0 ? opt_.max_vertices
+                                          : std::max({4 * in_v, kMinVertexCap, finest_vertices(V, E, F, 1)});
   int cap = 0;
   for (int L = 1; L <= 10 && finest_vertices(V, E, F, L) <= std::min<uint64_t>(rep_.vertex_cap, 1u << 28); ++L) cap = L;
   rep_.level_cap = cap;
   if (opt_.remesh.levels > 0) {
-    if (opt_.max_vertices > 0 && opt_.remesh.levels > cap) {
+    // The input as base (RemeshOptions::base_only) has no refinement level whatever L says.
+    if (opt_.max_vertices > 0 && opt_.remesh.levels > cap && !opt_.remesh.base_only) {
       *error = "--levels " + std::to_string(opt_.remesh.levels) + " gives " +
                std::to_string(finest_vertices(V, E, F, opt_.remesh.levels)) + " vertices, above --max-vertices " +
                std::to_string(opt_.max_vertices);

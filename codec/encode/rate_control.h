@@ -53,7 +53,12 @@ constexpr double kPsnrOvershoot = 1.0;      // --target-psnr: accepted up to thi
                                             // (PSNR against step is noisy by ~0.5 dB: fandisk)
 constexpr double kCeilingBackoff = 0.5;     // -q above the ceiling aims this far below it
 constexpr uint64_t kProbeStartVertices = 250000;  // first probe's finest level at most this
-constexpr uint64_t kMinVertexCap = uint64_t(1) << 19;  // automatic cap: max(4 x input vertices, this)
+// Automatic vertex cap: max(4 x input vertices, this). A pyramid finer than ~16 x a small
+// input never beat the input coded as its own base (spot, cow, elk, pinion, fertility at
+// -q 40..80 and --target-psnr 60..80: the same files as with a 524,288 floor, which cost
+// up to 10 x the encode time: spot -q 80 21.4 -> 2.3 s CPU); lower floors lose levels that
+// pay (spot and cow at -q 40: +3 % and +5 % bytes with 16,384).
+constexpr uint64_t kMinVertexCap = uint64_t(1) << 16;
 
 // Nominal PSNR of quality q (0..100): 40 + 0.6 q dB.
 double nominal_psnr(double quality);

@@ -175,6 +175,18 @@ TEST_CASE("the input as base mesh: taken where it is the smaller file for the go
     CHECK(r.remesh.levels.front().positions.size() == in.input().positions.size());
     CHECK(r.remesh.levels.front().triangles.size() == in.input().triangles.size());
   }
+  // Under a user's vertex cap below one level over the input, the input as base (no level:
+  // its finest level is the input) still fits and is taken where the pyramid falls short.
+  {
+    const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
+    EncodeOptions opt;
+    opt.target_psnr = 85;
+    opt.max_vertices = 2 * in.input().positions.size();
+    const EncodeResult r = encode(in, opt);
+    CHECK(r.input_base);
+    CHECK(r.rate.reached);
+    CHECK(r.remesh.levels.back().positions.size() <= opt.max_vertices);
+  }
   // A smooth sphere of 10k vertices: the pyramid is far smaller; the option changes nothing.
   {
     const PreparedInput in = prepare("zone-sphere:5");
@@ -193,6 +205,7 @@ TEST_CASE("-q: the most levels under the cap are chosen without their probe when
   EncodeOptions opt;
   opt.quality = 60;
   opt.try_input_base = false;  // the pyramid's own search (cow takes the input as base otherwise)
+  opt.max_vertices = 524288;   // room for 5 levels (the automatic cap allows cow 3)
   const EncodeResult r = encode(in, opt);
   CAPTURE(r.rate.levels);
   CHECK(r.rate.levels == r.rate.level_cap);
