@@ -109,6 +109,11 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
   // (most recent first; closed ones are unlinked when met): flat arrays, no per-vertex
   // allocation. Grown as vertices appear.
   std::vector<uint32_t> in_top, out_top, in_next, out_next;
+  // Version 4: triangles decoded around each vertex, and its boundary edges found so far:
+  // a vertex's fan closes when its count nears the valence (mostly 6), which the apex
+  // contexts see (as Edgebreaker's valence coders do).
+  const bool valence_ctx = version >= 4;
+  std::vector<uint8_t> fan, rim;
   std::vector<Tri> out;
   if constexpr (enc) {  // trusted counts: reserve; the decoder grows with what decodes
     gates.reserve(3 * F);
@@ -126,6 +131,8 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) return false;
     for (int k = 0; k < 3; ++k)
       if (gate_of.count(detail::edge_key(t[k], t[(k + 1) % 3]))) return false;  // edge used twice
+    if (valence_ctx)
+      for (int k = 0; k < 3; ++k) fan[t[k]] = uint8_t(std::min(fan[t[k]] + 1, 255));
     for (int k = 0; k < 3; ++k) {
       const uint32_t u = t[k], v = t[(k + 1) % 3], g = static_cast<uint32_t>(gates.size());
       gates.push_back({u, v, t[(k + 2) % 3], 1});
@@ -166,6 +173,10 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       new_to_old->push_back(seen);
     }
     births->push_back(birth);
+    if (valence_ctx) {
+      fan.push_back(0);
+      rim.push_back(0);
+    }
     in_top.push_back(kNoVertex);
     out_top.push_back(kNoVertex);
     return seen++;
@@ -232,8 +243,16 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
         if (input_done[across_t]) return false;  // would have closed the gate
       }
     }
-    if (!c.bit(M.has_triangle, has)) {
+    // Version 4 contexts: boundary edges already at the gate's ends (0, 1, 2+), and the
+    // fan sizes of its ends (3-, 4, 5, 6+ triangles each).
+    const int rim_ctx = valence_ctx ? std::min(rim[a] + rim[b], 2) : 0;
+    const int fan_ctx = valence_ctx ? 4 * std::clamp(fan[a] - 3, 0, 3) + std::clamp(fan[b] - 3, 0, 3) : 0;
+    if (!c.bit(M.has_triangle4[rim_ctx], has)) {
       gates[g].open = 0;  // a boundary edge
+      if (valence_ctx) {
+        rim[a] = uint8_t(std::min(rim[a] + 1, 255));
+        rim[b] = uint8_t(std::min(rim[b] + 1, 255));
+      }
       continue;
     }
     const uint32_t ga = last_open_in(a), gb = last_open_out(b);
@@ -249,7 +268,7 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       y = old_to_new[y_old];
       symbol = y == kNoVertex ? 0 : y == ca ? 1 : y == cb ? 2 : 3;
     }
-    if (c.bit(M.apex_new[prev], symbol == 0)) {
+    if (c.bit(M.apex_new4[prev][fan_ctx], symbol == 0)) {
       if (seen >= V) return false;
       VertexBirth birth;
       birth.across = true;
@@ -258,10 +277,10 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       birth.x = gates[g].apex;
       y = new_vertex(y_old, birth);
       symbol = 0;
-    } else if (ca != kNoVertex && c.bit(M.apex_via_a[prev], symbol == 1)) {
+    } else if (ca != kNoVertex && c.bit(M.apex_via_a4[prev][fan_ctx], symbol == 1)) {
       y = ca;
       symbol = 1;
-    } else if (cb != kNoVertex && cb != ca && c.bit(M.apex_via_b[prev], symbol == 2)) {
+    } else if (cb != kNoVertex && cb != ca && c.bit(M.apex_via_b4[prev][fan_ctx], symbol == 2)) {
       y = cb;
       symbol = 2;
     } else {

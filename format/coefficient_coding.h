@@ -76,8 +76,10 @@ struct ChunkModels {
   BitModel cache_pos[3][8];  // per corner, 3-level bit tree (nodes 1..7)
   // Version-2 base traversal (format/base_coding.h).
   BitModel seed_new[3];      // per seed corner
-  BitModel has_triangle;     // a triangle across the gate
-  BitModel apex_new[3], apex_via_a[3], apex_via_b[3];  // per previous apex class
+  // A triangle across the gate, per boundary context (version 4; one context before).
+  BitModel has_triangle4[3];
+  // Per previous apex class x fan context (version 4; fan context 0 before).
+  BitModel apex_new4[3][16], apex_via_a4[3][16], apex_via_b4[3][16];
   // Version 3 base: an apex along the front, its direction, the per-vertex predictor.
   BitModel apex_walk[3];        // per previous apex class
   BitModel walk_forward;

@@ -86,7 +86,7 @@ bool check_level(const QuantizedLevel& q, uint64_t V, uint64_t E, int k, int ver
   return true;
 }
 
-// Version 3: the base position predictor that codes `grid` in the fewest bytes, each
+// Version 3 and later: the base position predictor that codes `grid` in the fewest bytes, each
 // candidate coded from the models the connectivity left (9 passes over the base's
 // positions: a fraction of the level chunks' work).
 coding::BasePredictor cheapest_base_predictor(const coding::ChunkModels& after_connectivity,
@@ -122,7 +122,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
   const int L = static_cast<int>(P.levels.size());
   const int version = meta.format_version;
   if (version < wire::kOldestVersion || version > wire::kVersion)
-    return fail(error, "format version " + std::to_string(version) + " cannot be written (1 to 3)");
+    return fail(error, "format version " + std::to_string(version) + " cannot be written (1 to " + std::to_string(wire::kVersion) + ")");
 
   if (L > wire::kFormatMaxLevels) return fail(error, "too many levels (" + std::to_string(L) + ", at most 30)");
   const uint32_t V = static_cast<uint32_t>(B.grid.size());

@@ -16,11 +16,12 @@ namespace nmsh {
 struct StreamMetadata {
   uint32_t source_vertices = 0, source_triangles = 0;
   Vec3 source_bbox_min{0, 0, 0}, source_bbox_max{0, 0, 0};
-  // 3 (current), 2 or 1: for old decoders. Version 1 has no butterfly predictor and
+  // 4 (current), 3, 2 or 1: for old decoders. Version 1 has no butterfly predictor and
   // codes the base with the move-to-front cache instead of the traversal; version 2
-  // has the first-in first-out traversal and one base position predictor.
-  int format_version = 3;
-  // Version 3: the base position predictor's byte (coding::predictor_byte), or -1 for
+  // has the first-in first-out traversal and one base position predictor; version 3
+  // codes the base connectivity without version 4's fan and boundary contexts.
+  int format_version = 4;
+  // Version 3 and later: the base position predictor's byte (coding::predictor_byte), or -1 for
   // the one that codes the base in the fewest bytes.
   int base_predictor = -1;
 };

@@ -133,9 +133,9 @@ TEST_CASE("the writer refuses a base out of traversal order, and version 2 featu
   REQUIRE(decode_nmsh_pyramid(bytes.data(), bytes.size(), &D) == NmshError::None);
   CHECK(D.base.triangles == P.base.triangles);
   CHECK(bytes[4] == 1);
-  StreamMetadata v4;
-  v4.format_version = 4;
-  CHECK_FALSE(write_nmsh(P, v4, &bytes, nullptr, &err));
+  StreamMetadata unknown;
+  unknown.format_version = wire::kVersion + 1;
+  CHECK_FALSE(write_nmsh(P, unknown, &bytes, nullptr, &err));
   CHECK(err.find("cannot be written") != std::string::npos);
 }
 
@@ -188,20 +188,22 @@ Mesh fine_bumpy_sphere() {
 
 }  // namespace
 
-TEST_CASE("version 3: every base predictor round-trips, and the writer keeps the smallest") {
+TEST_CASE("versions 3 and 4: every base predictor round-trips, and the writer keeps the smallest") {
   std::vector<std::pair<std::string, Mesh>> meshes = bases();
   meshes.push_back({"fine-bumpy-sphere", fine_bumpy_sphere()});
+  for (int version : {3, 4})
   for (auto& [name, mesh] : meshes) {
     const std::string file = name;
     CAPTURE(file);
-    const QuantizedPyramid P = base_only(in_traversal_order(mesh, 3));
-    const Coded chosen = code(P, 3);
+    CAPTURE(version);
+    const QuantizedPyramid P = base_only(in_traversal_order(mesh, version));
+    const Coded chosen = code(P, version);
     size_t smallest = SIZE_MAX;
     for (uint8_t mode = 0; mode <= coding::BasePredictor::kChosen; ++mode)
       for (uint8_t damping = 0; damping <= 4; ++damping) {
         CAPTURE(int(mode));
         CAPTURE(int(damping));
-        const Coded c = code(P, 3, coding::predictor_byte({damping, mode}));
+        const Coded c = code(P, version, coding::predictor_byte({damping, mode}));
         QuantizedPyramid D;
         REQUIRE(decode_nmsh_pyramid(c.bytes.data(), c.bytes.size(), &D) == NmshError::None);
         CHECK(D.base.triangles == P.base.triangles);
@@ -223,6 +225,28 @@ TEST_CASE("version 3 codes a fine mesh's base smaller than version 2") {
   CAPTURE(v3.position_bits);
   CHECK(v3.connectivity_bits < 0.8 * v2.connectivity_bits);
   CHECK(v3.position_bits < 0.9 * v2.position_bits);
+}
+
+// Version 4 changes only the contexts of the connectivity's bits: the same traversal and
+// positions, fewer connectivity bits where fans close at valence 6 or boundaries run.
+// Measured: bumpy sphere 1,105 -> 381 bits, grid 60 x 40 (boundary) 1,708 -> 1,053,
+// torus 48 x 24 1,101 -> 193.
+TEST_CASE("version 4 codes the base connectivity in fewer bits than version 3, positions alike") {
+  for (auto& [name, mesh] : std::vector<std::pair<std::string, Mesh>>{
+           {"fine-bumpy-sphere", fine_bumpy_sphere()}, {"grid", grid(60, 40)}, {"torus", torus(2, 0.5, 48, 24)}}) {
+    CAPTURE(name);
+    const QuantizedPyramid P3 = base_only(in_traversal_order(mesh, 3)), P4 = base_only(in_traversal_order(mesh, 4));
+    CHECK(P3.base.triangles == P4.base.triangles);
+    const Coded v3 = code(P3, 3), v4 = code(P4, 4);
+    CAPTURE(v3.connectivity_bits);
+    CAPTURE(v4.connectivity_bits);
+    CHECK(v4.connectivity_bits < 0.7 * v3.connectivity_bits);
+    CHECK(v4.position_bits == doctest::Approx(v3.position_bits).epsilon(1e-9));  // sums in another order
+    QuantizedPyramid D;
+    REQUIRE(decode_nmsh_pyramid(v4.bytes.data(), v4.bytes.size(), &D) == NmshError::None);
+    CHECK(D.base.triangles == P4.base.triangles);
+    CHECK(D.base.grid == P4.base.grid);
+  }
 }
 
 TEST_CASE("version 3: an undefined base predictor byte is refused by the writer and the decoder") {

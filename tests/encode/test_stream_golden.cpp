@@ -75,6 +75,17 @@ std::vector<GoldenSpec> golden_specs() {
       {"pinched-octahedra-inm-2-v3",
        make(BaseShape::PinchedOctahedra, 2, EvenUpdate::None, OddCoding::Flagged, true, 22, OddPredictor::Butterfly, 3),
        3, coding::predictor_byte({2, coding::BasePredictor::kBirthGate})},
+      // Version 4: the connectivity's fan and boundary contexts (a closed torus, an open
+      // square's boundary, two components sharing a vertex), each predictor mode again.
+      {"torus-vnm-2-v4-chosen",
+       make(BaseShape::Torus, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 23, OddPredictor::Butterfly, 4), 4,
+       coding::predictor_byte({4, coding::BasePredictor::kChosen})},
+      {"square-inm-3-v4-mean",
+       make(BaseShape::OpenSquare, 3, EvenUpdate::None, OddCoding::Flagged, true, 24, OddPredictor::Butterfly, 4), 4,
+       coding::predictor_byte({3, coding::BasePredictor::kMean})},
+      {"pinched-octahedra-vnm-2-v4",
+       make(BaseShape::PinchedOctahedra, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 25, OddPredictor::Butterfly, 4),
+       4, coding::predictor_byte({2, coding::BasePredictor::kBirthGate})},
   };
 }
 

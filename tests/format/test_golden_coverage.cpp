@@ -3,7 +3,8 @@
 // themselves so a regenerated golden set cannot silently lose one: midpoint and
 // butterfly levels, flagged and all-vector odd coding with vector coefficients, scalar
 // and vector even updates, several components (several traversal seeds), explicit apex
-// indices; in version 3 apexes found along the front and each base position predictor.
+// indices; in version 3 apexes found along the front and each base position predictor; in
+// version 4 the connectivity's boundary and fan contexts.
 #include <doctest/doctest.h>
 
 #include <fstream>
@@ -36,8 +37,14 @@ struct CountingDecoder {
   const coding::ChunkModels* models;
   int explicit_seeds = 0;  // seed corners decoded as "not new" (an explicit index follows)
   int front_walks = 0;     // version 3 apexes found along the front
+  int rim_bits = 0;        // version 4: has_triangle bits in a boundary context (R > 0)
+  int fan_bits = 0;        // version 4: apex bits in a fan context (N > 0)
   int bit(BitModel& m, int) {
     const int b = rc.bit(m);
+    rim_bits += &m == &models->has_triangle4[1] || &m == &models->has_triangle4[2];
+    for (const auto* table : {&models->apex_new4, &models->apex_via_a4, &models->apex_via_b4})
+      for (const auto& row : *table)
+        for (int n = 1; n < 16; ++n) fan_bits += &m == &row[n];
     for (const BitModel& s : models->seed_new)
       if (&m == &s && b == 0) ++explicit_seeds;
     for (const BitModel& s : models->apex_walk)
@@ -54,6 +61,7 @@ struct BaseFacts {
   int seeds = 0;
   bool explicit_seed = false;
   int front_walks = 0;
+  int rim_bits = 0, fan_bits = 0;
   coding::BasePredictor predictor;
   std::map<int64_t, int> apex;
 };
@@ -75,6 +83,8 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
                                          info.version, info.levels[0].triangles));
   if (info.version >= 3) REQUIRE(coding::parse_predictor_byte(b[base + 5 + 16], &facts.predictor));
   facts.front_walks = c.front_walks;
+  facts.rim_bits = c.rim_bits;
+  facts.fan_bits = c.fan_bits;
   for (const coding::VertexBirth& v : births) facts.seeds += !v.across && v.seed_corners == 0;
   facts.explicit_seed = c.explicit_seeds > 0;
 
@@ -83,8 +93,8 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
 
 }  // namespace
 
-TEST_CASE("theVersion2And3GoldenFilesCoverEveryFeature") {
-  std::set<std::string> seen[4];  // per version
+TEST_CASE("theVersion2To4GoldenFilesCoverEveryFeature") {
+  std::set<std::string> seen[5];  // per version
   std::ifstream list(kGolden + "hashes.txt");
   REQUIRE(list.good());
   std::set<std::string> names;
@@ -117,6 +127,8 @@ TEST_CASE("theVersion2And3GoldenFilesCoverEveryFeature") {
     if (facts.apex[1] + facts.apex[2] > 0) s.insert("front-neighbour apex");
     if (facts.front_walks > 0) s.insert("apex along the front");
     if (info.version >= 3) s.insert("predictor mode " + std::to_string(facts.predictor.mode));
+    if (facts.rim_bits > 0) s.insert("boundary context");
+    if (facts.fan_bits > 0) s.insert("fan context");
   }
   for (const char* feature : {"butterfly level", "midpoint level", "all-vector odd", "flagged odd", "scalar even",
                               "vector even", "flagged odd vector", "several components", "explicit apex", "explicit seed",
@@ -128,5 +140,13 @@ TEST_CASE("theVersion2And3GoldenFilesCoverEveryFeature") {
                               "predictor mode 0", "predictor mode 1", "predictor mode 2"}) {
     CAPTURE(feature);
     CHECK(seen[3].count(feature) == 1);
+  }
+  // Versions 2 and 3 never leave the first context; version 4 uses the others.
+  for (int v : {2, 3}) CHECK(seen[v].count("boundary context") + seen[v].count("fan context") == 0);
+  for (const char* feature : {"several components", "front-neighbour apex", "apex along the front", "explicit seed",
+                              "predictor mode 0", "predictor mode 1", "predictor mode 2", "boundary context",
+                              "fan context"}) {
+    CAPTURE(feature);
+    CHECK(seen[4].count(feature) == 1);
   }
 }
