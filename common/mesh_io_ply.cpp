@@ -1,6 +1,7 @@
 // PLY reader: ASCII, binary_little_endian, binary_big_endian. Reads x y z (any numeric
 // type) of `vertex` and the `vertex_indices` / `vertex_index` list of `face`; every other
 // element and property is skipped by its declared size.
+#include <algorithm>
 #include <bit>
 #include <string_view>
 
@@ -327,6 +328,7 @@ bool read_binary(const std::string& name, const Header& h, const char* data, siz
 bool read_ascii(const std::string& name, const Header& h, const char* data, size_t size, Mesh& out,
                 std::string& error) {
   TextCursor c{data + h.data_offset, data + size};
+  c.line += size_t(std::count(data, data + h.data_offset, '\n'));  // messages name the file's line
   uint64_t num_vertices = 0;
   for (const Element& e : h.elements) if (e.name == "vertex") num_vertices = e.count;
   std::vector<int64_t> poly;

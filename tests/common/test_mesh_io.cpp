@@ -378,6 +378,14 @@ TEST_CASE("every proper prefix of a binary PLY is rejected as truncated") {
   }
 }
 
+TEST_CASE("an ASCII PLY error names the file's line, header lines counted") {
+  // 7 header lines: the bad coordinate of record 1 is on the file's line 9.
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n0 0 0\n1 x 0\n0 1 0\n";
+  expect_reject(ply, MeshFormat::Ply, "at record 1 of 3 (line 9)");
+}
+
 TEST_CASE("truncated ASCII PLY, OFF and STL are rejected") {
   std::string ply = square_ply_ascii();
   expect_reject(ply.substr(0, ply.find("1.25 200 3.5")), MeshFormat::Ply, "truncated ASCII");
