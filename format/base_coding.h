@@ -13,9 +13,9 @@
 #include <array>
 #include <cmath>
 #include <memory>
-#include <unordered_map>
 
 #include "format/coefficient_coding.h"
+#include "format/edge_map.h"
 
 namespace nmsh::coding {
 
@@ -79,7 +79,7 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
   c.stream(Stream::BaseConnectivity);
   // Encoder only: the input, its directed edges, and which input triangles are coded.
   std::vector<Tri> in;
-  std::unordered_map<uint64_t, uint32_t> input_edge;
+  EdgeMap input_edge;
   std::vector<uint8_t> input_done;
   std::vector<uint32_t> old_to_new;
   size_t seed_scan = 0;
@@ -89,7 +89,7 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
     for (uint32_t t = 0; t < F; ++t)
       for (int k = 0; k < 3; ++k) {
         if (in[t][k] >= V) return false;
-        if (!input_edge.emplace(detail::edge_key(in[t][k], in[t][(k + 1) % 3]), t).second) return false;
+        if (!input_edge.insert(detail::edge_key(in[t][k], in[t][(k + 1) % 3]), t)) return false;
       }
     input_done.assign(F, 0);
     old_to_new.assign(V, kNoVertex);
@@ -104,7 +104,7 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
   };
   std::vector<Gate> gates;
   std::vector<uint32_t> queue;
-  std::unordered_map<uint64_t, uint32_t> gate_of;
+  EdgeMap gate_of;
   // Per vertex, the open gates into and out of it as stacks linked through the gates
   // (most recent first; closed ones are unlinked when met): flat arrays, no per-vertex
   // allocation. Grown as vertices appear.
@@ -130,7 +130,7 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
   auto add_triangle = [&](const Tri& t) {
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) return false;
     for (int k = 0; k < 3; ++k)
-      if (gate_of.count(detail::edge_key(t[k], t[(k + 1) % 3]))) return false;  // edge used twice
+      if (gate_of.contains(detail::edge_key(t[k], t[(k + 1) % 3]))) return false;  // edge used twice
     if (valence_ctx)
       for (int k = 0; k < 3; ++k) fan[t[k]] = uint8_t(std::min(fan[t[k]] + 1, 255));
     for (int k = 0; k < 3; ++k) {
@@ -138,10 +138,10 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
       gates.push_back({u, v, t[(k + 2) % 3], 1});
       in_next.push_back(kNoVertex);
       out_next.push_back(kNoVertex);
-      gate_of.emplace(detail::edge_key(u, v), g);
-      auto opposite = gate_of.find(detail::edge_key(v, u));
-      if (opposite != gate_of.end()) {
-        gates[opposite->second].open = 0;
+      gate_of.insert(detail::edge_key(u, v), g);
+      const uint32_t opposite = gate_of.find(detail::edge_key(v, u));
+      if (opposite != EdgeMap::kAbsent) {
+        gates[opposite].open = 0;
         gates[g].open = 0;
       } else {
         queue.push_back(g);
@@ -236,10 +236,10 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
     uint32_t across_t = 0;
     bool has = false;
     if constexpr (enc) {
-      auto it = input_edge.find(detail::edge_key((*new_to_old)[b], (*new_to_old)[a]));
-      has = it != input_edge.end();
+      const uint32_t across = input_edge.find(detail::edge_key((*new_to_old)[b], (*new_to_old)[a]));
+      has = across != EdgeMap::kAbsent;
       if (has) {
-        across_t = it->second;
+        across_t = across;
         if (input_done[across_t]) return false;  // would have closed the gate
       }
     }
@@ -326,9 +326,8 @@ bool code_base_connectivity(C& c, ChunkModels& M, uint32_t V, std::vector<Tri>& 
 
 // The parallelograms that predict vertex v from decoded vertices (all < v): for each
 // triangle (v, a, b) of `tris` in order whose edge b -> a is in a triangle with apex x,
-// a, b, x < v. Flat arrays: each vertex's corners, and the directed edges sorted (a
-// binary search per edge: no hash table, and no scan of a high-valence vertex's fan,
-// which would make a fan of n triangles cost n^2).
+// a, b, x < v. Flat arrays: each vertex's corners, and the directed edges in an EdgeMap
+// (no scan of a high-valence vertex's fan, which would make a fan of n triangles cost n^2).
 struct Parallelograms {
   const std::vector<Tri>& tris;
   std::vector<uint32_t> first;   // per vertex: its corners in `corner`
@@ -341,20 +340,16 @@ struct Parallelograms {
       for (uint32_t v : f) ++first[v + 1];
     for (size_t v = 0; v < V; ++v) first[v + 1] += first[v];
     std::vector<uint32_t> fill(first.begin(), first.end() - 1);
-    std::vector<std::pair<uint64_t, uint32_t>> edge_apex;  // (directed edge, apex), sorted
+    EdgeMap edge_apex;  // directed edge -> apex (a manifold has each directed edge once)
     edge_apex.reserve(3 * tris.size());
     for (uint32_t f = 0; f < tris.size(); ++f)
       for (int k = 0; k < 3; ++k) {
         corner[fill[tris[f][k]]++] = 3 * f + k;
-        edge_apex.push_back({detail::edge_key(tris[f][k], tris[f][(k + 1) % 3]), tris[f][(k + 2) % 3]});
+        edge_apex.insert(detail::edge_key(tris[f][k], tris[f][(k + 1) % 3]), tris[f][(k + 2) % 3]);
       }
-    std::sort(edge_apex.begin(), edge_apex.end());
     for (uint32_t f = 0; f < tris.size(); ++f)
-      for (int k = 0; k < 3; ++k) {  // corner k's opposite edge a -> b; the twin b -> a
-        const uint64_t key = detail::edge_key(tris[f][(k + 2) % 3], tris[f][(k + 1) % 3]);
-        const auto it = std::lower_bound(edge_apex.begin(), edge_apex.end(), std::pair<uint64_t, uint32_t>{key, 0});
-        if (it != edge_apex.end() && it->first == key) across[3 * f + k] = it->second;
-      }
+      for (int k = 0; k < 3; ++k)  // corner k's opposite edge a -> b; the twin b -> a
+        across[3 * f + k] = edge_apex.find(detail::edge_key(tris[f][(k + 2) % 3], tris[f][(k + 1) % 3]));
   }
   // Calls f(a, b, x) for each parallelogram of v, in triangle order.
   template <class F>
