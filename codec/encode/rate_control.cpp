@@ -68,7 +68,16 @@ class Controller {
   int min_levels_ = 1, max_levels_ = 1;
   std::map<int, double> ceiling_;  // PSNR of a probe at L levels
   std::map<int, double> lower_;    // lower bounds on the ceiling of L from longer probes' levels
-  std::map<int, double> prefix_psnr_;  // the last probe's shorter prefixes
+  std::map<int, double> prefix_psnr_;  // the last probe's shorter prefixes (with a probe cache)
+  // Prefixes of a probe not measured yet (without a probe cache): a prefix's PSNR is
+  // measured when a decision needs it, and a choice of level count that only asks whether
+  // it clears a threshold is first tried on its upper bound (one direction of the
+  // measurement): the decisions and numbers are those of measuring every prefix at once.
+  struct Pending {
+    ResultPtr result;    // the probe; the prefix is its level `level`
+    double upper = -1;   // psnr_upper_bound of the prefix; -1: not yet
+  };
+  std::map<int, Pending> pending_;
   std::set<int> failed_;           // level counts whose remesh failed
   std::vector<uint64_t> finest_;   // finest-level vertices of L levels, L = 0..11
   std::string last_error_;
@@ -81,22 +90,46 @@ class Controller {
   int est_level_ = 0;        // a level count chosen without its probe (0: none) ...
   double est_ceiling_ = -1;  // ... and its estimated ceiling
 
-  double bound(int L) const {
+  // L's ceiling (or a lower bound on it) is known or pending.
+  bool bounded(int L) const { return ceiling_.count(L) || lower_.count(L) || pending_.count(L); }
+  // bound(L) >= threshold, measuring L's pending prefix only if its upper bound clears it.
+  bool clears(int L, double threshold) {
+    if (auto it = pending_.find(L); it != pending_.end()) {
+      double known = -1;
+      if (auto c = ceiling_.find(L); c != ceiling_.end()) known = c->second;
+      if (auto c = lower_.find(L); c != lower_.end()) known = std::max(known, c->second);
+      if (known >= threshold) return true;
+      Pending& p = it->second;
+      if (p.upper < 0) {
+        p.upper = ref_.psnr_upper_bound(p.result->remesh.levels[L]);
+        if (opt_.verbose)
+          std::fprintf(stderr, "nmenc: rate: %d levels: ceiling at most %.2f dB (one direction measured)\n", L, p.upper);
+      }
+      if (p.upper < threshold) return false;
+    }
+    return bound(L) >= threshold;
+  }
+  double bound(int L) {
+    if (auto it = pending_.find(L); it != pending_.end()) {
+      const double psnr = ref_.measure(it->second.result->remesh.levels[L]).psnr;
+      lower_[L] = std::max(lower_.count(L) ? lower_[L] : -1.0, psnr);
+      pending_.erase(it);
+    }
     double b = -1;
     if (auto it = ceiling_.find(L); it != ceiling_.end()) b = std::max(b, it->second);
     if (auto it = lower_.find(L); it != lower_.end()) b = std::max(b, it->second);
     return b;
   }
   // L's ceiling for the step model: its bound, else the estimate of a level count not probed.
-  double model_ceiling(int L) const { return bound(L) >= 0 ? bound(L) : L == est_level_ ? est_ceiling_ : -1; }
+  double model_ceiling(int L) { return bound(L) >= 0 ? bound(L) : L == est_level_ ? est_ceiling_ : -1; }
   bool finish(int L, double P);
   bool limits(std::string* error);
   int start_level() const;
   ResultPtr trial(int L, double step, bool probe, bool measure);
   void offer(const RateTrial& t, const ResultPtr& r);
   bool probe(int L);
-  int choose_levels(double psnr) const;
-  int best_ceiling_level() const;
+  int choose_levels(double psnr);
+  int best_ceiling_level();
   void search_psnr(int L, double aim, double lo, double hi);
   bool search_size(int L, uint64_t budget);
   bool psnr_goal(std::string* error);
@@ -158,7 +191,11 @@ ResultPtr Controller::trial(int L, double step, bool probe, bool measure) {
     // it again would only repeat it (hundredths of a dB apart) at a quarter of this cost.
     prefix_psnr_.clear();
     for (int k = 1; k < L; ++k) {
-      if (bound(k) >= 0) continue;
+      if (bounded(k)) continue;
+      if (!opt_.probe_cache) {
+        pending_[k] = Pending{r, -1};
+        continue;
+      }
       prefix_psnr_[k] = ref_.measure(r->remesh.levels[k]).psnr;
       lower_[k] = std::max(bound(k), prefix_psnr_[k]);
     }
@@ -221,13 +258,13 @@ bool Controller::probe(int L) {
 }
 
 // The fewest levels whose (bound on the) ceiling clears `psnr` by the margin; -1 if none.
-int Controller::choose_levels(double psnr) const {
+int Controller::choose_levels(double psnr) {
   for (int L = min_levels_; L <= max_levels_; ++L)
-    if (!failed_.count(L) && bound(L) >= psnr + kLevelMargin) return L;
+    if (!failed_.count(L) && clears(L, psnr + kLevelMargin)) return L;
   return -1;
 }
 
-int Controller::best_ceiling_level() const {
+int Controller::best_ceiling_level() {
   int best = -1;
   for (int L = min_levels_; L <= max_levels_; ++L)
     if (!failed_.count(L) && bound(L) >= 0 && (best < 0 || bound(L) > bound(best))) best = L;

@@ -101,11 +101,14 @@ struct Side {
   std::shared_ptr<const TriangleBVH> bvh;
   std::vector<Vec3> samples, vertices;
   double max_coordinate = 0;
+  // n == 0: a target only (its BVH and vertices, no area samples).
   Side(const Mesh& m, size_t n, uint64_t seed, int threads, std::shared_ptr<const TriangleBVH> built = nullptr)
       : mesh(m), bvh(std::move(built)) {
     const auto sample = [&] {
-      sample_surface(m, n, seed, samples);
-      sort_morton(samples);
+      if (n > 0) {
+        sample_surface(m, n, seed, samples);
+        sort_morton(samples);
+      }
       vertices = referenced_vertices(m);
       for (const Vec3& p : vertices)
         max_coordinate = std::max({max_coordinate, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
@@ -184,6 +187,17 @@ DistanceReport DistanceReference::measure(const Mesh& b) const {
   const int threads = resolve_threads(impl_->options.threads);
   const Side side_b(b, impl_->options.samples, seed_of_b(impl_->options.seed), threads);
   return compare(impl_->side, side_b, threads, impl_->options.vertex_max, t0);
+}
+
+double DistanceReference::psnr_upper_bound(const Mesh& b) const {
+  const int threads = resolve_threads(impl_->options.threads);
+  const Side side_b(b, 0, 0, threads);
+  const Side& side_a = impl_->side;
+  // compare()'s numbers for the direction A -> B, which measure(b) takes the larger of.
+  const double diag = bounding_box(side_a.vertices).diagonal();
+  const double floor = 16 * DBL_EPSILON * std::max(side_a.max_coordinate, side_b.max_coordinate);
+  const DirectedDistance d = directed(side_a, side_b, diag, floor, floor * floor, threads, impl_->options.vertex_max);
+  return d.rms > 0 ? -20.0 * std::log10(d.rms) : kInf;
 }
 
 DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options) {

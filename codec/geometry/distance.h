@@ -77,6 +77,9 @@ class DistanceReference {
   DistanceReference(const DistanceReference&) = delete;
   DistanceReference& operator=(const DistanceReference&) = delete;
   DistanceReport measure(const Mesh& b) const;
+  // The PSNR of A's samples against B alone (one direction of measure(b), about half its
+  // queries): never below measure(b).psnr, which takes the larger RMS of both directions.
+  double psnr_upper_bound(const Mesh& b) const;
   double diagonal() const;
 
  private:

@@ -86,6 +86,11 @@ void MapsParameterization::measure_distortion(double* median, double* p95, doubl
 }
 
 void MapsParameterization::finish(const ParamOptions& opt) {
+  relax(opt);
+  complete();
+}
+
+void MapsParameterization::relax(const ParamOptions& opt) {
   measure_distortion(&stats_.distortion_median_before, &stats_.distortion_p95_before, &stats_.distortion_max_before);
   {
     const StretchStats s = measure_stretch(input_, charts_, params_);
@@ -119,6 +124,9 @@ void MapsParameterization::finish(const ParamOptions& opt) {
       for (double& x : b) x /= sum;
     }
   }
+}
+
+void MapsParameterization::complete() {
   measure_distortion(&stats_.distortion_median, &stats_.distortion_p95, &stats_.distortion_max);
   {
     const StretchStats s = measure_stretch(input_, charts_, params_);
@@ -401,8 +409,10 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
     SimplifyResult sr;
     if (!maps_simplify(input, so, sr, error)) return nullptr;
     auto p = std::make_unique<MapsParameterization>(input, std::move(sr));
-    p->finish(opt);
+    p->relax(opt);
     std::vector<uint32_t> bad = p->bad_triangles();
+    // A map that folds is simplified again: its statistics and index would be thrown away.
+    if (bad.empty()) p->complete();
     // Softer: input triangles stretched far beyond the rest (a remesh resolves them only
     // log2(stretch) levels later) also keep their vertices, for a few retries.
     if (bad.empty() && stretch_retries < opt.max_stretch_retries && opt.max_stretch > 0) {

@@ -18,8 +18,11 @@ namespace nmsh {
 class MapsParameterization final : public Parameterization {
  public:
   MapsParameterization(const Mesh& input, SimplifyResult&& simplified);
-  // Smooth (if asked), then build the evaluation index and the statistics.
+  // Smooth (if asked), then build the evaluation index and the statistics: relax, then
+  // complete (the retry loop checks for folds in between).
   void finish(const ParamOptions& opt);
+  void relax(const ParamOptions& opt);
+  void complete();
 
   const Mesh& input() const override { return input_; }
   const Mesh& base() const override { return base_; }

@@ -68,6 +68,12 @@ Rings build_rings(const Mesh& input) {
   return r;
 }
 
+// One incident triangle's part of a move's acceptance test.
+struct TriangleTerm {
+  double value = 0;  // stretch ratio (kConformal) or stretch energy (kEnergy)
+  uint8_t bad = 1;   // folded or without a chart
+};
+
 enum class Accept {
   kConformal,  // no new fold, worst sigma_max/sigma_min at most max(before, 2)
   kEnergy,     // no new fold, lower Sander L2 stretch energy of the incident triangles
@@ -90,6 +96,10 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
   std::vector<ParamPoint> pts;
   std::vector<Vec2> P;
   Chart chart, scratch;
+  // Per input triangle: its term of the acceptance test at the current parameters, kept
+  // while none of its corners moves (each vertex's "before" terms are then all cached).
+  std::vector<TriangleTerm> cache(input.triangles.size()), before, after;
+  std::vector<uint8_t> cached(input.triangles.size(), 0);
   // A move may raise the worst stretch of its triangles up to this, not beyond.
   constexpr double kAcceptableStretch = 2.0;
   const auto& tstart = R.tstart;
@@ -141,39 +151,51 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
       const double dx = target.x - P[0].x, dy = target.y - P[0].y;
       if (dx * dx + dy * dy < (mode == Accept::kEnergy ? 1e-4 : 1e-6) * scale2) continue;
       // Judge a move by the canonical images of the incident triangles (the same ones
-      // the fold count and evaluate use): folded count and worst stretch.
-      // Judge a move by the canonical images of the incident triangles (the same ones
       // the fold count and evaluate use): folded count and worst stretch (kConformal) or
-      // the stretch energy (kEnergy).
-      auto assess = [&](int* bad, double* worst) {
+      // the stretch energy (kEnergy), from each triangle's term (`bad` or `value`).
+      auto term = [&](uint32_t tri, TriangleTerm* out) {
+        const Tri& t = input.triangles[tri];
+        const ParamPoint tp[3] = {params[t[0]], params[t[1]], params[t[2]]};
+        uint32_t c;
+        std::array<Vec2, 3> x;
+        out->bad = 1;
+        if (!triangle_chart_image(charts, tp, &c, &x, &scratch) || !(orient2(x[0], x[1], x[2]) > 0)) return;
+        const Vec3 &p0 = input.positions[t[0]], &p1 = input.positions[t[1]], &p2 = input.positions[t[2]];
+        if (mode == Accept::kConformal) {
+          out->value = stretch_ratio(p0, p1, p2, x);
+        } else {
+          double G, g;
+          if (!sander_singular_values(p0, p1, p2, x, &G, &g)) return;
+          const uint32_t home = image_home_face(charts, c, scratch, x, tp[0].face);
+          out->value = 0.5 * norm(cross(p1 - p0, p2 - p0)) * (G * G + g * g) * face_scale2[home];
+        }
+        out->bad = 0;
+      };
+      // Folded count and worst stretch / energy of the terms, in incidence order.
+      auto combine = [&](const TriangleTerm* terms, int* bad, double* worst) {
         *bad = 0;
         *worst = mode == Accept::kConformal ? 1 : 0;
-        for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) {
-          const Tri& t = input.triangles[tlist[k]];
-          const ParamPoint tp[3] = {params[t[0]], params[t[1]], params[t[2]]};
-          uint32_t c;
-          std::array<Vec2, 3> x;
-          if (!triangle_chart_image(charts, tp, &c, &x, &scratch) || !(orient2(x[0], x[1], x[2]) > 0)) {
+        for (uint32_t k = 0; k < tstart[i + 1] - tstart[i]; ++k) {
+          if (terms[k].bad) {
             ++*bad;
-            continue;
-          }
-          const Vec3 &p0 = input.positions[t[0]], &p1 = input.positions[t[1]], &p2 = input.positions[t[2]];
-          if (mode == Accept::kConformal) {
-            *worst = std::max(*worst, stretch_ratio(p0, p1, p2, x));
+          } else if (mode == Accept::kConformal) {
+            *worst = std::max(*worst, terms[k].value);
           } else {
-            double G, g;
-            if (!sander_singular_values(p0, p1, p2, x, &G, &g)) {
-              ++*bad;
-              continue;
-            }
-            const uint32_t home = image_home_face(charts, c, scratch, x, tp[0].face);
-            *worst += 0.5 * norm(cross(p1 - p0, p2 - p0)) * (G * G + g * g) * face_scale2[home];
+            *worst += terms[k].value;
           }
         }
       };
+      // The terms before the move: cached unless a corner moved since (a triangle's term
+      // depends only on its corners' parameters, so the cache gives the same numbers).
+      before.resize(tstart[i + 1] - tstart[i]);
+      for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) {
+        const uint32_t tri = tlist[k];
+        if (!cached[tri]) term(tri, &cache[tri]), cached[tri] = 1;
+        before[k - tstart[i]] = cache[tri];
+      }
       int bad_before;
       double worst_before;
-      assess(&bad_before, &worst_before);
+      combine(before.data(), &bad_before, &worst_before);
       const ParamPoint old = params[i];
       double step = 1;
       for (int attempt = 0; attempt < 4; ++attempt, step *= 0.5) {
@@ -187,17 +209,20 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
           continue;
         }
         params[i] = np;
+        after.resize(before.size());
+        for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) term(tlist[k], &after[k - tstart[i]]);
         int bad_after;
         double worst_after;
-        assess(&bad_after, &worst_after);
+        combine(after.data(), &bad_after, &worst_after);
         const bool better = mode == Accept::kConformal
                                 ? worst_after <= worst_before || worst_after <= kAcceptableStretch
                                 : worst_after < worst_before;
         if (bad_after < bad_before || (bad_after == 0 && better)) {
           ++moved;
+          for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) cache[tlist[k]] = after[k - tstart[i]];
           break;
         }
-        params[i] = old;
+        params[i] = old;  // the cached terms still hold
       }
     }
     rep.moves += moved;

@@ -201,3 +201,27 @@ TEST_CASE("-q: the most levels under the cap are chosen without their probe when
   CHECK(std::fabs(r.rate.psnr - nominal_psnr(60)) <= kQualityTolerance);
   CHECK(std::fabs(decoded_psnr(in, r) - r.rate.psnr) < 0.5);
 }
+
+TEST_CASE("-q and --target-psnr: the same file whether the probes' prefixes are measured at once (probe cache) or when needed") {
+  // Without a probe cache the controller measures a probe's shorter prefixes only when a
+  // decision needs them, first by their one-direction upper bound; with one it measures
+  // them all with the probe (the cache keeps them). The decisions must not differ.
+  for (const char* name : {"/cow.off", "/fandisk.obj"}) {
+    CAPTURE(name);
+    const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + name);
+    for (int goal = 0; goal < 2; ++goal) {
+      EncodeOptions opt;
+      opt.try_input_base = false;
+      if (goal == 0) opt.quality = 60;
+      else opt.target_psnr = 70;
+      const EncodeResult lazy = encode(in, opt);
+      RateProbeCache cache;
+      opt.probe_cache = &cache;
+      const EncodeResult eager = encode(in, opt);
+      CHECK(lazy.bytes == eager.bytes);
+      CHECK(lazy.rate.levels == eager.rate.levels);
+      CHECK(lazy.rate.psnr == eager.rate.psnr);
+      CHECK(lazy.rate.trials.size() == eager.rate.trials.size());
+    }
+  }
+}

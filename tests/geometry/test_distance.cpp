@@ -293,6 +293,24 @@ TEST_CASE("without vertex_max: the same RMS, mean and PSNR, no vertex queries, t
   CHECK(std::isfinite(z.rms));
 }
 
+TEST_CASE("psnr_upper_bound is the A-to-B direction alone: never below measure's PSNR, equal where that direction is the larger") {
+  const Mesh a = icosphere(4, 1.0);
+  DistanceOptions opt;
+  opt.samples = 50000;
+  opt.vertex_max = false;
+  const DistanceReference ref(a, opt);
+  // A coarse inscribed sphere (A -> B and B -> A differ) and a grown copy.
+  for (const Mesh& b : {icosphere(1, 1.0), transformed(icosphere(2, 1.0), 1.01, {0.01, 0, 0}), transformed(a, 1.02, {})}) {
+    const DistanceReport x = ref.measure(b);
+    const double ub = ref.psnr_upper_bound(b);
+    CAPTURE(x.psnr);
+    CAPTURE(ub);
+    CHECK(ub >= x.psnr);
+    CHECK(ub == -20.0 * std::log10(x.a_to_b.rms));
+    if (x.a_to_b.rms >= x.b_to_a.rms) CHECK(ub == x.psnr);
+  }
+}
+
 TEST_CASE("degenerate triangles, zero-area and empty meshes give no NaN") {
   const Mesh a = grid_cube(4);
   Mesh b = a;
