@@ -840,19 +840,22 @@ void Simplifier::commit(const Removal& x) {
 void Simplifier::detect_features() {
   if (!(opt_.feature_angle_deg > 0)) return;
   const double thr = opt_.feature_angle_deg * kPi / 180;
-  std::unordered_map<uint64_t, uint32_t> first_face;
-  first_face.reserve(in_.triangles.size() * 2);
   std::vector<std::pair<uint32_t, uint32_t>> cand;
   for (uint32_t f = 0; f < in_.triangles.size(); ++f) {
     const Tri& t = in_.triangles[f];
     for (int e = 0; e < 3; ++e) {
-      const uint64_t k = undirected_edge_key(t[e], t[(e + 1) % 3]);
-      auto it = first_face.find(k);
-      if (it == first_face.end()) {
-        first_face.emplace(k, f);
-        continue;
+      // Each later face of an edge against its first face (smallest index), found among
+      // the faces of the edge's first vertex (vf_ is still the input's incidence).
+      const uint32_t a = t[e], b = t[(e + 1) % 3];
+      uint32_t first = f;
+      for (uint32_t g : vf_[a]) {
+        const Tri& tg = in_.triangles[g];
+        if (g >= first) continue;
+        for (int i = 0; i < 3; ++i)
+          if (undirected_edge_key(tg[i], tg[(i + 1) % 3]) == undirected_edge_key(a, b)) first = g;
       }
-      const Tri& g = in_.triangles[it->second];
+      if (first == f) continue;
+      const Tri& g = in_.triangles[first];
       const double ang = angle_between(face_normal(t[0], t[1], t[2]), face_normal(g[0], g[1], g[2]));
       if (ang > thr) cand.push_back({t[e], t[(e + 1) % 3]});
     }
