@@ -332,6 +332,15 @@ bool MapsParameterization::from_plane(const Chart& chart, Vec2 q, ParamPoint* p)
   return chart_locate(chart, q, p);
 }
 
+bool MapsParameterization::fixed_for_smoothing(const std::vector<uint32_t>& tris) const {
+  std::vector<uint8_t> base(input_.positions.size(), 0);
+  for (uint32_t o : origin_) base[o] = 1;
+  for (uint32_t t : tris)
+    for (uint32_t w : input_.triangles[t])
+      if (!base[w] && !constrained_[w] && params_[w].face < base_.triangles.size()) return false;
+  return true;
+}
+
 std::vector<uint32_t> MapsParameterization::bad_triangles() const {
   std::vector<uint32_t> bad;
   Chart scratch;
@@ -409,8 +418,20 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
     SimplifyResult sr;
     if (!maps_simplify(input, so, sr, error)) return nullptr;
     auto p = std::make_unique<MapsParameterization>(input, std::move(sr));
-    p->relax(opt);
-    std::vector<uint32_t> bad = p->bad_triangles();
+    // The relaxation moves only free vertices and takes no move that folds a triangle of a
+    // vertex without folds around it; so when every folded (or chartless) triangle has its
+    // three corners fixed, the same triangles are bad after it: simplify again at once,
+    // keeping the same vertices the relaxed map would have (horse: its one fold joins a
+    // base vertex to two feature points; the relaxation was a tenth of the encode).
+    std::vector<uint32_t> bad;
+    if (opt.smooth) bad = p->bad_triangles();
+    const bool unrepairable = !bad.empty() && p->fixed_for_smoothing(bad);
+    if (unrepairable) {
+      if (opt.verbose) std::fprintf(stderr, "maps: %zu folded triangles with fixed corners: not smoothed\n", bad.size());
+    } else {
+      p->relax(opt);
+      bad = p->bad_triangles();
+    }
     // A map that folds is simplified again: its statistics and index would be thrown away.
     if (bad.empty()) p->complete();
     // Softer: input triangles stretched far beyond the rest (a remesh resolves them only

@@ -44,6 +44,9 @@ class MapsParameterization final : public Parameterization {
   // chart in *fan if given). False if neither exists.
   // Input triangles whose image is folded or that fit in no chart.
   std::vector<uint32_t> bad_triangles() const;
+  // Every triangle in `tris` has all three corners fixed for the relaxation (base
+  // vertices, boundary and feature points, unmapped vertices).
+  bool fixed_for_smoothing(const std::vector<uint32_t>& tris) const;
   // Input triangles whose largest stretch (face units, param_stretch.h) exceeds `limit`.
   std::vector<uint32_t> overstretched_triangles(double limit) const;
   bool triangle_image(uint32_t t, uint32_t* center, std::array<Vec2, 3>* x, Chart* fan = nullptr) const;
