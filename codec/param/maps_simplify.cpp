@@ -242,11 +242,12 @@ size_t Simplifier::degree(uint32_t x) const {
 
 // Star area and integrated |dihedral| along the spokes (a mean-curvature measure).
 double Simplifier::priority_parts(uint32_t u, double* area, double* curv) const {
-  Ring r;
+  thread_local Ring r;
+  thread_local std::vector<Vec3> nrm;
   *area = *curv = 0;
   if (!ring_of(u, r)) return -1;
   const size_t m = r.n.size(), nf = r.f.size();
-  std::vector<Vec3> nrm(nf);
+  nrm.resize(nf);
   for (size_t j = 0; j < nf; ++j) {
     nrm[j] = face_normal(u, r.n[j], r.n[(j + 1) % m]);
     *area += 0.5 * norm(nrm[j]);
@@ -269,7 +270,8 @@ bool Simplifier::input_triangles_stay_unfolded(const Ring& r, size_t t, const st
   const uint32_t v = r.n[t];
   if (js.empty()) return true;
   // Isometric open fan around v: ring vertex positions by accumulated 3D angles at v.
-  std::vector<Vec2> F(m);
+  thread_local std::vector<Vec2> F;
+  F.assign(m, Vec2{});
   size_t start = js.front();
   if (!r.open) start = (t + 1) % m;
   {
@@ -303,7 +305,8 @@ bool Simplifier::input_triangles_stay_unfolded(const Ring& r, size_t t, const st
     mark(p, probe, {b[1] * F[j].x + b[2] * F[j1].x, b[1] * F[j].y + b[2] * F[j1].y});
   }
   // Directed edges of the new faces, to unfold faces next to the new star.
-  std::vector<std::array<uint32_t, 2>> dir;
+  thread_local std::vector<std::array<uint32_t, 2>> dir;
+  dir.clear();
   for (size_t j : js) {
     const uint32_t f[3] = {v, r.n[j], r.n[(j + 1) % m]};
     for (int e = 0; e < 3; ++e) dir.push_back({f[e], f[(e + 1) % 3]});
@@ -372,9 +375,9 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
     uint32_t id;
     Tri tri;
   };
-  std::vector<SimFace> star, fan;
-  std::vector<uint8_t> used;
-  std::vector<Vec2> uv;  // 3 per fan face
+  thread_local std::vector<SimFace> star, fan;
+  thread_local std::vector<uint8_t> used;
+  thread_local std::vector<Vec2> uv;  // 3 per fan face
   for (size_t jj = 0; jj < m; ++jj) {
     const uint32_t c = r.n[jj];  // v included: its fan changes most
     // Post-collapse star of c: its faces outside u's star, and the new faces with c.
@@ -535,7 +538,9 @@ bool Simplifier::flatten_star(uint32_t u, Removal& x) const {
   const Ring& r = x.r;
   const size_t m = r.n.size(), nf = r.f.size();
   const int* cons = x.cons;
-  std::vector<double> theta(nf), rad(m);
+  thread_local std::vector<double> theta, rad;
+  theta.assign(nf, 0.0);
+  rad.assign(m, 0.0);
   double rmean = 0;
   for (size_t j = 0; j < m; ++j) {
     rad[j] = norm(pos(r.n[j]) - pos(u));
@@ -547,7 +552,8 @@ bool Simplifier::flatten_star(uint32_t u, Removal& x) const {
     theta[j] = angle_between(pos(r.n[j]) - pos(u), pos(r.n[(j + 1) % m]) - pos(u));
     if (!(theta[j] > 1e-12)) return false;
   }
-  std::vector<double> phi(m);
+  thread_local std::vector<double> phi;
+  phi.assign(m, 0.0);
   double a_radial;
   if (x.ncons == 0) {
     const double total = std::accumulate(theta.begin(), theta.end(), 0.0);
@@ -591,7 +597,8 @@ bool Simplifier::guarded_targets(uint32_t u, Removal& x) const {
   const std::vector<Vec2>& U = x.U;
   const size_t m = r.n.size(), nf = r.f.size();
   double old_quality = 1;
-  std::vector<Vec3> old_normal(nf);
+  thread_local std::vector<Vec3> old_normal;
+  old_normal.assign(nf, Vec3{});
   for (size_t j = 0; j < nf; ++j) {
     old_normal[j] = face_normal(u, r.n[j], r.n[(j + 1) % m]);
     old_quality = std::min(old_quality, tri_quality(pos(u), pos(r.n[j]), pos(r.n[(j + 1) % m])));
@@ -601,7 +608,8 @@ bool Simplifier::guarded_targets(uint32_t u, Removal& x) const {
   const double cos_max = std::cos(opt_.max_normal_change_deg * kPi / 180);
 
   // Candidate targets: any neighbour of a free vertex, only the line neighbours otherwise.
-  std::vector<size_t> targets;
+  thread_local std::vector<size_t> targets;
+  targets.clear();
   if (x.ncons == 0) {
     targets.resize(m);
     std::iota(targets.begin(), targets.end(), 0);
@@ -609,7 +617,8 @@ bool Simplifier::guarded_targets(uint32_t u, Removal& x) const {
     targets = {size_t(x.cons[0]), size_t(x.cons[1])};
   }
 
-  std::vector<uint32_t> vnb;
+  thread_local std::vector<uint32_t> vnb;
+  vnb.clear();
   x.passing.clear();
   for (size_t t : targets) {
     const uint32_t v = r.n[t];
@@ -731,7 +740,8 @@ bool Simplifier::choose_target(uint32_t u, Removal& x) {
   const size_t m = r.n.size();
   const double cos_dev = std::cos(opt_.max_surface_deviation_deg * kPi / 180);
   std::array<double, 3> bary;
-  std::vector<Vec3> fn;
+  thread_local std::vector<Vec3> fn;
+  fn.clear();
   uint32_t probe = x.probe;
   for (const auto& [score, t] : x.passing) {
     fan(x, t, x.js, x.new_uv);
@@ -773,7 +783,8 @@ void Simplifier::commit(const Removal& x) {
   const size_t m = r.n.size();
   const size_t t = size_t(x.target);
   const uint32_t v = r.n[t];
-  std::vector<uint32_t> new_faces;
+  thread_local std::vector<uint32_t> new_faces;
+  new_faces.clear();
   for (size_t j : x.js) {
     new_faces.push_back(uint32_t(faces_.size()));
     faces_.push_back({v, r.n[j], r.n[(j + 1) % m]});
