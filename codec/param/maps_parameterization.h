@@ -18,8 +18,11 @@ namespace nmsh {
 class MapsParameterization final : public Parameterization {
  public:
   MapsParameterization(const Mesh& input, SimplifyResult&& simplified);
-  // Smooth (if asked), then build the evaluation index and the statistics.
+  // Smooth (if asked), then build the evaluation index and the statistics: relax, then
+  // complete (the retry loop checks for folds in between).
   void finish(const ParamOptions& opt);
+  void relax(const ParamOptions& opt);
+  void complete();
 
   const Mesh& input() const override { return input_; }
   const Mesh& base() const override { return base_; }
@@ -41,6 +44,9 @@ class MapsParameterization final : public Parameterization {
   // chart in *fan if given). False if neither exists.
   // Input triangles whose image is folded or that fit in no chart.
   std::vector<uint32_t> bad_triangles() const;
+  // Every triangle in `tris` has all three corners fixed for the relaxation (base
+  // vertices, boundary and feature points, unmapped vertices).
+  bool fixed_for_smoothing(const std::vector<uint32_t>& tris) const;
   // Input triangles whose largest stretch (face units, param_stretch.h) exceeds `limit`.
   std::vector<uint32_t> overstretched_triangles(double limit) const;
   bool triangle_image(uint32_t t, uint32_t* center, std::array<Vec2, 3>* x, Chart* fan = nullptr) const;
