@@ -15,7 +15,9 @@
 #if defined(__GNUC__)
 #define NMSH_HOT_INLINE inline __attribute__((always_inline))
 #define NMSH_OUT_OF_LINE __attribute__((noinline))
+#define NMSH_HOT_INLINE_LAMBDA __attribute__((always_inline))
 #else
+#define NMSH_HOT_INLINE_LAMBDA
 #define NMSH_HOT_INLINE inline
 #define NMSH_OUT_OF_LINE
 #endif

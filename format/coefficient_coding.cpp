@@ -42,19 +42,11 @@ void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector
 }
 
 void offset_hints(const std::vector<double>& offset, double step, std::vector<uint32_t>* hint) {
-  if (!(step > 0)) {
-    hint->assign(offset.size(), 0);
-    return;
-  }
   resize_for_overwrite(*hint, offset.size());
   // 4x: the activity buckets are logarithmic, and a quarter-step offset already tells
   // (q50, bytes without / with the hint at 1x, 4x: rocker-arm 5,223 / 5,191 / 5,106,
   // bunny 7,585 / 7,561 / 7,496; 8x and 16x no better).
-  // fmin(x, 65535) without the libm call (WASM has none): a NaN x also gives 65535.
-  for (size_t e = 0; e < offset.size(); ++e) {
-    const double x = 4.0 * std::fabs(offset[e]) / step;
-    (*hint)[e] = x < 65535.0 ? uint32_t(x) : 65535u;
-  }
+  for (size_t e = 0; e < offset.size(); ++e) (*hint)[e] = offset_hint(offset[e], step);
 }
 
 }  // namespace nmsh::coding

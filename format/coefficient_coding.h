@@ -13,6 +13,7 @@
 #pragma once
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -242,7 +243,7 @@ struct ParentView {
 };
 
 // Builds the ParentView arrays that level k (coded in q, coarse counts V, E) leaves
-// for level k+1.
+// for level k+1. (code_level can write them itself: its `next` argument.)
 void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector<int32_t>* coef,
                     std::vector<uint8_t>* flag);
 
@@ -250,6 +251,20 @@ void collect_parent(const QuantizedLevel& q, uint32_t V, uint32_t E, std::vector
 // in quarter steps, floor(min(4 |offset| / step, 65535)); 0 with step 0. Where the
 // butterfly corrects a lot the surface bends, and the residuals are larger.
 void offset_hints(const std::vector<double>& offset, double step, std::vector<uint32_t>* hint);
+// One hint (the same arithmetic), for loops that compute the offsets themselves.
+inline uint32_t offset_hint(double offset, double step) {
+  if (!(step > 0)) return 0;
+  // fmin(x, 65535) without the libm call (WASM has none): a NaN x also gives 65535.
+  const double x = 4.0 * std::fabs(offset) / step;
+  return x < 65535.0 ? uint32_t(x) : 65535u;
+}
+
+// Where code_level puts what the next level's contexts need (the ParentView arrays
+// collect_parent builds, written as the values are coded): coef and flag, V + E entries.
+struct ParentOut {
+  int32_t* coef = nullptr;
+  uint8_t* flag = nullptr;
+};
 
 // One level's coefficients (spec "Level chunk"): for each coarse edge e in order its
 // flag (Flagged mode) and scalar or vector, then for each coarse vertex its even update.
@@ -261,60 +276,42 @@ void offset_hints(const std::vector<double>& offset, double step, std::vector<ui
 // magnitudes of t's edges (interior), plus the magnitudes of the already-coded
 // same-level neighbours: the sibling 2e' (for 2e'+1) or the two halves sharing the
 // interior edge's corner triangle; plus hint[e] when given (version 2, offset_hints).
+//
+// The edges are visited in order, in two runs: the halves in sibling pairs (one parent
+// lookup per pair), then the interior edges by parent triangle (its three edges share
+// the parent part of the context, and their first faces are the corner children
+// 4t + j, whose two halves sit at fixed corners: format/refine.h). The normal part of
+// each coded coefficient is kept in one array, so a neighbour costs one load.
+// `next` (optional) receives the next level's ParentView arrays (see ParentOut).
 template <class C>
 bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentView& P, QuantizedLevel& q,
-                const uint32_t* hint = nullptr) {
+                const uint32_t* hint = nullptr, ParentOut next = {}) {
   bool bad = false;
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
   const bool flagged = q.params.odd == OddCoding::Flagged;
-  // |normal part of odd coefficient x| times `use` (0 or 1), without branches (the
-  // decoder's most mispredicted ones): both arrays are read and the flag selects; with
-  // use = 0 the entry may be one not coded yet, its value then multiplied away.
-  auto weighted_normal_magnitude = [&](uint32_t x, uint64_t use) -> uint64_t {
-    const int64_t a = q.odd_vector[x][0], b = q.odd_scalar[x];
-    const int64_t m = -int64_t(q.non_normal[x] != 0);
-    return use * magnitude((a & m) | (b & ~m));
-  };
-  for (uint32_t e = 0; e < E; ++e) {
-    int cls = 0, sctx = 0, fctx = 0;
-    uint64_t act = 0;
-    if (P.present) {
-      if (e < 2 * P.prev_edges) {  // half of parent edge e/2
-        const uint32_t p = P.prev_vertices + (e >> 1);
-        cls = 1 + (e & 1);
-        act = 2 * magnitude(P.coef[p]);
-        act += weighted_normal_magnitude(e & ~1u, e & 1);  // the first half, if e is the second
-        sctx = sign_context(P.coef[p]);
-        fctx = 1 + P.flag[p];
-      } else {  // interior edge of parent triangle t: its three edges' odd vertices
-        const uint32_t t = (e - 2 * P.prev_edges) / 3;
-        const Tri& centre = coarse.triangles[4 * size_t(t) + 3];
-        int64_t sum = 0;
-        int flags = 0;
-        for (int j = 0; j < 3; ++j) {
-          act += magnitude(P.coef[centre[j]]);
-          sum += P.coef[centre[j]];
-          flags += P.flag[centre[j]];
-        }
-        // The corner child (first face of e) has two halves, both coded already.
-        const auto& fe = coarse.face_edges[coarse.edge_faces[e][0]];
-        for (int j = 0; j < 3; ++j) act += weighted_normal_magnitude(fe[j], fe[j] != e);
-        cls = 3;
-        sctx = sign_context(sum);
-        fctx = 3 + std::min(flags, 2);
-      }
-    }
+  std::vector<int32_t> own_coef;
+  std::vector<uint8_t> own_flag;
+  if (!next.coef) {
+    own_coef.resize(size_t(V) + E);
+    own_flag.resize(size_t(V) + E);
+    next = {own_coef.data(), own_flag.data()};
+  }
+  int32_t* normal_part = next.coef + V;  // signed normal component of edge e's coefficient
+  uint8_t* nn_out = next.flag + V;
+  // One edge: flag, then its scalar or vector; records its normal part and flag.
+  auto code_edge = [&](uint32_t e, int cls, uint64_t act, int sctx, int fctx) NMSH_HOT_INLINE_LAMBDA {
     if (hint) act += hint[e];
-  int nn = 1;
+    int nn = 1;
     if (flagged) {
       c.stream(Stream::Flags);
       c.symbol(q.non_normal[e] != 0);
       nn = c.bit(M.flag[fctx], q.non_normal[e] != 0);
       q.non_normal[e] = uint8_t(nn);
     }
+    int32_t normal;
     if (!nn) {
       c.stream(Stream::OddScalar);
-      q.odd_scalar[e] =
+      normal = q.odd_scalar[e] =
           int32_t(code_int_hot(c, M.kinds[kOddScalar], cls, act, sctx, q.odd_scalar[e], kMaxOrderCoefficient, &bad));
     } else {
       c.stream(Stream::OddVector);
@@ -322,10 +319,57 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
       x[0] = int32_t(code_int_hot(c, M.kinds[kOddNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
       x[1] = int32_t(code_int_hot(c, M.kinds[kOddTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
       x[2] = int32_t(code_int_hot(c, M.kinds[kOddTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
+      normal = x[0];
     }
-    if (bad || !c.ok()) return false;
+    normal_part[e] = normal;
+    nn_out[e] = uint8_t(nn);
+    return !bad && c.ok();
+  };
+  if (!P.present) {
+    for (uint32_t e = 0; e < E; ++e)
+      if (!code_edge(e, 0, 0, 0, 0)) return false;
+  } else {
+    // Halves of parent edge e' = e >> 1, in pairs: they share the parent vertex.
+    const uint32_t halves = 2 * P.prev_edges;
+    for (uint32_t e = 0; e < halves; e += 2) {
+      const uint32_t p = P.prev_vertices + (e >> 1);
+      const int32_t pc = P.coef[p];
+      const uint64_t parent_act = 2 * magnitude(pc);
+      const int sctx = sign_context(pc), fctx = 1 + P.flag[p];
+      if (!code_edge(e, 1, parent_act, sctx, fctx)) return false;
+      if (!code_edge(e + 1, 2, parent_act + magnitude(normal_part[e]), sctx, fctx)) return false;
+    }
+    // Interior edges 2E' + 3t + j of parent triangle t; e's first face is 4t + j, whose
+    // halves are at corners (0, 2), (0, 1), (1, 2) for j = 0, 1, 2.
+    static constexpr uint8_t kHalf[3][2] = {{0, 2}, {0, 1}, {1, 2}};
+    const uint32_t parents = (E - halves) / 3;
+    const Tri* T = coarse.triangles.data();
+    const auto* FE = coarse.face_edges.data();
+    for (uint32_t t = 0; t < parents; ++t) {
+      const Tri& centre = T[4 * size_t(t) + 3];
+      uint64_t parent_act = 0;
+      int64_t sum = 0;
+      int flags = 0;
+      for (int j = 0; j < 3; ++j) {
+        parent_act += magnitude(P.coef[centre[j]]);
+        sum += P.coef[centre[j]];
+        flags += P.flag[centre[j]];
+      }
+      const int sctx = sign_context(sum), fctx = 3 + std::min(flags, 2);
+      for (uint32_t j = 0; j < 3; ++j) {
+        const auto& fe = FE[4 * size_t(t) + j];
+        const uint64_t act =
+            parent_act + magnitude(normal_part[fe[kHalf[j][0]]]) + magnitude(normal_part[fe[kHalf[j][1]]]);
+        if (!code_edge(halves + 3 * t + j, 3, act, sctx, fctx)) return false;
+      }
+    }
   }
-  if (q.params.even == EvenUpdate::None) return true;
+  // Even vertices: their normal parts for the next level's contexts (0 without updates).
+  std::fill(next.flag, next.flag + V, uint8_t(0));
+  if (q.params.even == EvenUpdate::None) {
+    std::fill(next.coef, next.coef + V, 0);
+    return true;
+  }
   c.stream(Stream::Even);
   const bool vector = q.params.even == EvenUpdate::Vector;
   // Version 2 (hint given): the summed magnitudes of the normal coefficients of the
@@ -335,7 +379,7 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
   if (hint) {
     around.assign(V, 0);
     for (uint32_t e = 0; e < E; ++e) {
-      const uint64_t m = weighted_normal_magnitude(e, 1);
+      const uint64_t m = magnitude(normal_part[e]);
       for (uint32_t v : coarse.edge_vertices[e]) around[v] += m;
     }
   }
@@ -351,11 +395,13 @@ bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentV
     if (!vector) {
       q.even_scalar[i] =
           int32_t(code_int_hot(c, M.kinds[kEvenScalar], cls, act, sctx, q.even_scalar[i], kMaxOrderCoefficient, &bad));
+      next.coef[i] = q.even_scalar[i];
     } else {
       IVec3& x = q.even_vector[i];
       x[0] = int32_t(code_int_hot(c, M.kinds[kEvenNormal], cls, act, sctx, x[0], kMaxOrderCoefficient, &bad));
       x[1] = int32_t(code_int_hot(c, M.kinds[kEvenTangent], 0, magnitude(x[0]), 0, x[1], kMaxOrderCoefficient, &bad));
       x[2] = int32_t(code_int_hot(c, M.kinds[kEvenTangent], 1, magnitude(x[1]), 0, x[2], kMaxOrderCoefficient, &bad));
+      next.coef[i] = x[0];
     }
     if (bad || !c.ok()) return false;
   }

@@ -102,8 +102,10 @@ struct NmshStreamDecoder::State {
   QuantizedBase base;
   QuantizedLevel q;
   coding::ChunkModels models;
-  std::vector<int32_t> coef;  // ParentView arrays for the next level
-  std::vector<uint8_t> flag;
+  // ParentView arrays: those of the level being decoded and those it writes for the next.
+  ScratchArray<int32_t> coef[2];
+  ScratchArray<uint8_t> flag[2];
+  int parent_buffer = 0;  // which of the two the ParentView reads
   coding::ParentView parent;
 };
 
@@ -352,7 +354,9 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           coding::offset_hints(S.pred.offset, q.params.step, &S.hint);
           hint = S.hint.data();
         }
-        if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint))
+        const int out = S.parent_buffer ^ 1;
+        const coding::ParentOut next{S.coef[out].get(size_t(V) + E), S.flag[out].get(size_t(V) + E)};
+        if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint, next))
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
@@ -369,13 +373,13 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         } else {
           refine_topology(S.topo, &S.fine_topo);
         }
-        if (!last) coding::collect_parent(q, V, E, &S.coef, &S.flag);  // contexts of the next level
-        S.parent.present = true;
+        S.parent.present = true;  // the contexts of the next level: what code_level wrote
         S.parent.prev_vertices = V;
         S.parent.prev_edges = E;
         S.parent.prev_even = q.params.even != EvenUpdate::None;
-        S.parent.coef = S.coef.data();
-        S.parent.flag = S.flag.data();
+        S.parent.coef = next.coef;
+        S.parent.flag = next.flag;
+        S.parent_buffer = out;
         std::swap(S.topo, S.fine_topo);
         std::swap(S.geom, S.fine_geom);
         if (keep_pyramid_) pyramid_.levels.push_back(q);
