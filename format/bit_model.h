@@ -48,7 +48,7 @@ struct BitModel {
   // P(bit = 0) * 2^15, in [1, 2^15 - 1].
   uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
 
-  void update(int bit) {
+  NMSH_HOT_INLINE void update(int bit) {
     static constexpr std::array<uint8_t, 256> kShifts = detail::make_bit_model_shifts(kFastShift, kSlowShift);
     const uint32_t shifts = kShifts[count];
     fast = step(fast, bit, shifts & 15);

@@ -7,6 +7,7 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 #include <cfloat>
 
 #include "format/bit_model.h"  // NMSH_HOT_INLINE
+#include "format/coefficient_coding.h"  // offset_hint
 
 namespace nmsh {
 
@@ -49,7 +50,9 @@ NMSH_HOT_INLINE Vec3 unit_or(const Vec3& a, const Vec3& fallback) {
 
 // Local index (0..2) of edge e in face f.
 NMSH_HOT_INLINE uint32_t local_edge(const std::array<uint32_t, 3>& fe, uint32_t e) {
-  return fe[0] == e ? 0 : (fe[1] == e ? 1 : 2);
+  // Without branches (a search with branches mispredicted on every third edge): e is
+  // one of the three, so at most one of the two tests holds.
+  return uint32_t(fe[1] == e) | uint32_t(fe[2] == e) << 1;
 }
 
 // Fills pred->across (per face corner-edge 3t+k: the corner opposite edge k of t in the
@@ -109,7 +112,7 @@ Vec3 edge_tangent(const Vec3& d, const Vec3& n) {
 }  // namespace
 
 void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, OddPredictor predictor,
-                 OddPrediction* pred, bool frames) {
+                 OddPrediction* pred, bool frames, const double* hint_step) {
   const uint32_t E = topo.edge_count();
   const size_t F = topo.triangles.size();
   const Vec3* P = positions.data();
@@ -124,6 +127,14 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
   Vec3* normal = pred->normal.data();
   double* offset = pred->offset.data();
   const auto* EF = topo.edge_faces.data();
+  // The context hints ride along the loop that makes the offsets (the same arithmetic
+  // as coding::offset_hints).
+  uint32_t* hint = hint_step ? pred->hint.get(E) : nullptr;
+  const double step = hint_step ? *hint_step : 0;
+  if (hint && !(step > 0)) {
+    std::fill(hint, hint + E, 0u);
+    hint = nullptr;
+  }
   if (butterfly) {
     const uint32_t* T = F ? topo.triangles[0].data() : nullptr;
     const uint32_t* across = pred->across.data();
@@ -133,11 +144,14 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
       if (f1 == kNoFace) {  // boundary: the one triangle's normal (n0 + 0), no correction
         normal[e] = unit_or(FN[f0] + zero, kZAxis);
         offset[e] = 0.0;
+        if (hint) hint[e] = 0;  // offset_hint(0, step)
         continue;
       }
       const Vec3 n = unit_or(FN[f0] + FN[f1], kZAxis);
       normal[e] = n;
-      offset[e] = butterfly_offset(T, across, P, f0, f1, local[e], n);
+      const double o = butterfly_offset(T, across, P, f0, f1, local[e], n);
+      offset[e] = o;
+      if (hint) hint[e] = coding::offset_hint(o, step);
     }
   } else {
     for (uint32_t e = 0; e < E; ++e) {
@@ -147,6 +161,7 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
       normal[e] = unit_or(n0 + n1, kZAxis);
       offset[e] = 0.0;
     }
+    if (hint) std::fill(hint, hint + E, coding::offset_hint(0.0, step));
   }
   pred->frames = frames;
   if (!frames) {

@@ -61,6 +61,9 @@ struct OddPrediction {
   ScratchArray<Vec3> face_normal;
   ScratchArray<uint32_t> across;
   ScratchArray<uint8_t> edge_local;
+  // Version 2 context hints (coding::offset_hints), filled only when predict_odd is given
+  // the step: E entries.
+  ScratchArray<uint32_t> hint;
 };
 
 // Base positions (origin + grid * step, per component) and base vertex normals
@@ -69,9 +72,10 @@ void reconstruct_base(const QuantizedBase& base, const LevelTopology& topo, Leve
 
 // frames = false computes only the normals and offsets (what a decoder needs before it
 // reads the coefficients); apply_level then forms the midpoint and, only for vector
-// coefficients, the tangent, with the same arithmetic.
+// coefficients, the tangent, with the same arithmetic. With hint_step, pred->hint gets
+// coding::offset_hints(pred->offset, *hint_step) from the same loop.
 void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, OddPredictor predictor,
-                 OddPrediction* pred, bool frames = true);
+                 OddPrediction* pred, bool frames = true, const double* hint_step = nullptr);
 
 // Frames: the edge frame of an odd vertex is (n, t, n x t); the even frame of a vertex
 // with normal-line direction n is (n, t, n x t) with t = unit(n x axis), axis the

@@ -98,7 +98,6 @@ struct NmshStreamDecoder::State {
   LevelTopology topo, fine_topo;
   LevelGeometry geom, fine_geom;
   OddPrediction pred;
-  std::vector<uint32_t> hint;  // version 2 context hints of the level being decoded
   QuantizedBase base;
   QuantizedLevel q;
   coding::ChunkModels models;
@@ -348,12 +347,11 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
-        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred, /*frames=*/false);
-        const uint32_t* hint = nullptr;
-        if (info_.version >= 2) {
-          coding::offset_hints(S.pred.offset, q.params.step, &S.hint);
-          hint = S.hint.data();
-        }
+        // Version 2: the offsets' context hints come from the prediction's own loop.
+        const bool hints = info_.version >= 2;
+        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred, /*frames=*/false,
+                    hints ? &q.params.step : nullptr);
+        const uint32_t* hint = hints ? S.pred.hint.data() : nullptr;
         const int out = S.parent_buffer ^ 1;
         const coding::ParentOut next{S.coef[out].get(size_t(V) + E), S.flag[out].get(size_t(V) + E)};
         if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint, next))
