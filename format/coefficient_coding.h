@@ -283,9 +283,11 @@ struct ParentOut {
 // 4t + j, whose two halves sit at fixed corners: format/refine.h). The normal part of
 // each coded coefficient is kept in one array, so a neighbour costs one load.
 // `next` (optional) receives the next level's ParentView arrays (see ParentOut).
-template <class C>
-bool code_level(C& c, ChunkModels& M, const LevelTopology& coarse, const ParentView& P, QuantizedLevel& q,
-                const uint32_t* hint = nullptr, ParentOut next = {}) {
+// Topo: LevelTopology or a type with the same members (the decoder's own containers);
+// Q likewise QuantizedLevel.
+template <class C, class Topo = LevelTopology, class Q = QuantizedLevel>
+bool code_level(C& c, ChunkModels& M, const Topo& coarse, const ParentView& P, Q& q, const uint32_t* hint = nullptr,
+                ParentOut next = {}) {
   bool bad = false;
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
   const bool flagged = q.params.odd == OddCoding::Flagged;

@@ -59,14 +59,14 @@ NMSH_HOT_INLINE uint32_t local_edge(const std::array<uint32_t, 3>& fe, uint32_t 
 // other triangle of that edge, kNoFace on a boundary) and pred->edge_local (the local
 // indices of edge e in its first and second triangle, packed k0 | k1 << 2). One pass
 // over the edges; the butterfly then reads its stencil from the two triangles' rows.
-void corner_tables(const LevelTopology& topo, OddPrediction* pred) {
-  const uint32_t E = topo.edge_count();
-  const size_t F = topo.triangles.size();
+NMSH_OUT_OF_LINE void corner_tables(const TopologyView& topo, OddPrediction* pred) {
+  const uint32_t E = topo.edge_count;
+  const size_t F = topo.triangle_count;
   uint32_t* across = pred->across.get(3 * F);
   uint8_t* local = pred->edge_local.get(E);
-  const uint32_t* T = topo.triangles.empty() ? nullptr : topo.triangles[0].data();
-  const auto* EF = topo.edge_faces.data();
-  const auto* FE = topo.face_edges.data();
+  const uint32_t* T = F ? topo.triangles[0].data() : nullptr;
+  const auto* EF = topo.edge_faces;
+  const auto* FE = topo.face_edges;
   static constexpr uint32_t kPrev[3] = {2, 0, 1};
   for (uint32_t e = 0; e < E; ++e) {
     const uint32_t f0 = EF[e][0], f1 = EF[e][1];
@@ -101,6 +101,14 @@ NMSH_HOT_INLINE double butterfly_offset(const uint32_t* T, const uint32_t* acros
   return dot(v, n);
 }
 
+// Unit normal of every triangle (its own pass: a profile shows it apart from the edges').
+NMSH_OUT_OF_LINE void face_normals(const TopologyView& topo, const Vec3* P, Vec3* FN) {
+  const size_t F = topo.triangle_count;
+  const Tri* T = topo.triangles;
+  const Vec3 zero{0, 0, 0};
+  for (size_t t = 0; t < F; ++t) FN[t] = unit_or(cross(P[T[t][1]] - P[T[t][0]], P[T[t][2]] - P[T[t][0]]), zero);
+}
+
 // Unit tangent of the edge frame: normalized_or(d - n (d.n), even_tangent(n)) for the
 // edge direction d, with the fallback evaluated only when taken (a unit vector is never
 // zero, so a zero result means normalized_or fell back).
@@ -114,31 +122,49 @@ Vec3 edge_tangent(const Vec3& d, const Vec3& n) {
 void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, OddPredictor predictor,
                  OddPrediction* pred, bool frames, const double* hint_step) {
   const uint32_t E = topo.edge_count();
-  const size_t F = topo.triangles.size();
-  const Vec3* P = positions.data();
-  const Vec3 zero{0, 0, 0};
-  // Each triangle's unit normal once (every edge uses the normals of its two triangles).
-  Vec3* FN = pred->face_normal.get(F);
-  for (size_t t = 0; t < F; ++t) FN[t] = unit_or(tri_cross(positions, topo.triangles[t]), zero);
-  const bool butterfly = predictor == OddPredictor::Butterfly;
-  if (butterfly) corner_tables(topo, pred);
   resize_for_overwrite(pred->normal, E);
   resize_for_overwrite(pred->offset, E);
-  Vec3* normal = pred->normal.data();
-  double* offset = pred->offset.data();
-  const auto* EF = topo.edge_faces.data();
+  uint32_t* hint = hint_step ? pred->hint.get(E) : nullptr;
+  predict_odd(view_of(topo), positions.data(), predictor, pred->normal.data(), pred->offset.data(), hint,
+              hint_step ? *hint_step : 0, pred);
+  pred->frames = frames;
+  if (!frames) {
+    pred->point.clear();
+    pred->tangent.clear();
+    return;
+  }
+  const Vec3* P = positions.data();
+  pred->point.resize(E);
+  pred->tangent.resize(E);
+  for (uint32_t e = 0; e < E; ++e) {
+    const Vec3& a = P[topo.edge_vertices[e][0]];
+    const Vec3& b = P[topo.edge_vertices[e][1]];
+    pred->point[e] = (a + b) * 0.5;
+    pred->tangent[e] = edge_tangent(b - a, pred->normal[e]);
+  }
+}
+
+void predict_odd(const TopologyView& topo, const Vec3* P, OddPredictor predictor, Vec3* normal, double* offset,
+                 uint32_t* hint, double step, OddPrediction* scratch) {
+  const uint32_t E = topo.edge_count;
+  const size_t F = topo.triangle_count;
+  const Vec3 zero{0, 0, 0};
+  // Each triangle's unit normal once (every edge uses the normals of its two triangles).
+  Vec3* FN = scratch->face_normal.get(F);
+  face_normals(topo, P, FN);
+  const bool butterfly = predictor == OddPredictor::Butterfly;
+  if (butterfly) corner_tables(topo, scratch);
+  const auto* EF = topo.edge_faces;
   // The context hints ride along the loop that makes the offsets (the same arithmetic
   // as coding::offset_hints).
-  uint32_t* hint = hint_step ? pred->hint.get(E) : nullptr;
-  const double step = hint_step ? *hint_step : 0;
   if (hint && !(step > 0)) {
     std::fill(hint, hint + E, 0u);
     hint = nullptr;
   }
   if (butterfly) {
     const uint32_t* T = F ? topo.triangles[0].data() : nullptr;
-    const uint32_t* across = pred->across.data();
-    const uint8_t* local = pred->edge_local.data();
+    const uint32_t* across = scratch->across.data();
+    const uint8_t* local = scratch->edge_local.data();
     for (uint32_t e = 0; e < E; ++e) {
       const uint32_t f0 = EF[e][0], f1 = EF[e][1];
       if (f1 == kNoFace) {  // boundary: the one triangle's normal (n0 + 0), no correction
@@ -163,20 +189,6 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
     }
     if (hint) std::fill(hint, hint + E, coding::offset_hint(0.0, step));
   }
-  pred->frames = frames;
-  if (!frames) {
-    pred->point.clear();
-    pred->tangent.clear();
-    return;
-  }
-  pred->point.resize(E);
-  pred->tangent.resize(E);
-  for (uint32_t e = 0; e < E; ++e) {
-    const Vec3& a = P[topo.edge_vertices[e][0]];
-    const Vec3& b = P[topo.edge_vertices[e][1]];
-    pred->point[e] = (a + b) * 0.5;
-    pred->tangent[e] = edge_tangent(b - a, pred->normal[e]);
-  }
 }
 
 Vec3 even_tangent(const Vec3& n) {
@@ -198,11 +210,26 @@ NMSH_HOT_INLINE bool finite3(const Vec3& p) {
 bool apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const OddPrediction& pred,
                  const QuantizedLevel& q, LevelGeometry* fine, bool fine_normals) {
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
-  const double s = q.params.step, ts = q.params.tangent_step;
   resize_for_overwrite(fine->positions, size_t(V) + E);
-  Vec3* out = fine->positions.data();
-  const Vec3* P = cg.positions.data();
-  const Vec3* N = cg.normals.data();
+  const CoefficientView c{q.params,            q.non_normal.data(),  q.odd_scalar.data(),
+                          q.odd_vector.data(), q.even_scalar.data(), q.even_vector.data()};
+  const bool finite = apply_level(view_of(coarse), cg.positions.data(), cg.normals.data(), pred.normal.data(),
+                                  pred.offset.data(), pred.frames ? pred.point.data() : nullptr,
+                                  pred.frames ? pred.tangent.data() : nullptr, c, fine->positions.data());
+  if (!fine_normals) {
+    fine->normals.clear();
+    return finite;
+  }
+  resize_for_overwrite(fine->normals, size_t(V) + E);
+  std::copy(cg.normals.data(), cg.normals.data() + V, fine->normals.data());
+  std::copy(pred.normal.begin(), pred.normal.end(), fine->normals.data() + V);
+  return finite;
+}
+
+bool apply_level(const TopologyView& coarse, const Vec3* P, const Vec3* N, const Vec3* normal, const double* offset,
+                 const Vec3* point, const Vec3* tangent, const CoefficientView& q, Vec3* out) {
+  const uint32_t V = coarse.vertex_count, E = coarse.edge_count;
+  const double s = q.params.step, ts = q.params.tangent_step;
   bool finite = true;
   if (q.params.even == EvenUpdate::None) {
     for (uint32_t i = 0; i < V; ++i) {
@@ -228,38 +255,31 @@ bool apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const Odd
       finite &= finite3(out[i]);
     }
   }
-  const auto* EV = coarse.edge_vertices.data();
-  const uint8_t* non_normal = q.non_normal.data();
+  const auto* EV = coarse.edge_vertices;
+  const uint8_t* non_normal = q.non_normal;
   for (uint32_t e = 0; e < E; ++e) {
-    const Vec3& n = pred.normal[e];
+    const Vec3& n = normal[e];
     Vec3 p;
-    if (pred.frames) {
-      p = pred.point[e];
+    if (point) {
+      p = point[e];
     } else {
       p = (P[EV[e][0]] + P[EV[e][1]]) * 0.5;
     }
     if (non_normal[e]) {
       const IVec3& c = q.odd_vector[e];
-      const Vec3 t = pred.frames ? pred.tangent[e] : edge_tangent(P[EV[e][1]] - P[EV[e][0]], n);
+      const Vec3 t = tangent ? tangent[e] : edge_tangent(P[EV[e][1]] - P[EV[e][0]], n);
       const Vec3 u = cross(n, t);
-      const double dn = pred.offset[e] + static_cast<double>(c[0]) * s;
+      const double dn = offset[e] + static_cast<double>(c[0]) * s;
       const double dt = static_cast<double>(c[1]) * ts;
       const double du = static_cast<double>(c[2]) * ts;
       p = p + n * dn + t * dt + u * du;
     } else {
-      const double d = pred.offset[e] + static_cast<double>(q.odd_scalar[e]) * s;
+      const double d = offset[e] + static_cast<double>(q.odd_scalar[e]) * s;
       p = p + n * d;
     }
     out[V + e] = p;
     finite &= finite3(p);
   }
-  if (!fine_normals) {
-    fine->normals.clear();
-    return finite;
-  }
-  resize_for_overwrite(fine->normals, size_t(V) + E);
-  std::copy(N, N + V, fine->normals.data());
-  std::copy(pred.normal.begin(), pred.normal.end(), fine->normals.data() + V);
   return finite;
 }
 

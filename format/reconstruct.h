@@ -76,6 +76,11 @@ void reconstruct_base(const QuantizedBase& base, const LevelTopology& topo, Leve
 // coding::offset_hints(pred->offset, *hint_step) from the same loop.
 void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, OddPredictor predictor,
                  OddPrediction* pred, bool frames = true, const double* hint_step = nullptr);
+// The same normals and offsets (E each) into arrays the caller sized, and with hint
+// non-null the E context hints of `step`; `scratch` lends its face-normal and corner
+// tables. What the decoder calls, with its own containers (format/flat_array.h).
+void predict_odd(const TopologyView& topo, const Vec3* positions, OddPredictor predictor, Vec3* normal,
+                 double* offset, uint32_t* hint, double step, OddPrediction* scratch);
 
 // Frames: the edge frame of an odd vertex is (n, t, n x t); the even frame of a vertex
 // with normal-line direction n is (n, t, n x t) with t = unit(n x axis), axis the
@@ -89,6 +94,22 @@ Vec3 even_tangent(const Vec3& n);
 // Returns whether every fine position is finite (the decoder's NonFinite check).
 bool apply_level(const LevelTopology& coarse, const LevelGeometry& coarse_geom, const OddPrediction& pred,
                  const QuantizedLevel& q, LevelGeometry* fine, bool fine_normals = true);
+
+// A level's coefficients as pointers (QuantizedLevel's arrays, or the decoder's own).
+struct CoefficientView {
+  LevelParams params;
+  const uint8_t* non_normal;
+  const int32_t* odd_scalar;
+  const IVec3* odd_vector;
+  const int32_t* even_scalar;  // read only with params.even == Scalar
+  const IVec3* even_vector;    // read only with params.even == Vector
+};
+// The same positions (V + E) from the coarse positions and normals, the prediction's
+// normals and offsets (E), and point / tangent (E each, or null: formed here). Returns
+// whether every position is finite.
+bool apply_level(const TopologyView& coarse, const Vec3* positions, const Vec3* normals, const Vec3* odd_normal,
+                 const double* odd_offset, const Vec3* point, const Vec3* tangent, const CoefficientView& q,
+                 Vec3* fine_positions);
 
 // Convenience: reconstruct every level of a complete pyramid (levels 0..L).
 bool reconstruct_pyramid(const QuantizedPyramid& p, std::vector<Mesh>* levels, std::string* error);

@@ -83,17 +83,30 @@ bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_coun
 }
 
 void refine_topology(const LevelTopology& c, LevelTopology* out) {
-  const uint32_t V = c.vertex_count, E = c.edge_count();
-  const uint32_t F = static_cast<uint32_t>(c.triangles.size());
+  const uint32_t E = c.edge_count();
+  const size_t F = c.triangles.size();
   LevelTopology& f = *out;
-  f.vertex_count = V + E;
+  f.vertex_count = c.vertex_count + E;
   resize_for_overwrite(f.triangles, size_t(4) * F);
   resize_for_overwrite(f.face_edges, size_t(4) * F);
   resize_for_overwrite(f.edge_vertices, size_t(2) * E + size_t(3) * F);
   resize_for_overwrite(f.edge_faces, size_t(2) * E + size_t(3) * F);
+  refine_topology(view_of(c), f.triangles.data(), f.face_edges.data(), f.edge_vertices.data(), f.edge_faces.data());
+}
+
+void refine_topology(const TopologyView& c, Tri* fine_triangles, std::array<uint32_t, 3>* fine_face_edges,
+                     std::array<uint32_t, 2>* fine_edge_vertices, std::array<uint32_t, 2>* fine_edge_faces) {
+  const uint32_t V = c.vertex_count, E = c.edge_count;
+  const uint32_t F = static_cast<uint32_t>(c.triangle_count);
+  struct {
+    Tri* triangles;
+    std::array<uint32_t, 3>* face_edges;
+    std::array<uint32_t, 2>* edge_vertices;
+    std::array<uint32_t, 2>* edge_faces;
+  } f{fine_triangles, fine_face_edges, fine_edge_vertices, fine_edge_faces};
 
   // Half of coarse edge e that touches vertex x.
-  auto half = [&](uint32_t e, uint32_t x) { return c.edge_vertices[e][0] == x ? 2 * e : 2 * e + 1; };
+  auto half = [&](uint32_t e, uint32_t x) { return 2 * e + uint32_t(c.edge_vertices[e][0] != x); };
 
   for (uint32_t t = 0; t < F; ++t) {
     const Tri& tri = c.triangles[t];
@@ -122,7 +135,8 @@ void refine_topology(const LevelTopology& c, LevelTopology* out) {
   // Halves of coarse edge e: their vertices, and their faces, in the order fixed by the
   // spec: the corner children of the coarse edge's faces in the coarse edge's face order
   // (corner k of coarse triangle t is in its child 4t + k).
-  auto corner = [](const Tri& tri, uint32_t x) { return tri[0] == x ? 0u : (tri[1] == x ? 1u : 2u); };
+  // Corner of x in tri (x is one of them), without branches.
+  auto corner = [](const Tri& tri, uint32_t x) { return uint32_t(tri[1] == x) | uint32_t(tri[2] == x) << 1; };
   for (uint32_t e = 0; e < E; ++e) {
     const uint32_t a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
     f.edge_vertices[2 * e] = {a, V + e};

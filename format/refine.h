@@ -42,6 +42,21 @@ struct LevelTopology {
   uint32_t edge_count() const { return static_cast<uint32_t>(edge_vertices.size()); }
 };
 
+// The arrays of one level's topology as pointers: a LevelTopology's, or the decoder's
+// own containers (format/flat_array.h), so that both run the same refinement code.
+struct TopologyView {
+  uint32_t vertex_count = 0, edge_count = 0;
+  size_t triangle_count = 0;
+  const Tri* triangles = nullptr;
+  const std::array<uint32_t, 2>* edge_vertices = nullptr;
+  const std::array<uint32_t, 2>* edge_faces = nullptr;
+  const std::array<uint32_t, 3>* face_edges = nullptr;
+};
+inline TopologyView view_of(const LevelTopology& t) {
+  return {t.vertex_count,         t.edge_count(),        t.triangles.size(), t.triangles.data(),
+          t.edge_vertices.data(), t.edge_faces.data(), t.face_edges.data()};
+}
+
 // Topology of the base mesh. False with a message when a triangle has an index out of
 // range or a repeated index, an edge has more than two triangles, or two triangles use
 // an edge in the same direction (the base must be an oriented manifold, possibly with
@@ -51,6 +66,10 @@ bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_coun
 
 // One 1-to-4 refinement. Linear time, no searching.
 void refine_topology(const LevelTopology& coarse, LevelTopology* fine);
+// The same into arrays the caller sized: 4F triangles and face edges, 2E + 3F edge
+// vertices and edge faces (fine vertex count V + E).
+void refine_topology(const TopologyView& coarse, Tri* triangles, std::array<uint32_t, 3>* face_edges,
+                     std::array<uint32_t, 2>* edge_vertices, std::array<uint32_t, 2>* edge_faces);
 
 // Vertex and triangle counts after `levels` refinements of a base, computed without
 // building anything (used to validate headers before allocating). Saturates at UINT64_MAX.

@@ -6,10 +6,13 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 namespace nmsh {
 
 void refine_triangles(const LevelTopology& c, std::vector<Tri>* fine) {
+  resize_for_overwrite(*fine, 4 * c.triangles.size());
+  refine_triangles(view_of(c), fine->data());
+}
+
+void refine_triangles(const TopologyView& c, Tri* out) {
   const uint32_t V = c.vertex_count;
-  const size_t F = c.triangles.size();
-  resize_for_overwrite(*fine, 4 * F);
-  Tri* out = fine->data();
+  const size_t F = c.triangle_count;
   for (size_t t = 0; t < F; ++t) {
     const Tri& tri = c.triangles[t];
     const auto& fe = c.face_edges[t];

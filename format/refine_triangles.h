@@ -9,5 +9,7 @@
 namespace nmsh {
 
 void refine_triangles(const LevelTopology& coarse, std::vector<Tri>* fine);
+// The same into 4F triangles the caller sized.
+void refine_triangles(const TopologyView& coarse, Tri* fine);
 
 }  // namespace nmsh

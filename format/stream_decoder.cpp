@@ -10,6 +10,7 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 #include <new>
 
 #include "format/checksum.h"
+#include "format/flat_array.h"
 #include "format/coefficient_coding.h"
 #include "format/header.h"
 #include "format/nmsh_decoder.h"
@@ -73,6 +74,53 @@ std::string hex32(uint32_t v) {
   return s;
 }
 
+// The decoder's topology of one level: the triangles in a std::vector (what triangles()
+// hands out), the edge structure in FlatArrays, which grow without zeroing. The members
+// code_level reads have LevelTopology's names.
+struct DecoderTopology {
+  uint32_t vertex_count = 0;
+  std::vector<Tri> triangles;
+  FlatArray<std::array<uint32_t, 2>> edge_vertices, edge_faces;
+  FlatArray<std::array<uint32_t, 3>> face_edges;
+
+  uint32_t edge_count() const { return static_cast<uint32_t>(edge_vertices.size()); }
+  TopologyView view() const {
+    return {vertex_count,          edge_count(),        triangles.size(), triangles.data(),
+            edge_vertices.data(), edge_faces.data(), face_edges.data()};
+  }
+};
+
+// One level's coefficients as the decoder holds them: QuantizedLevel's fields in
+// FlatArrays; only the entries that were coded are meaningful (code_level writes every
+// flag and, per edge, the array its flag selects, which is all that is read).
+struct DecoderLevel {
+  LevelParams params;
+  FlatArray<uint8_t> non_normal;
+  FlatArray<int32_t> odd_scalar;
+  FlatArray<IVec3> odd_vector;
+  FlatArray<int32_t> even_scalar;
+  FlatArray<IVec3> even_vector;
+
+  CoefficientView view() const {
+    return {params, non_normal.data(), odd_scalar.data(), odd_vector.data(), even_scalar.data(), even_vector.data()};
+  }
+  // The pyramid's form: zero where nothing was coded.
+  QuantizedLevel quantized(uint32_t V, uint32_t E) const {
+    QuantizedLevel k;
+    k.params = params;
+    k.non_normal.assign(non_normal.begin(), non_normal.begin() + E);
+    k.odd_scalar.assign(E, 0);
+    k.odd_vector.assign(E, IVec3{0, 0, 0});
+    for (uint32_t e = 0; e < E; ++e) {
+      if (non_normal[e]) k.odd_vector[e] = odd_vector[e];
+      else k.odd_scalar[e] = odd_scalar[e];
+    }
+    if (params.even == EvenUpdate::Scalar) k.even_scalar.assign(even_scalar.begin(), even_scalar.begin() + V);
+    if (params.even == EvenUpdate::Vector) k.even_vector.assign(even_vector.begin(), even_vector.begin() + V);
+    return k;
+  }
+};
+
 }  // namespace
 
 const char* nmsh_error_message(NmshError e) {
@@ -95,11 +143,16 @@ const char* nmsh_error_message(NmshError e) {
 struct NmshStreamDecoder::State {
   Expect expect = Expect::Magic;
   int next_level = 1;  // level the next level chunk produces
-  LevelTopology topo, fine_topo;
-  LevelGeometry geom, fine_geom;
-  OddPrediction pred;
+  DecoderTopology topo, fine_topo;
+  std::vector<Vec3> positions, fine_positions;  // the last level's, and the next one's
+  // Normal-line directions of the current level's vertices; the next level's are these
+  // followed by its odd vertices' (the edge normals of the prediction, written in place:
+  // even vertices keep their numbers and their directions).
+  FlatArray<Vec3> normals;
+  FlatArray<double> offset;  // the prediction's offsets
+  OddPrediction pred;        // only its scratch tables (face normals, corners, hints)
   QuantizedBase base;
-  QuantizedLevel q;
+  DecoderLevel q;
   coding::ChunkModels models;
   // ParentView arrays: those of the level being decoded and those it writes for the next.
   ScratchArray<int32_t> coef[2];
@@ -111,7 +164,7 @@ struct NmshStreamDecoder::State {
 NmshStreamDecoder::NmshStreamDecoder(const NmshLimits& limits) : limits_(limits), s_(new (std::nothrow) State) {}
 NmshStreamDecoder::~NmshStreamDecoder() = default;
 
-const std::vector<Vec3>& NmshStreamDecoder::positions() const { return s_->geom.positions; }
+const std::vector<Vec3>& NmshStreamDecoder::positions() const { return s_->positions; }
 const std::vector<Tri>& NmshStreamDecoder::triangles() const { return s_->topo.triangles; }
 void NmshStreamDecoder::copy_mesh(Mesh* out) const {
   if (level_ < 0) {
@@ -119,15 +172,15 @@ void NmshStreamDecoder::copy_mesh(Mesh* out) const {
     out->triangles.clear();
     return;
   }
-  out->positions = s_->geom.positions;
+  out->positions = s_->positions;
   out->triangles = s_->topo.triangles;
 }
 
 bool NmshStreamDecoder::take_mesh(Mesh* out) {
   if (!finished_ || error_ != NmshError::None || level_ < 0 || !s_) return false;
-  out->positions = std::move(s_->geom.positions);
+  out->positions = std::move(s_->positions);
   out->triangles = std::move(s_->topo.triangles);
-  s_->geom.positions.clear();
+  s_->positions.clear();
   s_->topo.triangles.clear();
   return true;
 }
@@ -289,10 +342,11 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
         std::string err;
-        if (!build_base_topology(B.triangles, uint32_t(L0.vertices), &S.topo, &err))
+        LevelTopology base_topo;
+        if (!build_base_topology(B.triangles, uint32_t(L0.vertices), &base_topo, &err))
           return done(fail(NmshError::MalformedField, name + ": " + err));
-        if (S.topo.edge_count() != L0.edges)
-          return done(fail(NmshError::MalformedField, name + ": " + std::to_string(S.topo.edge_count()) +
+        if (base_topo.edge_count() != L0.edges)
+          return done(fail(NmshError::MalformedField, name + ": " + std::to_string(base_topo.edge_count()) +
                                                           " edges, the header says " + std::to_string(L0.edges)));
         {
           std::vector<uint8_t> used(L0.vertices, 0);
@@ -302,9 +356,21 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
             return done(fail(NmshError::MalformedField,
                              name + ": base vertex " + std::to_string(it - used.begin()) + " is in no triangle"));
         }
-        reconstruct_base(B, S.topo, &S.geom);
-        if (const size_t bad = first_non_finite(S.geom.positions); bad < S.geom.positions.size())
+        LevelGeometry base_geom;
+        reconstruct_base(B, base_topo, &base_geom);
+        if (const size_t bad = first_non_finite(base_geom.positions); bad < base_geom.positions.size())
           return done(fail(NmshError::NonFinite, non_finite_detail(name, bad)));
+        {  // into the decoder's own containers
+          DecoderTopology& T = S.topo;
+          T.vertex_count = base_topo.vertex_count;
+          T.triangles = std::move(base_topo.triangles);
+          const size_t E0 = base_topo.edge_count(), F0 = T.triangles.size();
+          std::copy(base_topo.edge_vertices.begin(), base_topo.edge_vertices.end(), T.edge_vertices.resize_for_overwrite(E0));
+          std::copy(base_topo.edge_faces.begin(), base_topo.edge_faces.end(), T.edge_faces.resize_for_overwrite(E0));
+          std::copy(base_topo.face_edges.begin(), base_topo.face_edges.end(), T.face_edges.resize_for_overwrite(F0));
+          S.positions = std::move(base_geom.positions);
+          std::copy(base_geom.normals.begin(), base_geom.normals.end(), S.normals.resize_for_overwrite(base_geom.normals.size()));
+        }
         if (keep_pyramid_) {
           pyramid_.base = B;
           pyramid_.levels.clear();
@@ -323,35 +389,32 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField,
                            name + ": " + std::to_string(length) + " bytes cannot hold " + std::to_string(E) +
                                " coefficients"));
-        QuantizedLevel& q = S.q;
+        DecoderLevel& q = S.q;
         q.params = info_.levels[k].params;
-        const bool all_vector = q.params.odd == OddCoding::AllVector;
-        if (keep_pyramid_) {  // the pyramid's arrays: zero where nothing is coded
-          q.non_normal.assign(E, all_vector ? 1 : 0);
-          q.odd_scalar.assign(E, 0);
-          q.odd_vector.assign(E, IVec3{0, 0, 0});
-        } else {
-          // code_level writes every flag (Flagged) and, per edge, the one array its flag
-          // selects, which is all that is read afterwards: no zeroing pass over the rest.
-          if (all_vector) q.non_normal.assign(E, 1);
-          else resize_for_overwrite(q.non_normal, E);
-          resize_for_overwrite(q.odd_scalar, E);
-          resize_for_overwrite(q.odd_vector, E);
-        }
-        if (q.params.even == EvenUpdate::Scalar) q.even_scalar.assign(V, 0);
+        // code_level writes every flag (Flagged) and, per edge, the one array its flag
+        // selects, and every even update: nothing else is read, so nothing is zeroed.
+        if (q.params.odd == OddCoding::AllVector) std::fill_n(q.non_normal.resize_for_overwrite(E), E, uint8_t(1));
+        else q.non_normal.resize_for_overwrite(E);
+        q.odd_scalar.resize_for_overwrite(E);
+        q.odd_vector.resize_for_overwrite(E);
+        if (q.params.even == EvenUpdate::Scalar) q.even_scalar.resize_for_overwrite(V);
         else q.even_scalar.clear();
-        if (q.params.even == EvenUpdate::Vector) q.even_vector.assign(V, IVec3{0, 0, 0});
+        if (q.params.even == EvenUpdate::Vector) q.even_vector.resize_for_overwrite(V);
         else q.even_vector.clear();
         RangeDecoder rc;
         if (!rc.init(payload, length))
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
-        // Version 2: the offsets' context hints come from the prediction's own loop.
+        // The prediction: the odd vertices' normals straight into the next level's
+        // normals (after the V the even vertices keep), the offsets, and with version 2
+        // the offsets' context hints from the same loop.
         const bool hints = info_.version >= 2;
-        predict_odd(S.topo, S.geom.positions, q.params.predictor, &S.pred, /*frames=*/false,
-                    hints ? &q.params.step : nullptr);
-        const uint32_t* hint = hints ? S.pred.hint.data() : nullptr;
+        Vec3* N = S.normals.resize_keeping(V, size_t(V) + E);
+        double* offset = S.offset.resize_for_overwrite(E);
+        uint32_t* hint = hints ? S.pred.hint.get(E) : nullptr;
+        const TopologyView coarse = S.topo.view();
+        predict_odd(coarse, S.positions.data(), q.params.predictor, N + V, offset, hint, q.params.step, &S.pred);
         const int out = S.parent_buffer ^ 1;
         const coding::ParentOut next{S.coef[out].get(size_t(V) + E), S.flag[out].get(size_t(V) + E)};
         if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint, next))
@@ -359,17 +422,25 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
         const bool last = k == info_.level_count || k == stop_after_level_;
-        if (!apply_level(S.topo, S.geom, S.pred, q, &S.fine_geom, /*fine_normals=*/!last))
-          return done(fail(NmshError::NonFinite, non_finite_detail(name, first_non_finite(S.fine_geom.positions))));
+        resize_for_overwrite(S.fine_positions, size_t(V) + E);
+        if (!apply_level(coarse, S.positions.data(), N, N + V, offset, nullptr, nullptr, q.view(),
+                         S.fine_positions.data()))
+          return done(fail(NmshError::NonFinite, non_finite_detail(name, first_non_finite(S.fine_positions))));
+        DecoderTopology& fine = S.fine_topo;
+        const size_t F = S.topo.triangles.size();
+        resize_for_overwrite(fine.triangles, 4 * F);
+        fine.vertex_count = V + E;
         if (last) {
           // No level follows: only the triangles of the fine level are needed.
-          refine_triangles(S.topo, &S.fine_topo.triangles);
-          S.fine_topo.vertex_count = V + E;
-          S.fine_topo.edge_vertices.clear();
-          S.fine_topo.edge_faces.clear();
-          S.fine_topo.face_edges.clear();
+          refine_triangles(coarse, fine.triangles.data());
+          fine.edge_vertices.clear();
+          fine.edge_faces.clear();
+          fine.face_edges.clear();
         } else {
-          refine_topology(S.topo, &S.fine_topo);
+          const size_t fine_edges = 2 * size_t(E) + 3 * F;
+          refine_topology(coarse, fine.triangles.data(), fine.face_edges.resize_for_overwrite(4 * F),
+                          fine.edge_vertices.resize_for_overwrite(fine_edges),
+                          fine.edge_faces.resize_for_overwrite(fine_edges));
         }
         S.parent.present = true;  // the contexts of the next level: what code_level wrote
         S.parent.prev_vertices = V;
@@ -379,8 +450,8 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         S.parent.flag = next.flag;
         S.parent_buffer = out;
         std::swap(S.topo, S.fine_topo);
-        std::swap(S.geom, S.fine_geom);
-        if (keep_pyramid_) pyramid_.levels.push_back(q);
+        std::swap(S.positions, S.fine_positions);
+        if (keep_pyramid_) pyramid_.levels.push_back(q.quantized(V, E));
         info_.levels[k].chunk_bytes = total;
         level_ = k;
         S.next_level = k + 1;
