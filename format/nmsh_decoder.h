@@ -166,6 +166,11 @@ class NmshStreamDecoder {
   const std::vector<Vec3>& positions() const;
   const std::vector<Tri>& triangles() const;
   void copy_mesh(Mesh* out) const;
+  // The last level's positions rounded to float (x, y, z per vertex, positions().size()
+  // of them), made while each level is reconstructed, for vertex buffers (WebGL); null
+  // unless enabled by set_float_positions(true) before the first append.
+  void set_float_positions(bool enable) { float_positions_ = enable; }
+  const float* positions_f32() const;
   // Once Finished: moves the last level's mesh into *out without copying (positions()
   // and triangles() are empty afterwards). False, and *out untouched, before Finished.
   bool take_mesh(Mesh* out);
@@ -193,6 +198,7 @@ class NmshStreamDecoder {
   QuantizedPyramid pyramid_;
   bool header_read_ = false;
   bool keep_pyramid_ = false;
+  bool float_positions_ = false;
   int level_ = -1;
   int stop_after_level_ = -1;
   bool finished_ = false;

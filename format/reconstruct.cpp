@@ -199,6 +199,14 @@ Vec3 even_tangent(const Vec3& n) {
   return normalized_or(cross(n, axis), Vec3{1, 0, 0});
 }
 
+void to_float(const Vec3* p, size_t n, float* out) {
+  for (size_t i = 0; i < n; ++i) {
+    out[3 * i] = float(p[i].x);
+    out[3 * i + 1] = float(p[i].y);
+    out[3 * i + 2] = float(p[i].z);
+  }
+}
+
 namespace {
 // False for an infinite or NaN component (|x| <= DBL_MAX fails exactly for those), without
 // branches, so the check rides along the loops that write the positions.
@@ -227,7 +235,7 @@ bool apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const Odd
 }
 
 bool apply_level(const TopologyView& coarse, const Vec3* P, const Vec3* N, const Vec3* normal, const double* offset,
-                 const Vec3* point, const Vec3* tangent, const CoefficientView& q, Vec3* out) {
+                 const Vec3* point, const Vec3* tangent, const CoefficientView& q, Vec3* out, float* out32) {
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count;
   const double s = q.params.step, ts = q.params.tangent_step;
   bool finite = true;
@@ -236,12 +244,14 @@ bool apply_level(const TopologyView& coarse, const Vec3* P, const Vec3* N, const
       out[i] = P[i];
       finite &= finite3(P[i]);
     }
+    if (out32) to_float(out, V, out32);  // a copy: the coarse level's floats would do too
   } else if (q.params.even == EvenUpdate::Scalar) {
     for (uint32_t i = 0; i < V; ++i) {
       const double d = static_cast<double>(q.even_scalar[i]) * s;
       out[i] = P[i] + N[i] * d;
       finite &= finite3(out[i]);
     }
+    if (out32) to_float(out, V, out32);
   } else {
     for (uint32_t i = 0; i < V; ++i) {
       const Vec3& n = N[i];
@@ -254,6 +264,7 @@ bool apply_level(const TopologyView& coarse, const Vec3* P, const Vec3* N, const
       out[i] = P[i] + n * dn + t * dt + u * du;
       finite &= finite3(out[i]);
     }
+    if (out32) to_float(out, V, out32);
   }
   const auto* EV = coarse.edge_vertices;
   const uint8_t* non_normal = q.non_normal;
@@ -279,6 +290,12 @@ bool apply_level(const TopologyView& coarse, const Vec3* P, const Vec3* N, const
     }
     out[V + e] = p;
     finite &= finite3(p);
+    if (out32) {
+      float* f = out32 + 3 * (size_t(V) + e);
+      f[0] = float(p.x);
+      f[1] = float(p.y);
+      f[2] = float(p.z);
+    }
   }
   return finite;
 }

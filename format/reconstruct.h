@@ -107,9 +107,14 @@ struct CoefficientView {
 // The same positions (V + E) from the coarse positions and normals, the prediction's
 // normals and offsets (E), and point / tangent (E each, or null: formed here). Returns
 // whether every position is finite.
+// With fine_positions32 non-null, also writes them rounded to float there (3 (V + E)),
+// while each is at hand (the WASM viewer's vertex buffers).
 bool apply_level(const TopologyView& coarse, const Vec3* positions, const Vec3* normals, const Vec3* odd_normal,
                  const double* odd_offset, const Vec3* point, const Vec3* tangent, const CoefficientView& q,
-                 Vec3* fine_positions);
+                 Vec3* fine_positions, float* fine_positions32 = nullptr);
+
+// x, y, z of n positions rounded to float.
+void to_float(const Vec3* positions, size_t n, float* out);
 
 // Convenience: reconstruct every level of a complete pyramid (levels 0..L).
 bool reconstruct_pyramid(const QuantizedPyramid& p, std::vector<Mesh>* levels, std::string* error);

@@ -150,6 +150,7 @@ struct NmshStreamDecoder::State {
   // even vertices keep their numbers and their directions).
   FlatArray<Vec3> normals;
   FlatArray<double> offset;  // the prediction's offsets
+  FlatArray<float> positions32, fine_positions32;  // with set_float_positions
   OddPrediction pred;        // only its scratch tables (face normals, corners, hints)
   QuantizedBase base;
   DecoderLevel q;
@@ -166,6 +167,9 @@ NmshStreamDecoder::~NmshStreamDecoder() = default;
 
 const std::vector<Vec3>& NmshStreamDecoder::positions() const { return s_->positions; }
 const std::vector<Tri>& NmshStreamDecoder::triangles() const { return s_->topo.triangles; }
+const float* NmshStreamDecoder::positions_f32() const {
+  return float_positions_ && level_ >= 0 && s_ ? s_->positions32.data() : nullptr;
+}
 void NmshStreamDecoder::copy_mesh(Mesh* out) const {
   if (level_ < 0) {
     out->positions.clear();
@@ -369,6 +373,8 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           std::copy(base_topo.edge_faces.begin(), base_topo.edge_faces.end(), T.edge_faces.resize_for_overwrite(E0));
           std::copy(base_topo.face_edges.begin(), base_topo.face_edges.end(), T.face_edges.resize_for_overwrite(F0));
           S.positions = std::move(base_geom.positions);
+          if (float_positions_)
+            to_float(S.positions.data(), S.positions.size(), S.positions32.resize_for_overwrite(3 * S.positions.size()));
           std::copy(base_geom.normals.begin(), base_geom.normals.end(), S.normals.resize_for_overwrite(base_geom.normals.size()));
         }
         if (keep_pyramid_) {
@@ -423,8 +429,9 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
         const bool last = k == info_.level_count || k == stop_after_level_;
         resize_for_overwrite(S.fine_positions, size_t(V) + E);
+        float* positions32 = float_positions_ ? S.fine_positions32.resize_for_overwrite(3 * (size_t(V) + E)) : nullptr;
         if (!apply_level(coarse, S.positions.data(), N, N + V, offset, nullptr, nullptr, q.view(),
-                         S.fine_positions.data()))
+                         S.fine_positions.data(), positions32))
           return done(fail(NmshError::NonFinite, non_finite_detail(name, first_non_finite(S.fine_positions))));
         DecoderTopology& fine = S.fine_topo;
         const size_t F = S.topo.triangles.size();
@@ -451,6 +458,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         S.parent_buffer = out;
         std::swap(S.topo, S.fine_topo);
         std::swap(S.positions, S.fine_positions);
+        S.positions32.swap(S.fine_positions32);
         if (keep_pyramid_) pyramid_.levels.push_back(q.quantized(V, E));
         info_.levels[k].chunk_bytes = total;
         level_ = k;

@@ -21,8 +21,6 @@ namespace {
 struct WebDecoder {
   nmsh::NmshStreamDecoder dec;
   std::vector<uint8_t> input;      // scratch the JS side writes received bytes into
-  std::unique_ptr<float[]> positions32;  // positions converted for WebGL, on request
-  size_t positions32_capacity = 0;        // (not zeroed first: every value is written)
   nmsh::NmshResult last;
 };
 
@@ -38,7 +36,9 @@ NMSH_EXPORT WebDecoder* nmsh_new(double max_vertices, int max_levels) {
   nmsh::NmshLimits limits;
   if (max_vertices > 0 && max_vertices < double(limits.max_vertices)) limits.max_vertices = uint64_t(max_vertices);
   if (max_levels > 0 && max_levels < limits.max_levels) limits.max_levels = max_levels;
-  return new (std::nothrow) WebDecoder{nmsh::NmshStreamDecoder(limits), {}, {}, 0, {}};
+  WebDecoder* d = new (std::nothrow) WebDecoder{nmsh::NmshStreamDecoder(limits), {}, {}};
+  if (d) d->dec.set_float_positions(true);
+  return d;
 }
 
 NMSH_EXPORT void nmsh_free(WebDecoder* d) { delete d; }
@@ -80,27 +80,9 @@ NMSH_EXPORT const uint32_t* nmsh_triangles(const WebDecoder* d) {
   static_assert(sizeof(nmsh::Tri) == 3 * sizeof(uint32_t));
   return d->dec.triangles().empty() ? nullptr : d->dec.triangles()[0].data();
 }
-// The positions rounded to float (what WebGL takes), converted here rather than in JS
-// because it is several times faster in WASM. Null if out of memory.
-NMSH_EXPORT const float* nmsh_positions_f32(WebDecoder* d) {
-  const std::vector<nmsh::Vec3>& p = d->dec.positions();
-  if (d->positions32_capacity < 3 * p.size()) {
-    d->positions32.reset();
-    d->positions32.reset(new (std::nothrow) float[3 * p.size()]);
-    if (!d->positions32) {
-      d->positions32_capacity = 0;
-      return nullptr;
-    }
-    d->positions32_capacity = 3 * p.size();
-  }
-  float* out = d->positions32.get();
-  for (size_t i = 0; i < p.size(); ++i) {
-    out[3 * i] = float(p[i].x);
-    out[3 * i + 1] = float(p[i].y);
-    out[3 * i + 2] = float(p[i].z);
-  }
-  return out;
-}
+// The positions rounded to float (what WebGL takes): the decoder makes them while it
+// reconstructs each level (set_float_positions), so this only hands out the pointer.
+NMSH_EXPORT const float* nmsh_positions_f32(WebDecoder* d) { return d->dec.positions_f32(); }
 
 NMSH_EXPORT const char* nmsh_error_detail(const WebDecoder* d) { return d->dec.error_detail().c_str(); }
 NMSH_EXPORT const char* nmsh_error_text(int error) { return nmsh::nmsh_error_message(nmsh::NmshError(error)); }
