@@ -145,7 +145,8 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
 }
 
 void predict_odd(const TopologyView& topo, const Vec3* P, OddPredictor predictor, Vec3* normal, double* offset,
-                 uint32_t* hint, double step, OddPrediction* scratch) {
+                 uint32_t* hint, double step, OddPrediction* scratch, const uint32_t* across,
+                 const uint8_t* edge_local) {
   const uint32_t E = topo.edge_count;
   const size_t F = topo.triangle_count;
   const Vec3 zero{0, 0, 0};
@@ -153,7 +154,11 @@ void predict_odd(const TopologyView& topo, const Vec3* P, OddPredictor predictor
   Vec3* FN = scratch->face_normal.get(F);
   face_normals(topo, P, FN);
   const bool butterfly = predictor == OddPredictor::Butterfly;
-  if (butterfly) corner_tables(topo, scratch);
+  if (butterfly && !(across && edge_local)) {
+    corner_tables(topo, scratch);
+    across = scratch->across.data();
+    edge_local = scratch->edge_local.data();
+  }
   const auto* EF = topo.edge_faces;
   // The context hints ride along the loop that makes the offsets (the same arithmetic
   // as coding::offset_hints).
@@ -163,8 +168,7 @@ void predict_odd(const TopologyView& topo, const Vec3* P, OddPredictor predictor
   }
   if (butterfly) {
     const uint32_t* T = F ? topo.triangles[0].data() : nullptr;
-    const uint32_t* across = scratch->across.data();
-    const uint8_t* local = scratch->edge_local.data();
+    const uint8_t* local = edge_local;
     for (uint32_t e = 0; e < E; ++e) {
       const uint32_t f0 = EF[e][0], f1 = EF[e][1];
       if (f1 == kNoFace) {  // boundary: the one triangle's normal (n0 + 0), no correction

@@ -78,9 +78,12 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
                  OddPrediction* pred, bool frames = true, const double* hint_step = nullptr);
 // The same normals and offsets (E each) into arrays the caller sized, and with hint
 // non-null the E context hints of `step`; `scratch` lends its face-normal and corner
-// tables. What the decoder calls, with its own containers (format/flat_array.h).
+// tables. What the decoder calls, with its own containers (format/flat_array.h). With
+// `across` and `edge_local` given (the tables corner_tables would make, as
+// refine_topology can make them for the next level), the butterfly reads those.
 void predict_odd(const TopologyView& topo, const Vec3* positions, OddPredictor predictor, Vec3* normal,
-                 double* offset, uint32_t* hint, double step, OddPrediction* scratch);
+                 double* offset, uint32_t* hint, double step, OddPrediction* scratch,
+                 const uint32_t* across = nullptr, const uint8_t* edge_local = nullptr);
 
 // Frames: the edge frame of an odd vertex is (n, t, n x t); the even frame of a vertex
 // with normal-line direction n is (n, t, n x t) with t = unit(n x axis), axis the

@@ -95,7 +95,8 @@ void refine_topology(const LevelTopology& c, LevelTopology* out) {
 }
 
 void refine_topology(const TopologyView& c, Tri* fine_triangles, std::array<uint32_t, 3>* fine_face_edges,
-                     std::array<uint32_t, 2>* fine_edge_vertices, std::array<uint32_t, 2>* fine_edge_faces) {
+                     std::array<uint32_t, 2>* fine_edge_vertices, std::array<uint32_t, 2>* fine_edge_faces,
+                     const uint8_t* coarse_local, uint32_t* fine_across, uint8_t* fine_local) {
   const uint32_t V = c.vertex_count, E = c.edge_count;
   const uint32_t F = static_cast<uint32_t>(c.triangle_count);
   struct {
@@ -131,7 +132,39 @@ void refine_topology(const TopologyView& c, Tri* fine_triangles, std::array<uint
     f.edge_faces[i0] = {t0, t3};
     f.edge_faces[i1] = {t1, t3};
     f.edge_faces[i2] = {t2, t3};
+    if (coarse_local) {
+      // Across the half of edge k at its first corner (k) and at its second (k + 1): in
+      // the other triangle t' of the edge (which runs it the other way, from its corner
+      // k' to k' + 1) the odd vertex of t''s other edge at that corner, k' + 1 or k' + 2.
+      uint32_t at_first[3], at_second[3];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t e = c.face_edges[t][k];
+        const uint32_t g0 = c.edge_faces[e][0], g1 = c.edge_faces[e][1];
+        const uint32_t other = g0 == t ? g1 : g0;
+        if (other == kNoFace) {
+          at_first[k] = at_second[k] = kNoFace;
+          continue;
+        }
+        const uint32_t kk = g0 == t ? uint32_t(coarse_local[e] >> 2) : uint32_t(coarse_local[e] & 3);
+        const auto& ofe = c.face_edges[other];
+        at_first[k] = V + ofe[kk == 2 ? 0 : kk + 1];
+        at_second[k] = V + ofe[kk == 0 ? 2 : kk - 1];
+      }
+      // Child j holds the half of edge j at local edge j and that of edge j - 1 at j - 1
+      // (both at corner j); the interior edges face the centre child and vice versa.
+      uint32_t* A = fine_across + 12 * size_t(t);
+      A[0] = at_first[0], A[1] = m1, A[2] = at_second[2];          // (a, m0, m2)
+      A[3] = at_second[0], A[4] = at_first[1], A[5] = m2;         // (m0, b, m1)
+      A[6] = m0, A[7] = at_second[1], A[8] = at_first[2];         // (m2, m1, c)
+      A[9] = b, A[10] = cc, A[11] = a;                            // (m0, m1, m2)
+      fine_local[i0] = 1 | 2 << 2;  // i0: local 1 of t0, 2 of t3
+      fine_local[i1] = 2 | 0 << 2;  // i1: local 2 of t1, 0 of t3
+      fine_local[i2] = 0 | 1 << 2;  // i2: local 0 of t2, 1 of t3
+    }
   }
+  // A half of edge e has e's local indices in the corresponding children.
+  if (coarse_local)
+    for (uint32_t e = 0; e < E; ++e) fine_local[2 * e] = fine_local[2 * e + 1] = coarse_local[e];
   // Halves of coarse edge e: their vertices, and their faces, in the order fixed by the
   // spec: the corner children of the coarse edge's faces in the coarse edge's face order
   // (corner k of coarse triangle t is in its child 4t + k).

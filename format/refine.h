@@ -68,8 +68,16 @@ bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_coun
 void refine_topology(const LevelTopology& coarse, LevelTopology* fine);
 // The same into arrays the caller sized: 4F triangles and face edges, 2E + 3F edge
 // vertices and edge faces (fine vertex count V + E).
+// With coarse_local (the coarse level's edge_local table of format/reconstruct.h's
+// OddPrediction: edge e's local index in its first and second face, k0 | k1 << 2), also
+// the fine level's corner tables, which the butterfly prediction of the next level reads:
+// fine_across (per fine corner-edge 3f + k, the corner across edge k of f, kNoFace on a
+// boundary; 12F entries) and fine_local (2E + 3F), found from the structure of the
+// refinement instead of a pass over the fine edges.
 void refine_topology(const TopologyView& coarse, Tri* triangles, std::array<uint32_t, 3>* face_edges,
-                     std::array<uint32_t, 2>* edge_vertices, std::array<uint32_t, 2>* edge_faces);
+                     std::array<uint32_t, 2>* edge_vertices, std::array<uint32_t, 2>* edge_faces,
+                     const uint8_t* coarse_local = nullptr, uint32_t* fine_across = nullptr,
+                     uint8_t* fine_local = nullptr);
 
 // Vertex and triangle counts after `levels` refinements of a base, computed without
 // building anything (used to validate headers before allocating). Saturates at UINT64_MAX.

@@ -152,6 +152,12 @@ struct NmshStreamDecoder::State {
   FlatArray<double> offset;  // the prediction's offsets
   FlatArray<float> positions32, fine_positions32;  // with set_float_positions
   OddPrediction pred;        // only its scratch tables (face normals, corners, hints)
+  // The butterfly's corner tables (OddPrediction::across, edge_local) of the current
+  // level when the refinement that made it wrote them (corners_ready), and of the next.
+  FlatArray<uint32_t> across[2];
+  FlatArray<uint8_t> edge_local[2];
+  int corner_buffer = 0;
+  bool corners_ready = false;
   QuantizedBase base;
   DecoderLevel q;
   coding::ChunkModels models;
@@ -420,7 +426,13 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         double* offset = S.offset.resize_for_overwrite(E);
         uint32_t* hint = hints ? S.pred.hint.get(E) : nullptr;
         const TopologyView coarse = S.topo.view();
-        predict_odd(coarse, S.positions.data(), q.params.predictor, N + V, offset, hint, q.params.step, &S.pred);
+        const bool butterfly = q.params.predictor == OddPredictor::Butterfly;
+        const int cb = S.corner_buffer;
+        predict_odd(coarse, S.positions.data(), q.params.predictor, N + V, offset, hint, q.params.step, &S.pred,
+                    S.corners_ready ? S.across[cb].data() : nullptr, S.corners_ready ? S.edge_local[cb].data() : nullptr);
+        // The coarse edge_local table, from which the refinement makes the next level's.
+        const uint8_t* coarse_local =
+            S.corners_ready ? S.edge_local[cb].data() : butterfly ? S.pred.edge_local.data() : nullptr;
         const int out = S.parent_buffer ^ 1;
         const coding::ParentOut next{S.coef[out].get(size_t(V) + E), S.flag[out].get(size_t(V) + E)};
         if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint, next))
@@ -445,9 +457,15 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           fine.face_edges.clear();
         } else {
           const size_t fine_edges = 2 * size_t(E) + 3 * F;
+          // The next level's corner tables too, where this level had them (a butterfly
+          // level; the next one is likely to be one as well).
+          uint32_t* fine_across = coarse_local ? S.across[cb ^ 1].resize_for_overwrite(12 * F) : nullptr;
+          uint8_t* fine_local = coarse_local ? S.edge_local[cb ^ 1].resize_for_overwrite(fine_edges) : nullptr;
           refine_topology(coarse, fine.triangles.data(), fine.face_edges.resize_for_overwrite(4 * F),
                           fine.edge_vertices.resize_for_overwrite(fine_edges),
-                          fine.edge_faces.resize_for_overwrite(fine_edges));
+                          fine.edge_faces.resize_for_overwrite(fine_edges), coarse_local, fine_across, fine_local);
+          S.corners_ready = coarse_local != nullptr;
+          S.corner_buffer = cb ^ 1;
         }
         S.parent.present = true;  // the contexts of the next level: what code_level wrote
         S.parent.prev_vertices = V;
