@@ -61,6 +61,9 @@ struct OddPrediction {
   ScratchArray<Vec3> face_normal;
   ScratchArray<uint32_t> across;
   ScratchArray<uint8_t> edge_local;
+  // Version 2 context hints (coding::offset_hints), filled only when predict_odd is given
+  // the step: E entries.
+  ScratchArray<uint32_t> hint;
 };
 
 // Base positions (origin + grid * step, per component) and base vertex normals
@@ -69,9 +72,18 @@ void reconstruct_base(const QuantizedBase& base, const LevelTopology& topo, Leve
 
 // frames = false computes only the normals and offsets (what a decoder needs before it
 // reads the coefficients); apply_level then forms the midpoint and, only for vector
-// coefficients, the tangent, with the same arithmetic.
+// coefficients, the tangent, with the same arithmetic. With hint_step, pred->hint gets
+// coding::offset_hints(pred->offset, *hint_step) from the same loop.
 void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, OddPredictor predictor,
-                 OddPrediction* pred, bool frames = true);
+                 OddPrediction* pred, bool frames = true, const double* hint_step = nullptr);
+// The same normals and offsets (E each) into arrays the caller sized, and with hint
+// non-null the E context hints of `step`; `scratch` lends its face-normal and corner
+// tables. What the decoder calls, with its own containers (format/flat_array.h). With
+// `across` and `edge_local` given (the tables corner_tables would make, as
+// refine_topology can make them for the next level), the butterfly reads those.
+void predict_odd(const TopologyView& topo, const Vec3* positions, OddPredictor predictor, Vec3* normal,
+                 double* offset, uint32_t* hint, double step, OddPrediction* scratch,
+                 const uint32_t* across = nullptr, const uint8_t* edge_local = nullptr);
 
 // Frames: the edge frame of an odd vertex is (n, t, n x t); the even frame of a vertex
 // with normal-line direction n is (n, t, n x t) with t = unit(n x axis), axis the
@@ -85,6 +97,27 @@ Vec3 even_tangent(const Vec3& n);
 // Returns whether every fine position is finite (the decoder's NonFinite check).
 bool apply_level(const LevelTopology& coarse, const LevelGeometry& coarse_geom, const OddPrediction& pred,
                  const QuantizedLevel& q, LevelGeometry* fine, bool fine_normals = true);
+
+// A level's coefficients as pointers (QuantizedLevel's arrays, or the decoder's own).
+struct CoefficientView {
+  LevelParams params;
+  const uint8_t* non_normal;
+  const int32_t* odd_scalar;
+  const IVec3* odd_vector;
+  const int32_t* even_scalar;  // read only with params.even == Scalar
+  const IVec3* even_vector;    // read only with params.even == Vector
+};
+// The same positions (V + E) from the coarse positions and normals, the prediction's
+// normals and offsets (E), and point / tangent (E each, or null: formed here). Returns
+// whether every position is finite.
+// With fine_positions32 non-null, also writes them rounded to float there (3 (V + E)),
+// while each is at hand (the WASM viewer's vertex buffers).
+bool apply_level(const TopologyView& coarse, const Vec3* positions, const Vec3* normals, const Vec3* odd_normal,
+                 const double* odd_offset, const Vec3* point, const Vec3* tangent, const CoefficientView& q,
+                 Vec3* fine_positions, float* fine_positions32 = nullptr);
+
+// x, y, z of n positions rounded to float.
+void to_float(const Vec3* positions, size_t n, float* out);
 
 // Convenience: reconstruct every level of a complete pyramid (levels 0..L).
 bool reconstruct_pyramid(const QuantizedPyramid& p, std::vector<Mesh>* levels, std::string* error);

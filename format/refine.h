@@ -42,6 +42,21 @@ struct LevelTopology {
   uint32_t edge_count() const { return static_cast<uint32_t>(edge_vertices.size()); }
 };
 
+// The arrays of one level's topology as pointers: a LevelTopology's, or the decoder's
+// own containers (format/flat_array.h), so that both run the same refinement code.
+struct TopologyView {
+  uint32_t vertex_count = 0, edge_count = 0;
+  size_t triangle_count = 0;
+  const Tri* triangles = nullptr;
+  const std::array<uint32_t, 2>* edge_vertices = nullptr;
+  const std::array<uint32_t, 2>* edge_faces = nullptr;
+  const std::array<uint32_t, 3>* face_edges = nullptr;
+};
+inline TopologyView view_of(const LevelTopology& t) {
+  return {t.vertex_count,         t.edge_count(),        t.triangles.size(), t.triangles.data(),
+          t.edge_vertices.data(), t.edge_faces.data(), t.face_edges.data()};
+}
+
 // Topology of the base mesh. False with a message when a triangle has an index out of
 // range or a repeated index, an edge has more than two triangles, or two triangles use
 // an edge in the same direction (the base must be an oriented manifold, possibly with
@@ -51,6 +66,18 @@ bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_coun
 
 // One 1-to-4 refinement. Linear time, no searching.
 void refine_topology(const LevelTopology& coarse, LevelTopology* fine);
+// The same into arrays the caller sized: 4F triangles and face edges, 2E + 3F edge
+// vertices and edge faces (fine vertex count V + E).
+// With coarse_local (the coarse level's edge_local table of format/reconstruct.h's
+// OddPrediction: edge e's local index in its first and second face, k0 | k1 << 2), also
+// the fine level's corner tables, which the butterfly prediction of the next level reads:
+// fine_across (per fine corner-edge 3f + k, the corner across edge k of f, kNoFace on a
+// boundary; 12F entries) and fine_local (2E + 3F), found from the structure of the
+// refinement instead of a pass over the fine edges.
+void refine_topology(const TopologyView& coarse, Tri* triangles, std::array<uint32_t, 3>* face_edges,
+                     std::array<uint32_t, 2>* edge_vertices, std::array<uint32_t, 2>* edge_faces,
+                     const uint8_t* coarse_local = nullptr, uint32_t* fine_across = nullptr,
+                     uint8_t* fine_local = nullptr);
 
 // Vertex and triangle counts after `levels` refinements of a base, computed without
 // building anything (used to validate headers before allocating). Saturates at UINT64_MAX.
