@@ -5,6 +5,8 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 
 #include <algorithm>
 
+#include "format/edge_map.h"
+
 namespace nmsh {
 
 bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_count, LevelTopology* out,
@@ -24,41 +26,30 @@ bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_coun
       return false;
     }
   }
-  // Sort the 3F directed face-edges by undirected key; equal keys are one edge.
-  struct Use {
-    uint64_t key;
-    uint32_t face_edge;
-  };
-  std::vector<Use> uses(3 * F);
-  for (size_t t = 0; t < F; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = triangles[t][k], b = triangles[t][(k + 1) % 3];
-      const uint64_t lo = std::min(a, b), hi = std::max(a, b);
-      uses[3 * t + k] = {(lo << 32) | hi, static_cast<uint32_t>(3 * t + k)};
-    }
-  std::sort(uses.begin(), uses.end(), [](const Use& x, const Use& y) {
-    return x.key != y.key ? x.key < y.key : x.face_edge < y.face_edge;
-  });
-  // group_of[face_edge] = index of its group's first use in `uses`.
+  // Group the 3F directed face-edges by undirected key (one EdgeMap lookup each; a sort
+  // was the largest part of decoding a big base): group_of[face_edge] = the first
+  // face-edge with its key.
   std::vector<uint32_t> group_of(3 * F);
-  for (size_t i = 0; i < uses.size();) {
-    size_t j = i;
-    while (j < uses.size() && uses[j].key == uses[i].key) ++j;
-    if (j - i > 2) {
-      *error = "base edge (" + std::to_string(uses[i].key >> 32) + ", " + std::to_string(uses[i].key & 0xFFFFFFFFu) +
-               ") is shared by more than two triangles";
-      return false;
-    }
-    if (j - i == 2) {
-      const uint32_t fe0 = uses[i].face_edge, fe1 = uses[i + 1].face_edge;
-      if (triangles[fe0 / 3][fe0 % 3] == triangles[fe1 / 3][fe1 % 3]) {
-        *error = "base edge (" + std::to_string(uses[i].key >> 32) + ", " +
-                 std::to_string(uses[i].key & 0xFFFFFFFFu) + ") is used twice in the same direction";
+  std::vector<uint8_t> uses(3 * F, 0);
+  {
+    coding::EdgeMap first_use;
+    first_use.reserve(3 * F);
+    for (uint32_t fe = 0; fe < 3 * F; ++fe) {
+      const uint32_t a = triangles[fe / 3][fe % 3], b = triangles[fe / 3][(fe % 3 + 1) % 3];
+      const uint64_t key = uint64_t(std::min(a, b)) << 32 | std::max(a, b);
+      uint32_t g = first_use.find(key);
+      if (g == coding::EdgeMap::kAbsent) first_use.insert(key, g = fe);
+      group_of[fe] = g;
+      auto edge = [&] { return "base edge (" + std::to_string(std::min(a, b)) + ", " + std::to_string(std::max(a, b)) + ")"; };
+      if (++uses[g] > 2) {
+        *error = edge() + " is shared by more than two triangles";
+        return false;
+      }
+      if (uses[g] == 2 && triangles[g / 3][g % 3] == a) {
+        *error = edge() + " is used twice in the same direction";
         return false;
       }
     }
-    for (size_t k = i; k < j; ++k) group_of[uses[k].face_edge] = static_cast<uint32_t>(i);
-    i = j;
   }
   LevelTopology& L = *out;
   L.vertex_count = vertex_count;
@@ -66,7 +57,7 @@ bool build_base_topology(const std::vector<Tri>& triangles, uint32_t vertex_coun
   L.edge_vertices.clear();
   L.edge_faces.clear();
   L.face_edges.assign(F, {0, 0, 0});
-  std::vector<uint32_t> edge_of_group(uses.size(), kNoFace);
+  std::vector<uint32_t> edge_of_group(3 * F, kNoFace);
   for (uint32_t fe = 0; fe < 3 * F; ++fe) {
     const uint32_t t = fe / 3, k = fe % 3;
     uint32_t& e = edge_of_group[group_of[fe]];
