@@ -234,7 +234,8 @@ TEST_CASE("version 3 codes a fine mesh's base smaller than version 2") {
 TEST_CASE("version 4 codes the base connectivity in fewer bits than version 3, positions alike") {
   for (auto& [name, mesh] : std::vector<std::pair<std::string, Mesh>>{
            {"fine-bumpy-sphere", fine_bumpy_sphere()}, {"grid", grid(60, 40)}, {"torus", torus(2, 0.5, 48, 24)}}) {
-    CAPTURE(name);
+    const std::string file = name;  // clang cannot capture a structured binding
+    CAPTURE(file);
     const QuantizedPyramid P3 = base_only(in_traversal_order(mesh, 3)), P4 = base_only(in_traversal_order(mesh, 4));
     CHECK(P3.base.triangles == P4.base.triangles);
     const Coded v3 = code(P3, 3), v4 = code(P4, 4);
