@@ -48,7 +48,7 @@ void usage() {
       "                      the input itself is also tried as the base mesh and kept when it\n"
       "                      is the smaller file (small or faceted inputs at high quality)\n"
       "  --max-vertices N    at most N vertices at the finest level (default 0 = automatic:\n"
-      "                      4 x the input's, at least 65536; fewer when the target needs fewer)\n"
+      "                      4 x the input's, at least 524288; fewer when the target needs fewer)\n"
       "  --method M          inm | vnm | vvm (default vnm)\n"
       "  --levels N          refinement levels (default 0 = chosen by the rate controller)\n"
       "  --aperture A        pierce aperture, fraction of the edge (default 0.2)\n"

@@ -53,12 +53,11 @@ constexpr double kPsnrOvershoot = 1.0;      // --target-psnr: accepted up to thi
                                             // (PSNR against step is noisy by ~0.5 dB: fandisk)
 constexpr double kCeilingBackoff = 0.5;     // -q above the ceiling aims this far below it
 constexpr uint64_t kProbeStartVertices = 250000;  // first probe's finest level at most this
-// Automatic vertex cap: max(4 x input vertices, this). A pyramid finer than ~16 x a small
-// input never beat the input coded as its own base (spot, cow, elk, pinion, fertility at
-// -q 40..80 and --target-psnr 60..80: the same files as with a 524,288 floor, which cost
-// up to 10 x the encode time: spot -q 80 21.4 -> 2.3 s CPU); lower floors lose levels that
-// pay (spot and cow at -q 40: +3 % and +5 % bytes with 16,384).
-constexpr uint64_t kMinVertexCap = uint64_t(1) << 16;
+// Automatic vertex cap: max(4 x input vertices, this). Pyramids far finer than a small input
+// do win: at -q 60 fandisk (6.5k vertices) needs 6 levels (~200k vertices: 3,339 bytes against
+// 6,645 as its own base), anchor_dense (3.8k) more than 121k, lion (7.5k) 5 levels; a floor of
+// 65,536 lost them (it saved up to 8x CPU where the input as base won: spot -q 80 21.4 -> 2.3 s).
+constexpr uint64_t kMinVertexCap = uint64_t(1) << 19;
 
 // Nominal PSNR of quality q (0..100): 40 + 0.6 q dB.
 double nominal_psnr(double quality);

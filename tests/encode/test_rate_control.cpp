@@ -205,7 +205,6 @@ TEST_CASE("-q: the most levels under the cap are chosen without their probe when
   EncodeOptions opt;
   opt.quality = 60;
   opt.try_input_base = false;  // the pyramid's own search (cow takes the input as base otherwise)
-  opt.max_vertices = 524288;   // room for 5 levels (the automatic cap allows cow 3)
   const EncodeResult r = encode(in, opt);
   CAPTURE(r.rate.levels);
   CHECK(r.rate.levels == r.rate.level_cap);
