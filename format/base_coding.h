@@ -1,8 +1,8 @@
-// Base chunk of format versions 2 and 3 (spec/nmsh-format.md sections 6.2, 6.3): the
+// Base chunk of format versions 2 to 4 (spec/nmsh-format.md sections 6.2-6.4): the
 // base connectivity as a traversal over triangle edges, each new triangle given by its
 // apex (a new vertex, the front neighbour of one of the gate's ends, a vertex further
-// along the front (version 3), or an explicit index), then the positions with
-// parallelogram rules. Written once over the coder, like coefficient_coding.h; the
+// along the front (version 3), or an explicit index; version 4 adds fan and boundary
+// contexts), then the positions with parallelogram rules. Written once over the coder, like coefficient_coding.h; the
 // coder tells encoder from decoder by C::kEncoding.
 //
 // The traversal fixes the triangle order, corner rotation and vertex numbering. A base
