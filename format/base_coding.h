@@ -1,8 +1,9 @@
-// Base chunk of format versions 2 to 4 (spec/nmsh-format.md sections 6.2-6.4): the
+// Base chunk of format versions 2 to 5 (spec/nmsh-format.md sections 6.2-6.5): the
 // base connectivity as a traversal over triangle edges, each new triangle given by its
 // apex (a new vertex, the front neighbour of one of the gate's ends, a vertex further
 // along the front (version 3), or an explicit index; version 4 adds fan and boundary
-// contexts), then the positions with parallelogram rules. Written once over the coder, like coefficient_coding.h; the
+// contexts), then the positions with parallelogram rules, in birth order or (version 5)
+// most parallelograms first. Written once over the coder, like coefficient_coding.h; the
 // coder tells encoder from decoder by C::kEncoding.
 //
 // The traversal fixes the triangle order, corner rotation and vertex numbering. A base
@@ -43,22 +44,31 @@ inline constexpr int kMaxFrontWalk = 64;
 // How base positions are predicted (version 3's Base_Predictor byte; version 2 is
 // {2, kBirthGate}). A parallelogram across edge (a, b) of a decoded triangle with apex
 // x, damped by `damping` quarters: (a + b) / 2 + damping / 4 * ((a + b) / 2 - x);
-// 4 is the full parallelogram a + b - x, 0 the midpoint.
+// 4 is the full parallelogram a + b - x, 0 the midpoint. Version 5 adds the order in
+// which the positions are coded.
 struct BasePredictor {
   enum Mode : uint8_t {
-    kBirthGate = 0,  // the gate the vertex was born across
+    kBirthGate = 0,  // the gate the vertex was born across (degree order: its first parallelogram)
     kMean = 1,       // the mean of every parallelogram of decoded vertices
     kChosen = 2,     // one of those or their mean, chosen per vertex (coded)
   };
+  enum Order : uint8_t {
+    kTraversal = 0,  // vertex numbers, the connectivity's birth order
+    kDegree = 1,     // version 5: the vertex with the most parallelograms next
+  };
   uint8_t damping = 2;  // quarters, 0..4
   uint8_t mode = kBirthGate;
+  uint8_t order = kTraversal;
   bool operator==(const BasePredictor&) const = default;
 };
-inline uint8_t predictor_byte(BasePredictor p) { return uint8_t(p.damping | p.mode << 3); }
-inline bool parse_predictor_byte(uint8_t b, BasePredictor* p) {
+inline uint8_t predictor_byte(BasePredictor p) { return uint8_t(p.damping | p.mode << 3 | p.order << 5); }
+// Versions 3 and 4 have no order bit: there bits 3-7 are the mode, so the same bytes are valid.
+inline bool parse_predictor_byte(uint8_t b, BasePredictor* p, int version) {
   p->damping = b & 7;
-  p->mode = b >> 3;
-  return p->damping <= 4 && p->mode <= BasePredictor::kChosen;
+  p->mode = (b >> 3) & 3;
+  p->order = (b >> 5) & 1;
+  return p->damping <= 4 && p->mode <= BasePredictor::kChosen && (b >> 6) == 0 &&
+         (p->order == BasePredictor::kTraversal || version >= 5);
 }
 
 // Connectivity. Encoder: `tris` holds the input (any order) on entry; decoder: F is
@@ -377,6 +387,120 @@ inline double residual_cost(const IVec3& g, const int64_t pred[3]) {
   return bits;
 }
 
+// Version 5: positions in an order derived from the connectivity alone, so that a vertex
+// is coded when the most parallelograms predict it (as Draco's max-prediction-degree
+// traversal; the traversal's birth order gives most vertices one). count[v] = how many
+// of v's parallelograms are complete (a triangle (v, a, b) whose twin across b -> a has
+// all three corners coded); the next vertex is the most recently raised one with two or
+// more, else with one (Draco's two priorities; three measured no better); with none, the
+// uncoded corners of the first triangle that has one, like a seed. Linear: every
+// parallelogram raises one count once.
+template <class C>
+bool code_base_positions_by_degree(C& c, ChunkModels& M, const std::vector<Tri>& tris, BasePredictor p,
+                                   std::vector<IVec3>& grid, const Parallelograms* pg = nullptr) {
+  IntModels& mg = M.kinds[kBaseGrid];
+  c.stream(Stream::BasePositions);
+  const size_t V = grid.size();
+  std::unique_ptr<Parallelograms> own;
+  if (!pg) pg = (own = std::make_unique<Parallelograms>(tris, V)).get();
+  constexpr int cap = 2;
+  std::vector<uint8_t> coded(V, 0), done(tris.size(), 0), count(V, 0);
+  std::vector<uint32_t> stack[cap];
+  size_t next_tri = 0;
+  uint32_t last = kNoVertex;
+  std::vector<std::array<int64_t, 3>> cand;
+  auto mark = [&](uint32_t u) {
+    coded[u] = 1;
+    last = u;
+    for (uint32_t i = pg->first[u]; i < pg->first[u + 1]; ++i) {
+      const uint32_t f = pg->corner[i] / 3;
+      if (++done[f] != 3) continue;
+      for (int k = 0; k < 3; ++k) {  // f is complete: a parallelogram for each apex across its edges
+        const uint32_t y = pg->across[3 * f + k];
+        if (y == kNoVertex || coded[y]) continue;
+        if (count[y] < 255) ++count[y];
+        stack[std::min<int>(count[y], cap) - 1].push_back(y);
+      }
+    }
+  };
+  auto code = [&](uint32_t v, int cls, const int64_t pred[3]) {
+    if (!code_grid_point(c, mg, cls, pred, grid[v]) || !c.ok()) return false;
+    mark(v);
+    return true;
+  };
+  for (size_t n_coded = 0; n_coded < V;) {
+    uint32_t v = kNoVertex;
+    for (int b = cap - 1; b >= 0 && v == kNoVertex; --b)
+      while (!stack[b].empty()) {
+        const uint32_t y = stack[b].back();
+        stack[b].pop_back();
+        if (!coded[y]) {  // on the one-parallelogram stack only while its count is 1
+          v = y;
+          break;
+        }
+      }
+    if (v == kNoVertex) {  // a new component (or part): the first triangle not fully coded
+      while (next_tri < tris.size() && done[next_tri] == 3) ++next_tri;
+      if (next_tri == tris.size()) return false;  // unreachable: every vertex is in a triangle
+      const Tri& t = tris[next_tri];
+      for (int k = 0; k < 3; ++k) {
+        if (coded[t[k]]) continue;
+        int64_t pred[3] = {0, 0, 0};
+        int known = 0;
+        uint32_t ks[2];
+        for (int j = 0; j < 3; ++j)
+          if (coded[t[j]] && known < 2) ks[known++] = t[j];
+        for (int d = 0; d < 3; ++d) {
+          if (known == 2) pred[d] = (int64_t(grid[ks[0]][d]) + int64_t(grid[ks[1]][d])) >> 1;
+          else if (known == 1) pred[d] = grid[ks[0]][d];
+          else if (last != kNoVertex) pred[d] = grid[last][d];
+        }
+        if (!code(t[k], known, pred)) return false;
+        ++n_coded;
+      }
+      continue;
+    }
+    cand.clear();
+    int64_t sum[3] = {0, 0, 0};
+    for (uint32_t i = pg->first[v]; i < pg->first[v + 1]; ++i) {
+      const Tri& t = tris[pg->corner[i] / 3];
+      const int k = int(pg->corner[i] % 3);
+      const uint32_t a = t[(k + 1) % 3], b = t[(k + 2) % 3], x = pg->across[pg->corner[i]];
+      if (x == kNoVertex || !coded[a] || !coded[b] || !coded[x]) continue;
+      std::array<int64_t, 3> q;
+      parallelogram8(grid, a, b, x, p.damping, q.data());
+      for (int d = 0; d < 3; ++d) sum[d] += q[d];
+      cand.push_back(q);
+    }
+    const int n = int(cand.size());
+    int64_t pred[3];
+    if (p.mode == BasePredictor::kBirthGate) {
+      for (int d = 0; d < 3; ++d) pred[d] = cand[0][d] >> 3;
+    } else {
+      for (int d = 0; d < 3; ++d) pred[d] = detail::floor_div(sum[d], 8 * int64_t(n));
+      if (p.mode == BasePredictor::kChosen && n >= 2) {
+        int choice = 0;
+        if constexpr (C::kEncoding) {
+          double best = residual_cost(grid[v], pred);
+          for (int i = 0; i < n; ++i) {
+            int64_t q[3];
+            for (int d = 0; d < 3; ++d) q[d] = cand[i][d] >> 3;
+            const double cost = residual_cost(grid[v], q);
+            if (cost < best) best = cost, choice = i + 1;
+          }
+        }
+        int i = 0;
+        while (i < n && !c.bit(M.base_choice[std::min(n, 4) - 2][std::min(i, 3)], choice == i)) ++i;
+        if (i > 0)
+          for (int d = 0; d < 3; ++d) pred[d] = cand[i - 1][d] >> 3;
+      }
+    }
+    if (!code(v, 3, pred)) return false;  // class by count measured no better
+    ++n_coded;
+  }
+  return true;
+}
+
 // Positions in traversal order. A vertex born across a gate: residuals against the
 // parallelogram rule of `p` (version 2: across its birth gate, damping 2); a seed
 // corner: the midpoint of the two earlier seed corners, the one, or the previous vertex.
@@ -384,6 +508,7 @@ inline double residual_cost(const IVec3& g, const int64_t pred[3]) {
 template <class C>
 bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, const std::vector<VertexBirth>& births,
                          BasePredictor p, std::vector<IVec3>& grid, const Parallelograms* pg = nullptr) {
+  if (p.order == BasePredictor::kDegree) return code_base_positions_by_degree(c, M, tris, p, grid, pg);
   IntModels& mg = M.kinds[kBaseGrid];
   c.stream(Stream::BasePositions);
   // Seed corners: the seed triangle of each seed vertex, found in triangle order.

@@ -12,7 +12,7 @@
 namespace nmsh::wire {
 
 inline constexpr uint8_t kMagic[4] = {'N', 'M', 'S', 'H'};
-inline constexpr uint8_t kVersion = 4;         // what the writer writes
+inline constexpr uint8_t kVersion = 5;         // what the writer writes
 inline constexpr uint8_t kOldestVersion = 1;   // the oldest version the decoder reads
 inline constexpr size_t kPreambleBytes = 5;  // magic + version
 

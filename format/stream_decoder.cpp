@@ -327,7 +327,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           B.step = wire::load_f32(payload + 12);
         }
         coding::BasePredictor predictor;  // version 2: the damped birth-gate rule
-        if (info_.version >= 3 && !coding::parse_predictor_byte(payload[16], &predictor))
+        if (info_.version >= 3 && !coding::parse_predictor_byte(payload[16], &predictor, info_.version))
           return done(fail(NmshError::MalformedField, name + ": base predictor " + std::to_string(payload[16]) +
                                                           " is not defined"));
         if (!is_finite(B.origin) || !std::isfinite(B.step) || B.step < 0)

@@ -88,29 +88,31 @@ bool check_level(const QuantizedLevel& q, uint64_t V, uint64_t E, int k, int ver
 
 // Version 3 and later: the base position predictor that codes `grid` in the fewest bytes, each
 // candidate coded from the models the connectivity left (9 passes over the base's
-// positions: a fraction of the level chunks' work).
+// positions, 18 from version 5 with both orders: a fraction of the level chunks' work).
 coding::BasePredictor cheapest_base_predictor(const coding::ChunkModels& after_connectivity,
                                               const std::vector<Tri>& tris,
                                               const std::vector<coding::VertexBirth>& births,
-                                              const std::vector<IVec3>& grid) {
+                                              const std::vector<IVec3>& grid, int version) {
   coding::BasePredictor best;
   size_t best_bytes = SIZE_MAX;
   std::vector<uint8_t> scratch;
   const coding::Parallelograms pg(tris, grid.size());
-  for (uint8_t mode : {coding::BasePredictor::kBirthGate, coding::BasePredictor::kMean,
-                       coding::BasePredictor::kChosen})
-    for (uint8_t damping : {2, 3, 4}) {
-      const coding::BasePredictor p{damping, mode};
-      auto models = std::make_unique<coding::ChunkModels>(after_connectivity);
-      scratch.clear();
-      RangeEncoder enc(&scratch);
-      ChunkStats cs;
-      EncodingCoder c{enc, &cs, false};
-      std::vector<IVec3> g = grid;
-      coding::code_base_positions(c, *models, tris, births, p, g, &pg);
-      enc.flush();
-      if (scratch.size() < best_bytes) best_bytes = scratch.size(), best = p;
-    }
+  const int orders = version >= 5 ? 2 : 1;
+  for (uint8_t order = 0; order < orders; ++order)
+    for (uint8_t mode : {coding::BasePredictor::kBirthGate, coding::BasePredictor::kMean,
+                         coding::BasePredictor::kChosen})
+      for (uint8_t damping : {2, 3, 4}) {
+        const coding::BasePredictor p{damping, mode, order};
+        auto models = std::make_unique<coding::ChunkModels>(after_connectivity);
+        scratch.clear();
+        RangeEncoder enc(&scratch);
+        ChunkStats cs;
+        EncodingCoder c{enc, &cs, false};
+        std::vector<IVec3> g = grid;
+        coding::code_base_positions(c, *models, tris, births, p, g, &pg);
+        enc.flush();
+        if (scratch.size() < best_bytes) best_bytes = scratch.size(), best = p;
+      }
   return best;
 }
 
@@ -218,8 +220,8 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
         return fail(error, "base mesh is not in traversal order (put it there with coding::base_traversal_order)");
       coding::BasePredictor predictor;
       if (version >= 3) {
-        if (meta.base_predictor < 0) predictor = cheapest_base_predictor(models, tris, births, grid);
-        else if (meta.base_predictor > 255 || !coding::parse_predictor_byte(uint8_t(meta.base_predictor), &predictor))
+        if (meta.base_predictor < 0) predictor = cheapest_base_predictor(models, tris, births, grid, version);
+        else if (meta.base_predictor > 255 || !coding::parse_predictor_byte(uint8_t(meta.base_predictor), &predictor, version))
           return fail(error, "base predictor " + std::to_string(meta.base_predictor) + " is not defined");
         payload[predictor_at] = coding::predictor_byte(predictor);
       }

@@ -48,7 +48,7 @@ struct RemeshOptions {
   int vnm_levels = 0;                // VNM only on the finest N levels, INM below (0: all)
   OddPredictor predictor = OddPredictor::Butterfly;  // what coded normal offsets count from
   bool adaptive_predictor = true;  // butterfly: per level, fall back to the midpoint if cheaper
-  int format_version = 4;          // the stream's: fixes the base's traversal order
+  int format_version = 5;          // the stream's: fixes the base's traversal order
   double base_step = 0;              // base grid step; <= 0: same as the level-1 step
   // The base is the final surface (the input as its own base): no refinement levels (the
   // stream is the quantized base, in the input's own connectivity), and the base step,

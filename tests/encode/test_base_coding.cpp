@@ -13,10 +13,12 @@
 
 #include "codec/encode/stream_writer.h"
 #include "codec/mesh/generators.h"
+#include "common/mesh_io.h"
 #include "format/base_coding.h"
 #include "format/checksum.h"
 #include "format/header.h"
 #include "format/nmsh_decoder.h"
+#include "tests/encode/test_stream_pyramids.h"
 
 using namespace nmsh;
 
@@ -63,13 +65,22 @@ Mesh in_traversal_order(const Mesh& m, int version = wire::kVersion) {
   return out;
 }
 
-QuantizedPyramid base_only(const Mesh& m) {
+// The mesh on a grid: step 1/1024 from -10, or with `cells`, the bounding box's diagonal / cells.
+QuantizedPyramid base_only(const Mesh& m, int cells = 0) {
   QuantizedPyramid P;
   P.base.origin = {-10, -10, -10};
   P.base.step = 1.0 / 1024;
+  if (cells > 0) {
+    Vec3 lo = m.positions[0], hi = lo;
+    for (const Vec3& p : m.positions) lo = vmin(lo, p), hi = vmax(hi, p);
+    P.base.origin = {wire::round_to_f32(lo.x), wire::round_to_f32(lo.y), wire::round_to_f32(lo.z)};
+    P.base.step = wire::round_to_f32(norm(hi - lo) / cells);
+  }
   P.base.triangles = m.triangles;
-  for (const Vec3& p : m.positions)
-    P.base.grid.push_back({int32_t((p.x + 10) * 1024), int32_t((p.y + 10) * 1024), int32_t((p.z + 10) * 1024)});
+  for (const Vec3& p : m.positions) {
+    const Vec3 g = (p - P.base.origin) / P.base.step;
+    P.base.grid.push_back({int32_t(std::lround(g.x)), int32_t(std::lround(g.y)), int32_t(std::lround(g.z))});
+  }
   return P;
 }
 
@@ -186,34 +197,73 @@ Mesh fine_bumpy_sphere() {
   return m;
 }
 
-}  // namespace
-
-TEST_CASE("versions 3 and 4: every base predictor round-trips, and the writer keeps the smallest") {
-  std::vector<std::pair<std::string, Mesh>> meshes = bases();
-  meshes.push_back({"fine-bumpy-sphere", fine_bumpy_sphere()});
-  for (int version : {3, 4})
-  for (auto& [name, mesh] : meshes) {
-    const std::string file = name;
-    CAPTURE(file);
-    CAPTURE(version);
-    const QuantizedPyramid P = base_only(in_traversal_order(mesh, version));
-    const Coded chosen = code(P, version);
-    size_t smallest = SIZE_MAX;
-    for (uint8_t mode = 0; mode <= coding::BasePredictor::kChosen; ++mode)
-      for (uint8_t damping = 0; damping <= 4; ++damping) {
-        CAPTURE(int(mode));
-        CAPTURE(int(damping));
-        const Coded c = code(P, version, coding::predictor_byte({damping, mode}));
-        QuantizedPyramid D;
-        REQUIRE(decode_nmsh_pyramid(c.bytes.data(), c.bytes.size(), &D) == NmshError::None);
-        CHECK(D.base.triangles == P.base.triangles);
-        CHECK(D.base.grid == P.base.grid);
-        if (damping >= 2) smallest = std::min(smallest, c.bytes.size());  // the writer's candidates
-      }
-    CHECK(chosen.bytes.size() == smallest);
-  }
+// Two octahedra sharing one vertex: the second component's first triangle has a coded corner.
+Mesh pinched_octahedra() {
+  Mesh m;
+  testing::base_shape(testing::BaseShape::PinchedOctahedra, &m.positions, &m.triangles);
+  return m;
 }
 
+}  // namespace
+
+TEST_CASE("versions 3 to 5: every base predictor round-trips, and the writer keeps the smallest") {
+  std::vector<std::pair<std::string, Mesh>> meshes = bases();
+  meshes.push_back({"fine-bumpy-sphere", fine_bumpy_sphere()});
+  meshes.push_back({"pinched-octahedra", pinched_octahedra()});
+  for (int version : {3, 4, 5})
+    for (auto& [name, mesh] : meshes) {
+      const std::string file = name;
+      CAPTURE(file);
+      CAPTURE(version);
+      const QuantizedPyramid P = base_only(in_traversal_order(mesh, version));
+      const Coded chosen = code(P, version);
+      size_t smallest = SIZE_MAX;
+      for (uint8_t order = 0; order <= (version >= 5 ? 1 : 0); ++order)
+        for (uint8_t mode = 0; mode <= coding::BasePredictor::kChosen; ++mode)
+          for (uint8_t damping = 0; damping <= 4; ++damping) {
+            CAPTURE(int(order));
+            CAPTURE(int(mode));
+            CAPTURE(int(damping));
+            const Coded c = code(P, version, coding::predictor_byte({damping, mode, order}));
+            QuantizedPyramid D;
+            REQUIRE(decode_nmsh_pyramid(c.bytes.data(), c.bytes.size(), &D) == NmshError::None);
+            CHECK(D.base.triangles == P.base.triangles);
+            CHECK(D.base.grid == P.base.grid);
+            if (damping >= 2) smallest = std::min(smallest, c.bytes.size());  // the writer's candidates
+          }
+      CHECK(chosen.bytes.size() == smallest);
+    }
+}
+
+// The degree order codes a vertex when the most parallelograms predict it; birth order
+// gives most vertices only the one they were born across. Measured (positions, best of
+// the writer's candidates in each order): fandisk 9.93 -> 8.99 bits per vertex, rotor_small
+// 7.90 -> 7.53; on smooth regular meshes little changes (a fine bumpy sphere +0.4 %), and
+// there the writer keeps the birth order.
+TEST_CASE("version 5: the degree order codes real CAD bases in fewer position bits, and is kept only when smaller") {
+  for (const std::string file : {"fandisk.obj", "rotor_small.off", "bumpy sphere"}) {
+    CAPTURE(file);
+    Mesh mesh;
+    if (file == "bumpy sphere") {
+      mesh = fine_bumpy_sphere();
+    } else {
+      std::string err;
+      REQUIRE_MESSAGE(read_mesh(std::string(NMSH_CORPUS_DIR) + "/" + file, mesh, err), err);
+    }
+    const QuantizedPyramid P = base_only(in_traversal_order(mesh, 5), 4096);
+    double best[2] = {1e300, 1e300};
+    for (uint8_t order = 0; order <= 1; ++order)
+      for (uint8_t mode = 0; mode <= coding::BasePredictor::kChosen; ++mode)
+        for (uint8_t damping = 2; damping <= 4; ++damping)
+          best[order] = std::min(best[order], code(P, 5, coding::predictor_byte({damping, mode, order})).position_bits);
+    CAPTURE(best[0]);
+    CAPTURE(best[1]);
+    if (file != "bumpy sphere") CHECK(best[1] < 0.96 * best[0]);
+    const Coded chosen = code(P, 5), v4 = code(base_only(in_traversal_order(mesh, 4), 4096), 4);
+    CHECK(chosen.position_bits == doctest::Approx(std::min(best[0], best[1])).epsilon(0.002));
+    CHECK(chosen.position_bits <= v4.position_bits + 16);  // never worse than version 4 (byte rounding)
+  }
+}
 // Measured on this mesh: connectivity 2,798 -> 1,105 bits, positions 47,080 -> 34,808.
 TEST_CASE("version 3 codes a fine mesh's base smaller than version 2") {
   const Mesh m = fine_bumpy_sphere();
@@ -250,28 +300,38 @@ TEST_CASE("version 4 codes the base connectivity in fewer bits than version 3, p
   }
 }
 
-TEST_CASE("version 3: an undefined base predictor byte is refused by the writer and the decoder") {
-  const QuantizedPyramid P = base_only(in_traversal_order(torus(2, 0.5, 10, 6), 3));
-  std::vector<uint8_t> bytes;
-  std::string err;
-  StreamMetadata meta;
-  meta.base_predictor = 5;  // damping 5
-  CHECK_FALSE(write_nmsh(P, meta, &bytes, nullptr, &err));
-  CHECK(err.find("base predictor") != std::string::npos);
-  meta.base_predictor = coding::predictor_byte({4, coding::BasePredictor::kChosen});
-  REQUIRE(write_nmsh(P, meta, &bytes, nullptr, &err));
-  // The base chunk follows the header chunk; its byte 16 is Base_Predictor.
-  const size_t base = 5 + 9 + wire::load_u32(&bytes[6]);
-  REQUIRE(bytes[base] == wire::kBaseChunk);
-  const uint32_t len = wire::load_u32(&bytes[base + 1]);
-  for (uint8_t bad : {uint8_t(5), uint8_t(0x18), uint8_t(0x80)}) {
-    std::vector<uint8_t> b = bytes;
-    b[base + 5 + 16] = bad;
-    const uint32_t crc = crc32(&b[base], 5 + len);
-    for (int i = 0; i < 4; ++i) b[base + 5 + len + i] = uint8_t(crc >> (8 * i));
-    Mesh out;
-    std::string detail;
-    CHECK(decode_nmsh(b.data(), b.size(), -1, &out, nullptr, &detail) == NmshError::MalformedField);
-    CHECK(detail.find("base predictor") != std::string::npos);
+TEST_CASE("versions 3 to 5: an undefined base predictor byte is refused by the writer and the decoder") {
+  for (int version : {3, 4, 5}) {
+    CAPTURE(version);
+    const QuantizedPyramid P = base_only(in_traversal_order(torus(2, 0.5, 10, 6), version));
+    std::vector<uint8_t> bytes;
+    std::string err;
+    StreamMetadata meta;
+    meta.format_version = version;
+    const uint8_t degree = coding::predictor_byte({4, coding::BasePredictor::kChosen, coding::BasePredictor::kDegree});
+    meta.base_predictor = 5;  // damping 5
+    CHECK_FALSE(write_nmsh(P, meta, &bytes, nullptr, &err));
+    CHECK(err.find("base predictor") != std::string::npos);
+    meta.base_predictor = degree;  // the order bit exists from version 5 on
+    CHECK(write_nmsh(P, meta, &bytes, nullptr, &err) == (version >= 5));
+    meta.base_predictor = coding::predictor_byte({4, coding::BasePredictor::kChosen});
+    REQUIRE(write_nmsh(P, meta, &bytes, nullptr, &err));
+    // The base chunk follows the header chunk; its byte 16 is Base_Predictor.
+    const size_t base = 5 + 9 + wire::load_u32(&bytes[6]);
+    REQUIRE(bytes[base] == wire::kBaseChunk);
+    const uint32_t len = wire::load_u32(&bytes[base + 1]);
+    std::vector<uint8_t> bad = {uint8_t(5), uint8_t(0x18), uint8_t(0x80), uint8_t(0x40 | 0x10)};
+    if (version < 5) bad.push_back(degree);
+    for (uint8_t value : bad) {
+      CAPTURE(int(value));
+      std::vector<uint8_t> b = bytes;
+      b[base + 5 + 16] = value;
+      const uint32_t crc = crc32(&b[base], 5 + len);
+      for (int i = 0; i < 4; ++i) b[base + 5 + len + i] = uint8_t(crc >> (8 * i));
+      Mesh out;
+      std::string detail;
+      CHECK(decode_nmsh(b.data(), b.size(), -1, &out, nullptr, &detail) == NmshError::MalformedField);
+      CHECK(detail.find("base predictor") != std::string::npos);
+    }
   }
 }

@@ -86,6 +86,17 @@ std::vector<GoldenSpec> golden_specs() {
       {"pinched-octahedra-vnm-2-v4",
        make(BaseShape::PinchedOctahedra, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 25, OddPredictor::Butterfly, 4),
        4, coding::predictor_byte({2, coding::BasePredictor::kBirthGate})},
+      // Version 5: base positions most parallelograms first, each predictor mode again (the
+      // pinched octahedra's second component starts at a vertex already coded).
+      {"torus-vnm-2-v5-chosen",
+       make(BaseShape::Torus, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 26, OddPredictor::Butterfly, 5), 5,
+       coding::predictor_byte({4, coding::BasePredictor::kChosen, coding::BasePredictor::kDegree})},
+      {"square-inm-3-v5-mean",
+       make(BaseShape::OpenSquare, 3, EvenUpdate::None, OddCoding::Flagged, true, 27, OddPredictor::Butterfly, 5), 5,
+       coding::predictor_byte({3, coding::BasePredictor::kMean, coding::BasePredictor::kDegree})},
+      {"pinched-octahedra-vnm-2-v5",
+       make(BaseShape::PinchedOctahedra, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 28, OddPredictor::Butterfly, 5),
+       5, coding::predictor_byte({2, coding::BasePredictor::kBirthGate, coding::BasePredictor::kDegree})},
   };
 }
 

@@ -4,7 +4,8 @@
 // butterfly levels, flagged and all-vector odd coding with vector coefficients, scalar
 // and vector even updates, several components (several traversal seeds), explicit apex
 // indices; in version 3 apexes found along the front and each base position predictor; in
-// version 4 the connectivity's boundary and fan contexts.
+// version 4 the connectivity's boundary and fan contexts; in version 5 each predictor mode
+// in the degree order.
 #include <doctest/doctest.h>
 
 #include <fstream>
@@ -81,7 +82,7 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
   std::vector<coding::VertexBirth> births;
   REQUIRE(coding::code_base_connectivity(c, models, uint32_t(info.levels[0].vertices), tris, &order, &births,
                                          info.version, info.levels[0].triangles));
-  if (info.version >= 3) REQUIRE(coding::parse_predictor_byte(b[base + 5 + 16], &facts.predictor));
+  if (info.version >= 3) REQUIRE(coding::parse_predictor_byte(b[base + 5 + 16], &facts.predictor, info.version));
   facts.front_walks = c.front_walks;
   facts.rim_bits = c.rim_bits;
   facts.fan_bits = c.fan_bits;
@@ -93,8 +94,8 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
 
 }  // namespace
 
-TEST_CASE("theVersion2To4GoldenFilesCoverEveryFeature") {
-  std::set<std::string> seen[5];  // per version
+TEST_CASE("theVersion2To5GoldenFilesCoverEveryFeature") {
+  std::set<std::string> seen[6];  // per version
   std::ifstream list(kGolden + "hashes.txt");
   REQUIRE(list.good());
   std::set<std::string> names;
@@ -127,6 +128,8 @@ TEST_CASE("theVersion2To4GoldenFilesCoverEveryFeature") {
     if (facts.apex[1] + facts.apex[2] > 0) s.insert("front-neighbour apex");
     if (facts.front_walks > 0) s.insert("apex along the front");
     if (info.version >= 3) s.insert("predictor mode " + std::to_string(facts.predictor.mode));
+    if (facts.predictor.order == coding::BasePredictor::kDegree)
+      s.insert("degree order, mode " + std::to_string(facts.predictor.mode));
     if (facts.rim_bits > 0) s.insert("boundary context");
     if (facts.fan_bits > 0) s.insert("fan context");
   }
@@ -148,5 +151,12 @@ TEST_CASE("theVersion2To4GoldenFilesCoverEveryFeature") {
                               "fan context"}) {
     CAPTURE(feature);
     CHECK(seen[4].count(feature) == 1);
+  }
+  for (int v : {3, 4})
+    for (int mode = 0; mode < 3; ++mode) CHECK(seen[v].count("degree order, mode " + std::to_string(mode)) == 0);
+  for (const char* feature : {"several components", "degree order, mode 0", "degree order, mode 1",
+                              "degree order, mode 2", "boundary context", "fan context"}) {
+    CAPTURE(feature);
+    CHECK(seen[5].count(feature) == 1);
   }
 }
