@@ -387,6 +387,31 @@ inline double residual_cost(const IVec3& g, const int64_t pred[3]) {
   return bits;
 }
 
+// Modes 1 and 2 over the parallelograms `cand` (8 x each, `sum` their sum): their mean, or
+// in mode 2 with two or more, the mean or one of them, coded in unary (choice 0 the
+// mean, i >= 1 parallelogram i; each bit "this one"; the encoder picks the cheapest).
+template <class C>
+void mean_or_chosen(C& c, ChunkModels& M, const std::vector<std::array<int64_t, 3>>& cand, const int64_t sum[3],
+                    uint8_t mode, const IVec3& g, int64_t pred[3]) {
+  const int n = int(cand.size());
+  for (int d = 0; d < 3; ++d) pred[d] = detail::floor_div(sum[d], 8 * int64_t(n));
+  if (mode != BasePredictor::kChosen || n < 2) return;
+  int choice = 0;
+  if constexpr (C::kEncoding) {
+    double best = residual_cost(g, pred);
+    for (int i = 0; i < n; ++i) {
+      int64_t q[3];
+      for (int d = 0; d < 3; ++d) q[d] = cand[i][d] >> 3;
+      const double cost = residual_cost(g, q);
+      if (cost < best) best = cost, choice = i + 1;
+    }
+  }
+  int i = 0;
+  while (i < n && !c.bit(M.base_choice[std::min(n, 4) - 2][std::min(i, 3)], choice == i)) ++i;
+  if (i > 0)
+    for (int d = 0; d < 3; ++d) pred[d] = cand[i - 1][d] >> 3;
+}
+
 // Version 5: positions in an order derived from the connectivity alone, so that a vertex
 // is coded when the most parallelograms predict it (as Draco's max-prediction-degree
 // traversal; the traversal's birth order gives most vertices one). count[v] = how many
@@ -472,29 +497,11 @@ bool code_base_positions_by_degree(C& c, ChunkModels& M, const std::vector<Tri>&
       for (int d = 0; d < 3; ++d) sum[d] += q[d];
       cand.push_back(q);
     }
-    const int n = int(cand.size());
     int64_t pred[3];
-    if (p.mode == BasePredictor::kBirthGate) {
+    if (p.mode == BasePredictor::kBirthGate)
       for (int d = 0; d < 3; ++d) pred[d] = cand[0][d] >> 3;
-    } else {
-      for (int d = 0; d < 3; ++d) pred[d] = detail::floor_div(sum[d], 8 * int64_t(n));
-      if (p.mode == BasePredictor::kChosen && n >= 2) {
-        int choice = 0;
-        if constexpr (C::kEncoding) {
-          double best = residual_cost(grid[v], pred);
-          for (int i = 0; i < n; ++i) {
-            int64_t q[3];
-            for (int d = 0; d < 3; ++d) q[d] = cand[i][d] >> 3;
-            const double cost = residual_cost(grid[v], q);
-            if (cost < best) best = cost, choice = i + 1;
-          }
-        }
-        int i = 0;
-        while (i < n && !c.bit(M.base_choice[std::min(n, 4) - 2][std::min(i, 3)], choice == i)) ++i;
-        if (i > 0)
-          for (int d = 0; d < 3; ++d) pred[d] = cand[i - 1][d] >> 3;
-      }
-    }
+    else
+      mean_or_chosen(c, M, cand, sum, p.mode, grid[v], pred);
     if (!code(v, 3, pred)) return false;  // class by count measured no better
     ++n_coded;
   }
@@ -537,25 +544,7 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
         for (int d = 0; d < 3; ++d) sum[d] += q[d];
         cand.push_back(q);
       });
-      const int n = int(cand.size());
-      for (int d = 0; d < 3; ++d) pred[d] = detail::floor_div(sum[d], 8 * int64_t(n));
-      if (p.mode == BasePredictor::kChosen && n >= 2) {
-        // Choice 0 is the mean, i >= 1 parallelogram i: unary, each bit "this one".
-        int choice = 0;
-        if constexpr (C::kEncoding) {
-          double best = residual_cost(grid[v], pred);
-          for (int i = 0; i < n; ++i) {
-            int64_t q[3];
-            for (int d = 0; d < 3; ++d) q[d] = cand[i][d] >> 3;
-            const double cost = residual_cost(grid[v], q);
-            if (cost < best) best = cost, choice = i + 1;
-          }
-        }
-        int i = 0;
-        while (i < n && !c.bit(M.base_choice[std::min(n, 4) - 2][std::min(i, 3)], choice == i)) ++i;
-        if (i > 0)
-          for (int d = 0; d < 3; ++d) pred[d] = cand[i - 1][d] >> 3;
-      }
+      mean_or_chosen(c, M, cand, sum, p.mode, grid[v], pred);
     } else {
       const Tri& t = tris[seed_of[v] / 3];
       for (int d = 0; d < 3; ++d) {
