@@ -335,3 +335,34 @@ TEST_CASE("versions 3 to 5: an undefined base predictor byte is refused by the w
     }
   }
 }
+
+// Two vertices of valence 20,000 (a bipyramid over a 20,000-gon): every vertex of the
+// ring has a twin apex at a pole, so the degree order raises the poles' counts from
+// thousands of triangles. Round trip in both orders and every mode (the per-vertex work
+// is over a vertex's own corners, so this decodes in linear time; a scan of the poles'
+// fans per ring vertex would take minutes).
+TEST_CASE("version 5: a bipyramid of valence 20,000 round-trips in both position orders") {
+  const uint32_t n = 20000;
+  Mesh m;
+  for (uint32_t i = 0; i < n; ++i) {
+    const double a = 2 * 3.14159265358979 * i / n;
+    m.positions.push_back({std::cos(a), std::sin(a), 0.01 * std::sin(7 * a)});
+  }
+  m.positions.push_back({0, 0, 1});
+  m.positions.push_back({0, 0, -1});
+  for (uint32_t i = 0; i < n; ++i) {
+    m.triangles.push_back({i, (i + 1) % n, n});
+    m.triangles.push_back({(i + 1) % n, i, n + 1});
+  }
+  const QuantizedPyramid P = base_only(in_traversal_order(m, 5), 1 << 16);
+  for (uint8_t order = 0; order <= 1; ++order)
+    for (uint8_t mode = 0; mode <= coding::BasePredictor::kChosen; ++mode) {
+      CAPTURE(int(order));
+      CAPTURE(int(mode));
+      const Coded c = code(P, 5, coding::predictor_byte({4, mode, order}));
+      QuantizedPyramid D;
+      REQUIRE(decode_nmsh_pyramid(c.bytes.data(), c.bytes.size(), &D) == NmshError::None);
+      CHECK(D.base.triangles == P.base.triangles);
+      CHECK(D.base.grid == P.base.grid);
+    }
+}
