@@ -57,6 +57,8 @@ void usage() {
       "                      (default 1.5; 0 = the paper's rule only)\n"
       "  --vnm-levels N      vnm: variational on the finest N levels, interpolating below\n"
       "                      (default 1; 0 = every level, as in the paper)\n"
+      "  --feature-angle A   creases: input edges with a dihedral angle above A degrees stay on\n"
+      "                      base edges and every level keeps them sharp (default 60; 0 = off)\n"
       "  --base-size N       target base-mesh vertices (default 0 = automatic)\n"
       "  --predictor P       odd offsets from: auto (butterfly or midpoint per level,\n"
       "                      whichever is cheaper), butterfly, midpoint (default auto)\n"

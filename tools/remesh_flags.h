@@ -10,7 +10,8 @@
 namespace nmsh::cli {
 
 // True if `a` is one of --method, --levels, --aperture, --foot-reach, --vnm-levels,
-// --base-size (its value read with `value()`); fails with a one-line message on a bad value.
+// --base-size, --feature-angle (its value read with `value()`); fails with a one-line message
+// on a bad value.
 template <class Value>
 bool remesh_flag(const std::string& a, Value&& value, RemeshOptions* r, int* vnm_levels, PrepareOptions* p) {
   if (a == "--method") {
@@ -24,6 +25,10 @@ bool remesh_flag(const std::string& a, Value&& value, RemeshOptions* r, int* vnm
     r->foot_reach = number(a, value());
   } else if (a == "--vnm-levels") {
     *vnm_levels = int_option(a, value(), 0, 10);
+  } else if (a == "--feature-angle") {
+    // One knob for both stages: the parameterization keeps such edges on base edges, the
+    // remesher keeps the odd vertices along them on the crease.
+    r->crease_angle_deg = p->param.feature_angle_deg = number(a, value(), 0, 180);
   } else if (a == "--base-size") {
     p->param.target_base_vertices = int_option(a, value(), 0, 1 << 30);  // 0: automatic
   } else {

@@ -2,16 +2,42 @@
 
 #include <atomic>
 #include <cmath>
+#include <numbers>
+
+#include "codec/mesh/topology.h"
+#include "codec/param/base_charts.h"
 
 namespace nmsh {
 
 namespace {
 double dist2d(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+// A point of R this close (in barycentrics) to an input edge lies on it.
+constexpr double kOnCreaseBary = 1e-9;
 }  // namespace
+
+std::vector<uint8_t> crease_half_edges(const Mesh& m, double angle_deg) {
+  std::vector<uint8_t> out(3 * m.triangles.size(), 0);
+  if (angle_deg <= 0) return out;
+  const double cos_max = std::cos(angle_deg * std::numbers::pi / 180);
+  auto normal = [&](uint32_t t) {
+    const Tri& f = m.triangles[t];
+    return cross(m.positions[f[1]] - m.positions[f[0]], m.positions[f[2]] - m.positions[f[0]]);
+  };
+  EdgeTable table;
+  build_edge_table(m, table);
+  for (size_t e = 0; e < table.num_edges(); ++e) {
+    if (table.faces_of(e) != 2) continue;
+    const uint32_t h0 = table.half_edges[table.edge_begin[e]], h1 = table.half_edges[table.edge_begin[e] + 1];
+    const Vec3 n0 = normal(h0 / 3), n1 = normal(h1 / 3);
+    const double len = norm(n0) * norm(n1);
+    if (len > 0 && dot(n0, n1) < cos_max * len) out[h0] = out[h1] = 1;
+  }
+  return out;
+}
 
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
                   const std::vector<ParamPoint>& U, const OddPrediction& pred, double aperture, double foot_reach,
-                  int threads, PierceResult* out) {
+                  int threads, PierceResult* out, const std::vector<uint8_t>* creases) {
   const uint32_t E = topo.edge_count();
   out->normal.assign(E, 0);
   out->param.assign(E, ParamPoint{});
@@ -51,6 +77,16 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
         return false;
       return dist2d(qf, qh) <= radius;
     };
+    // An edge along a crease that a base edge follows: its parametric midpoint lies on the
+    // base edge and maps onto a sharp input edge.
+    auto on_crease = [&](const ParamPoint& m) {
+      if (face_place(m).zeros < 1) return false;
+      SurfacePoint s;
+      if (!param.evaluate(m, &s, nullptr)) return false;
+      for (int k = 0; k < 3; ++k)  // on the input edge opposite corner k: half-edge 3f + k + 1
+        if (std::abs(s.b[k]) <= kOnCreaseBary && (*creases)[3 * size_t(s.face) + (k + 1) % 3]) return true;
+      return false;
+    };
     for (size_t e = begin; e < end; ++e) {
       const ParamPoint ends[2] = {U[topo.edge_vertices[e][0]], U[topo.edge_vertices[e][1]]};
       const ParamPoint rev[2] = {ends[1], ends[0]};
@@ -82,7 +118,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       // Boundary edges: the new vertex stays on the input's boundary (a normal line
       // through a boundary edge would leave it).
       const bool boundary = topo.edge_faces[e][1] == kNoFace;
-      if (boundary) hits.clear();
+      if (boundary || (creases && on_crease(m))) hits.clear();
       else bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
       bool accepted = false;
       foot_state = 0;

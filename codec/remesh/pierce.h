@@ -42,10 +42,16 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
                       const std::vector<double>& nominal, double min_area_fraction, int threads,
                       std::vector<ParamPoint>* FU, PierceResult* pr, std::vector<uint8_t>* stuck = nullptr);
 
+// Half-edges 3 t + i (triangles[t][i] -> triangles[t][(i + 1) % 3]) of interior edges whose
+// dihedral angle exceeds angle_deg (<= 0: none).
+std::vector<uint8_t> crease_half_edges(const Mesh& m, double angle_deg);
+
+// `creases` (crease_half_edges of the input, optional): an edge whose parametric midpoint
+// lies on a base edge and on a crease of the input is placed there, like a boundary edge.
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
                   const std::vector<ParamPoint>& vertex_params, const OddPrediction& pred, double aperture,
-                  double foot_reach,
-                  int threads, PierceResult* out);
+                  double foot_reach, int threads, PierceResult* out,
+                  const std::vector<uint8_t>* creases = nullptr);
 
 }  // namespace nmsh
 

@@ -140,6 +140,8 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     }
   }
 
+  const std::vector<uint8_t> creases =
+      opt.crease_angle_deg > 0 && L > 0 ? crease_half_edges(param.input(), opt.crease_angle_deg) : std::vector<uint8_t>{};
   out->levels.assign(1, Mesh{geom.positions, topo.triangles});
   out->vertex_kind.assign(1, std::vector<uint8_t>(geom.positions.size(), 0));
   out->stats.clear();
@@ -152,7 +154,8 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     OddPrediction pred;
     predict_odd(topo, geom.positions, opt.predictor, &pred);
     PierceResult pr;
-    pierce_level(param, bvh, topo, U, pred, opt.aperture, opt.foot_reach, opt.threads, &pr);
+    pierce_level(param, bvh, topo, U, pred, opt.aperture, opt.foot_reach, opt.threads, &pr,
+                 creases.empty() ? nullptr : &creases);
     st.no_chart = pr.no_chart;
 
     LevelTopology fine;

@@ -39,6 +39,13 @@ struct RemeshOptions {
   // off R (cow -q 95, 5 levels: 73.5 -> 78.2 dB; elephant-with-holes 64.7 -> 70.9 dB;
   // fandisk -q 60: 0.6 dB worse at equal bytes). false: the paper's energy.
   bool closest_point_fit = true;
+  // Creases: input edges with a dihedral angle above this (the parameterization's
+  // ParamOptions::feature_angle_deg, which keeps them on base edges). An odd vertex of an
+  // edge that runs along such a base edge is placed on the crease, R(parametric midpoint),
+  // as a boundary edge's is, so every level keeps the crease sharp instead of letting a
+  // pierce point round it (fandisk, 5 levels at one step: 74.8 -> 84.5 dB, Hausdorff
+  // 0.42 -> 0.17 % of the diagonal, fewer bytes). <= 0: off.
+  double crease_angle_deg = 60;
   // Quantization steps in model units. step <= 0: 1e-7 of the bounding-box diagonal
   // (near lossless: for remeshing studies). level_steps overrides per level.
   double step = 0;

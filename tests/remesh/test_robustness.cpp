@@ -190,7 +190,11 @@ std::vector<double> check_shape(const Case& c, int max_levels, int min_levels = 
     if (closed) CHECK(boundary_edges(fine) == 0);
     const double psnr = ref.measure(fine).psnr;
     MESSAGE(name << ": " << levels << " levels, base " << param->base().positions.size() << ", PSNR " << psnr);
-    CHECK(psnr >= previous - tolerance);  // non-decreasing, up to sampling noise
+    // Non-decreasing, up to sampling noise; above kExactPsnr the remesh is the input up to
+    // the 1e-6 quantization step (a piecewise-planar shape with its creases kept), and the
+    // value only wiggles with the quantization.
+    constexpr double kExactPsnr = 120;
+    CHECK((psnr >= previous - tolerance || std::min(psnr, previous) > kExactPsnr));
     previous = psnr;
     out.push_back(psnr);
   }
@@ -232,4 +236,36 @@ TEST_CASE("robustness files: cow, bones, rotor_small, sphereWithHole, elephant-w
     REQUIRE(psnr.size() == 3);
     CHECK(psnr.back() >= 70);
   }
+}
+
+// Creases (RemeshOptions::crease_angle_deg): the parameterization keeps fandisk's sharp
+// edges on base edges; the remesher keeps the odd vertices along them on the crease at
+// every level, instead of letting pierce points round it. Measured at 4 levels, step 1e-5
+// of the diagonal, without -> with: 66.8 -> 80.0 dB, Hausdorff 0.77 -> 0.35 % of the diagonal.
+TEST_CASE("creases: fandisk keeps its sharp edges at every level") {
+  const Mesh mesh = read_corpus("fandisk.obj");
+  std::string err;
+  auto param = build_maps_parameterization(mesh, ParamOptions{}, err);
+  REQUIRE_MESSAGE(param, err);
+  const TriangleBVH bvh(param->input());
+  DistanceOptions dopt;
+  dopt.samples = 100000;
+  const DistanceReference ref(param->input(), dopt);
+  double psnr[2], hausdorff[2];
+  for (int on = 0; on < 2; ++on) {
+    RemeshOptions opt;
+    opt.vnm_levels = 1;
+    opt.levels = 4;
+    opt.step = 1e-5 * ref.diagonal();
+    opt.crease_angle_deg = on ? 60 : 0;
+    RemeshResult res;
+    REQUIRE_MESSAGE(remesh(*param, bvh, opt, &res, &err), err);
+    const DistanceReport d = ref.measure(res.levels.back());
+    psnr[on] = d.psnr;
+    hausdorff[on] = d.hausdorff;
+  }
+  MESSAGE("fandisk 4 levels: PSNR " << psnr[0] << " -> " << psnr[1] << " dB, Hausdorff " << hausdorff[0] << " -> "
+                                    << hausdorff[1]);
+  CHECK(psnr[1] > psnr[0] + 5);
+  CHECK(hausdorff[1] < 0.6 * hausdorff[0]);
 }
