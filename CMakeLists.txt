@@ -53,6 +53,8 @@ nmsh_module(nmsh_common common)
 # format/: the .nmsh bitstream, entropy decoding, normative reconstruction, streaming
 # decoder. Depends on nmsh_common only: no OpenMesh, Eigen or Draco.
 nmsh_module(nmsh_decoder format nmsh_common)
+find_package(Threads REQUIRED)  # format/decode_helper.cpp: NmshStreamDecoder::set_threads(2)
+target_link_libraries(nmsh_decoder PUBLIC Threads::Threads)
 # Usage requirements of the normative arithmetic (its sources also pin it themselves,
 # common/strict_fp.h): whoever builds against the decoder gets no contraction and, on
 # 32-bit x86, SSE2 doubles instead of x87 excess precision.

@@ -153,6 +153,17 @@ class NmshStreamDecoder {
   // Error (Truncated, or the error already seen).
   NmshResult finish();
 
+  // Decoding threads, 1 (default) or 2: with 2, levels with at least 4 x `grain` coarse
+  // edges are reconstructed on this thread and a helper (started at the first such
+  // level) in chunks of `grain` elements, the next level's topology made while the
+  // coefficients are decoded. The output is the same bit for bit. Set before the first
+  // append. In WASM the helper is the module's Worker (web/nmsh.js, threaded build);
+  // without one the decoder works alone. (A small grain is for tests.)
+  void set_threads(int threads, uint32_t grain = 4096) {
+    threads_ = threads < 2 ? 1 : 2;
+    grain_ = grain ? grain : 1;
+  }
+
   // Stop after this level (Finished once it is ready); -1 (default) reads everything.
   void set_stop_after_level(int level) { stop_after_level_ = level; }
 
@@ -201,6 +212,8 @@ class NmshStreamDecoder {
   bool float_positions_ = false;
   int level_ = -1;
   int stop_after_level_ = -1;
+  int threads_ = 1;
+  uint32_t grain_ = 4096;
   bool finished_ = false;
   NmshError error_ = NmshError::None;
   std::string detail_;

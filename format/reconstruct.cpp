@@ -101,13 +101,6 @@ NMSH_HOT_INLINE double butterfly_offset(const uint32_t* T, const uint32_t* acros
   return dot(v, n);
 }
 
-// Unit normal of every triangle (its own pass: a profile shows it apart from the edges').
-NMSH_OUT_OF_LINE void face_normals(const TopologyView& topo, const Vec3* P, Vec3* FN) {
-  const size_t F = topo.triangle_count;
-  const Tri* T = topo.triangles;
-  const Vec3 zero{0, 0, 0};
-  for (size_t t = 0; t < F; ++t) FN[t] = unit_or(cross(P[T[t][1]] - P[T[t][0]], P[T[t][2]] - P[T[t][0]]), zero);
-}
 
 // Unit tangent of the edge frame: normalized_or(d - n (d.n), even_tangent(n)) for the
 // edge direction d, with the fallback evaluated only when taken (a unit vector is never
@@ -144,32 +137,27 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
   }
 }
 
-void predict_odd(const TopologyView& topo, const Vec3* P, OddPredictor predictor, Vec3* normal, double* offset,
-                 uint32_t* hint, double step, OddPrediction* scratch, const uint32_t* across,
-                 const uint8_t* edge_local) {
-  const uint32_t E = topo.edge_count;
-  const size_t F = topo.triangle_count;
+void face_normals(const TopologyView& topo, const Vec3* P, Vec3* FN, size_t begin, size_t end) {
+  const Tri* T = topo.triangles;
   const Vec3 zero{0, 0, 0};
-  // Each triangle's unit normal once (every edge uses the normals of its two triangles).
-  Vec3* FN = scratch->face_normal.get(F);
-  face_normals(topo, P, FN);
-  const bool butterfly = predictor == OddPredictor::Butterfly;
-  if (butterfly && !(across && edge_local)) {
-    corner_tables(topo, scratch);
-    across = scratch->across.data();
-    edge_local = scratch->edge_local.data();
-  }
+  for (size_t t = begin; t < end; ++t) FN[t] = unit_or(cross(P[T[t][1]] - P[T[t][0]], P[T[t][2]] - P[T[t][0]]), zero);
+}
+
+void predict_edges(const TopologyView& topo, const Vec3* P, OddPredictor predictor, const Vec3* FN,
+                   const uint32_t* across, const uint8_t* edge_local, Vec3* normal, double* offset, uint32_t* hint,
+                   double step, uint32_t begin, uint32_t end) {
+  const Vec3 zero{0, 0, 0};
   const auto* EF = topo.edge_faces;
   // The context hints ride along the loop that makes the offsets (the same arithmetic
   // as coding::offset_hints).
   if (hint && !(step > 0)) {
-    std::fill(hint, hint + E, 0u);
+    std::fill(hint + begin, hint + end, 0u);
     hint = nullptr;
   }
-  if (butterfly) {
-    const uint32_t* T = F ? topo.triangles[0].data() : nullptr;
+  if (predictor == OddPredictor::Butterfly) {
+    const uint32_t* T = topo.triangle_count ? topo.triangles[0].data() : nullptr;
     const uint8_t* local = edge_local;
-    for (uint32_t e = 0; e < E; ++e) {
+    for (uint32_t e = begin; e < end; ++e) {
       const uint32_t f0 = EF[e][0], f1 = EF[e][1];
       if (f1 == kNoFace) {  // boundary: the one triangle's normal (n0 + 0), no correction
         normal[e] = unit_or(FN[f0] + zero, kZAxis);
@@ -184,15 +172,34 @@ void predict_odd(const TopologyView& topo, const Vec3* P, OddPredictor predictor
       if (hint) hint[e] = coding::offset_hint(o, step);
     }
   } else {
-    for (uint32_t e = 0; e < E; ++e) {
+    for (uint32_t e = begin; e < end; ++e) {
       const uint32_t f0 = EF[e][0], f1 = EF[e][1];
       const Vec3 n0 = f0 == kNoFace ? zero : FN[f0];
       const Vec3 n1 = f1 == kNoFace ? zero : FN[f1];
       normal[e] = unit_or(n0 + n1, kZAxis);
       offset[e] = 0.0;
     }
-    if (hint) std::fill(hint, hint + E, coding::offset_hint(0.0, step));
+    if (hint) std::fill(hint + begin, hint + end, coding::offset_hint(0.0, step));
   }
+}
+
+void prediction_corner_tables(const TopologyView& topo, OddPrediction* scratch, const uint32_t** across,
+                              const uint8_t** edge_local) {
+  if (*across && *edge_local) return;
+  corner_tables(topo, scratch);
+  *across = scratch->across.data();
+  *edge_local = scratch->edge_local.data();
+}
+
+void predict_odd(const TopologyView& topo, const Vec3* P, OddPredictor predictor, Vec3* normal, double* offset,
+                 uint32_t* hint, double step, OddPrediction* scratch, const uint32_t* across,
+                 const uint8_t* edge_local) {
+  const size_t F = topo.triangle_count;
+  // Each triangle's unit normal once (every edge uses the normals of its two triangles).
+  Vec3* FN = scratch->face_normal.get(F);
+  face_normals(topo, P, FN, 0, F);
+  if (predictor == OddPredictor::Butterfly) prediction_corner_tables(topo, scratch, &across, &edge_local);
+  predict_edges(topo, P, predictor, FN, across, edge_local, normal, offset, hint, step, 0, topo.edge_count);
 }
 
 Vec3 even_tangent(const Vec3& n) {
@@ -240,24 +247,30 @@ bool apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const Odd
 
 bool apply_level(const TopologyView& coarse, const Vec3* P, const Vec3* N, const Vec3* normal, const double* offset,
                  const Vec3* point, const Vec3* tangent, const CoefficientView& q, Vec3* out, float* out32) {
-  const uint32_t V = coarse.vertex_count, E = coarse.edge_count;
+  return apply_level_range(coarse, P, N, normal, offset, point, tangent, q, out, out32, 0,
+                           size_t(coarse.vertex_count) + coarse.edge_count);
+}
+
+bool apply_level_range(const TopologyView& coarse, const Vec3* P, const Vec3* N, const Vec3* normal,
+                       const double* offset, const Vec3* point, const Vec3* tangent, const CoefficientView& q,
+                       Vec3* out, float* out32, size_t begin, size_t end) {
+  const uint32_t V = coarse.vertex_count;
   const double s = q.params.step, ts = q.params.tangent_step;
   bool finite = true;
+  const uint32_t vb = uint32_t(std::min<size_t>(begin, V)), ve = uint32_t(std::min<size_t>(end, V));
   if (q.params.even == EvenUpdate::None) {
-    for (uint32_t i = 0; i < V; ++i) {
+    for (uint32_t i = vb; i < ve; ++i) {
       out[i] = P[i];
       finite &= finite3(P[i]);
     }
-    if (out32) to_float(out, V, out32);  // a copy: the coarse level's floats would do too
   } else if (q.params.even == EvenUpdate::Scalar) {
-    for (uint32_t i = 0; i < V; ++i) {
+    for (uint32_t i = vb; i < ve; ++i) {
       const double d = static_cast<double>(q.even_scalar[i]) * s;
       out[i] = P[i] + N[i] * d;
       finite &= finite3(out[i]);
     }
-    if (out32) to_float(out, V, out32);
   } else {
-    for (uint32_t i = 0; i < V; ++i) {
+    for (uint32_t i = vb; i < ve; ++i) {
       const Vec3& n = N[i];
       const IVec3& c = q.even_vector[i];
       const Vec3 t = even_tangent(n);
@@ -268,11 +281,12 @@ bool apply_level(const TopologyView& coarse, const Vec3* P, const Vec3* N, const
       out[i] = P[i] + n * dn + t * dt + u * du;
       finite &= finite3(out[i]);
     }
-    if (out32) to_float(out, V, out32);
   }
+  if (out32) to_float(out + vb, ve - vb, out32 + 3 * size_t(vb));  // for None a copy: the coarse floats would do too
   const auto* EV = coarse.edge_vertices;
   const uint8_t* non_normal = q.non_normal;
-  for (uint32_t e = 0; e < E; ++e) {
+  const uint32_t eb = uint32_t(std::max<size_t>(begin, V) - V), ee = uint32_t(std::max<size_t>(end, V) - V);
+  for (uint32_t e = eb; e < ee; ++e) {
     const Vec3& n = normal[e];
     Vec3 p;
     if (point) {

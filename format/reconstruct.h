@@ -116,6 +116,24 @@ bool apply_level(const TopologyView& coarse, const Vec3* positions, const Vec3* 
                  const double* odd_offset, const Vec3* point, const Vec3* tangent, const CoefficientView& q,
                  Vec3* fine_positions, float* fine_positions32 = nullptr);
 
+// The same over the fine vertices [begin, end) only (even vertices first, then the odd
+// vertex V + e of each edge e): the stream decoder's threads each take a range.
+bool apply_level_range(const TopologyView& coarse, const Vec3* positions, const Vec3* normals,
+                       const Vec3* odd_normal, const double* odd_offset, const Vec3* point, const Vec3* tangent,
+                       const CoefficientView& q, Vec3* fine_positions, float* fine_positions32, size_t begin,
+                       size_t end);
+
+// predict_odd's passes, for a decoder that runs each over ranges on two threads:
+// the unit normal of triangles [begin, end) into FN; the butterfly's corner tables where
+// *across / *edge_local are null (from `scratch`; one pass over all edges, allocates);
+// and the normals, offsets and hints (hint may be null) of edges [begin, end) from FN.
+void face_normals(const TopologyView& topo, const Vec3* positions, Vec3* FN, size_t begin, size_t end);
+void prediction_corner_tables(const TopologyView& topo, OddPrediction* scratch, const uint32_t** across,
+                              const uint8_t** edge_local);
+void predict_edges(const TopologyView& topo, const Vec3* positions, OddPredictor predictor, const Vec3* FN,
+                   const uint32_t* across, const uint8_t* edge_local, Vec3* normal, double* offset, uint32_t* hint,
+                   double step, uint32_t begin, uint32_t end);
+
 // x, y, z of n positions rounded to float.
 void to_float(const Vec3* positions, size_t n, float* out);
 

@@ -4,12 +4,14 @@
 NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 
 #include <algorithm>
+#include <atomic>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <new>
 
 #include "format/checksum.h"
+#include "format/decode_helper.h"
 #include "format/flat_array.h"
 #include "format/coefficient_coding.h"
 #include "format/header.h"
@@ -121,6 +123,47 @@ struct DecoderLevel {
   }
 };
 
+// Per-element loops are split between the threads in chunks of `grain` elements
+// (set_threads), and a level is decoded on two threads only from 4 grains of coarse edges.
+template <class Body, class Before = void (*)()>
+void split(DecodeHelper* helper, size_t grain, size_t n, Body& body, const Before& before = [] {}) {
+  if (helper) {
+    helper->split(n, grain, body, before);
+  } else {
+    before();
+    if (n) body(size_t(0), n);
+  }
+}
+
+// The refinement of one level's topology into arrays sized beforehand: the next level's
+// topology and corner tables, or only its triangles (face_edges null: the last level).
+struct RefineJob {
+  TopologyView coarse;
+  Tri* triangles;
+  std::array<uint32_t, 3>* face_edges = nullptr;
+  std::array<uint32_t, 2>* edge_vertices = nullptr;
+  std::array<uint32_t, 2>* edge_faces = nullptr;
+  const uint8_t* coarse_local = nullptr;
+  uint32_t* fine_across = nullptr;
+  uint8_t* fine_local = nullptr;
+
+  void run() const {
+    if (!face_edges) refine_triangles(coarse, triangles);
+    else refine_topology(coarse, triangles, face_edges, edge_vertices, edge_faces, coarse_local, fine_across, fine_local);
+  }
+  static void run_job(void* job) { static_cast<const RefineJob*>(job)->run(); }
+};
+
+// Joins the helper's job when the level's code leaves, on every return path (a job must
+// not outlive the arrays it writes).
+struct JoinOnExit {
+  DecodeHelper* helper;
+  ~JoinOnExit() { now(); }
+  void now() {
+    if (helper) helper->join();
+  }
+};
+
 }  // namespace
 
 const char* nmsh_error_message(NmshError e) {
@@ -166,6 +209,7 @@ struct NmshStreamDecoder::State {
   ScratchArray<uint8_t> flag[2];
   int parent_buffer = 0;  // which of the two the ParentView reads
   coding::ParentView parent;
+  std::unique_ptr<DecodeHelper> helper;  // with set_threads(2), made for the first big level
 };
 
 NmshStreamDecoder::NmshStreamDecoder(const NmshLimits& limits) : limits_(limits), s_(new (std::nothrow) State) {}
@@ -428,42 +472,85 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         const TopologyView coarse = S.topo.view();
         const bool butterfly = q.params.predictor == OddPredictor::Butterfly;
         const int cb = S.corner_buffer;
-        predict_odd(coarse, S.positions.data(), q.params.predictor, N + V, offset, hint, q.params.step, &S.pred,
-                    S.corners_ready ? S.across[cb].data() : nullptr, S.corners_ready ? S.edge_local[cb].data() : nullptr);
+        const bool last = k == info_.level_count || k == stop_after_level_;
+        // Everything this level writes is sized here, before any job runs on the helper
+        // (jobs never allocate: format/decode_helper.h).
+        const size_t F = S.topo.triangles.size();
+        Vec3* FN = S.pred.face_normal.get(F);
+        const uint32_t* across = S.corners_ready ? S.across[cb].data() : nullptr;
+        const uint8_t* local = S.corners_ready ? S.edge_local[cb].data() : nullptr;
+        if (butterfly) prediction_corner_tables(coarse, &S.pred, &across, &local);
         // The coarse edge_local table, from which the refinement makes the next level's.
-        const uint8_t* coarse_local =
-            S.corners_ready ? S.edge_local[cb].data() : butterfly ? S.pred.edge_local.data() : nullptr;
+        const uint8_t* coarse_local = butterfly || S.corners_ready ? local : nullptr;
         const int out = S.parent_buffer ^ 1;
         const coding::ParentOut next{S.coef[out].get(size_t(V) + E), S.flag[out].get(size_t(V) + E)};
-        if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint, next))
-          return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
-        if (!rc.finished_exactly())
-          return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
-        const bool last = k == info_.level_count || k == stop_after_level_;
-        resize_for_overwrite(S.fine_positions, size_t(V) + E);
         float* positions32 = float_positions_ ? S.fine_positions32.resize_for_overwrite(3 * (size_t(V) + E)) : nullptr;
-        if (!apply_level(coarse, S.positions.data(), N, N + V, offset, nullptr, nullptr, q.view(),
-                         S.fine_positions.data(), positions32))
-          return done(fail(NmshError::NonFinite, non_finite_detail(name, first_non_finite(S.fine_positions))));
         DecoderTopology& fine = S.fine_topo;
-        const size_t F = S.topo.triangles.size();
-        resize_for_overwrite(fine.triangles, 4 * F);
         fine.vertex_count = V + E;
+        RefineJob refine{coarse, nullptr};
         if (last) {
-          // No level follows: only the triangles of the fine level are needed.
-          refine_triangles(coarse, fine.triangles.data());
           fine.edge_vertices.clear();
           fine.edge_faces.clear();
           fine.face_edges.clear();
         } else {
           const size_t fine_edges = 2 * size_t(E) + 3 * F;
+          refine.face_edges = fine.face_edges.resize_for_overwrite(4 * F);
+          refine.edge_vertices = fine.edge_vertices.resize_for_overwrite(fine_edges);
+          refine.edge_faces = fine.edge_faces.resize_for_overwrite(fine_edges);
           // The next level's corner tables too, where this level had them (a butterfly
           // level; the next one is likely to be one as well).
-          uint32_t* fine_across = coarse_local ? S.across[cb ^ 1].resize_for_overwrite(12 * F) : nullptr;
-          uint8_t* fine_local = coarse_local ? S.edge_local[cb ^ 1].resize_for_overwrite(fine_edges) : nullptr;
-          refine_topology(coarse, fine.triangles.data(), fine.face_edges.resize_for_overwrite(4 * F),
-                          fine.edge_vertices.resize_for_overwrite(fine_edges),
-                          fine.edge_faces.resize_for_overwrite(fine_edges), coarse_local, fine_across, fine_local);
+          refine.coarse_local = coarse_local;
+          refine.fine_across = coarse_local ? S.across[cb ^ 1].resize_for_overwrite(12 * F) : nullptr;
+          refine.fine_local = coarse_local ? S.edge_local[cb ^ 1].resize_for_overwrite(fine_edges) : nullptr;
+        }
+        // A helper thread only for levels big enough to repay the hand-offs.
+        DecodeHelper* helper = nullptr;
+        if (threads_ > 1 && E >= 4 * uint64_t(grain_)) {
+          if (!S.helper) S.helper = std::make_unique<DecodeHelper>();
+          if (S.helper->available()) helper = S.helper.get();
+        }
+        // The prediction: the odd vertices' normals straight into the next level's
+        // normals (after the V the even vertices keep), the offsets, and with version 2
+        // and later the offsets' context hints from the same loop.
+        {
+          const Vec3* P = S.positions.data();
+          auto faces = [&](size_t b, size_t e) { face_normals(coarse, P, FN, b, e); };
+          split(helper, grain_, F, faces);
+          auto edges = [&](size_t b, size_t e) {
+            predict_edges(coarse, P, q.params.predictor, FN, across, local, N + V, offset, hint, q.params.step,
+                          uint32_t(b), uint32_t(e));
+          };
+          // The public std::vectors zero what they add (about a tenth of the work): this
+          // thread does that while the helper starts on the edges.
+          split(helper, grain_, E, edges, [&] {
+            resize_for_overwrite(S.fine_positions, size_t(V) + E);
+            resize_for_overwrite(fine.triangles, 4 * F);
+          });
+          refine.triangles = fine.triangles.data();
+        }
+        // The next level's topology (or the last level's triangles) depends on the coarse
+        // topology only: the helper makes it while this thread decodes the coefficients.
+        if (helper) helper->post(&RefineJob::run_job, &refine);
+        else refine.run();
+        JoinOnExit joined{helper};
+        if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint, next))
+          return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
+        if (!rc.finished_exactly())
+          return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
+        joined.now();
+        {
+          const CoefficientView cv = q.view();
+          std::atomic<bool> finite{true};
+          auto apply = [&](size_t b, size_t e) {
+            if (!apply_level_range(coarse, S.positions.data(), N, N + V, offset, nullptr, nullptr, cv,
+                                   S.fine_positions.data(), positions32, b, e))
+              finite.store(false, std::memory_order_relaxed);
+          };
+          split(helper, grain_, size_t(V) + E, apply);
+          if (!finite.load())
+            return done(fail(NmshError::NonFinite, non_finite_detail(name, first_non_finite(S.fine_positions))));
+        }
+        if (!last) {
           S.corners_ready = coarse_local != nullptr;
           S.corner_buffer = cb ^ 1;
         }

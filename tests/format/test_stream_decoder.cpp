@@ -350,3 +350,94 @@ TEST_CASE("refineTrianglesEqualsRefineTopologysTriangles") {
     }
   }
 }
+
+// set_threads(2) (format/decode_helper.h): the helper's share of a level must not change a
+// bit. A grain of 4 elements puts every level of the golden streams on both threads, in
+// many chunks (the default grain needs levels of 16,384 edges, which no golden file has).
+namespace {
+// The levels a decoder hands out for these bytes (hashes), and its last status.
+std::vector<std::string> decoded_levels(NmshStreamDecoder& dec, const uint8_t* data, size_t n, NmshResult* last) {
+  std::vector<std::string> hashes;
+  NmshResult r = dec.append(data, n);
+  for (; r.status == NmshStatus::HeaderReady || r.status == NmshStatus::LevelReady; r = dec.append(nullptr, 0))
+    if (r.status == NmshStatus::LevelReady) hashes.push_back(hex64(golden_hash(Mesh{dec.positions(), dec.triangles()})));
+  *last = r;
+  return hashes;
+}
+}  // namespace
+
+TEST_CASE("twoThreadsDecodeEveryPrefixOfEveryGoldenStreamToTheRecordedLevels") {
+  for (auto& [name, levels] : golden_hashes()) {
+    const std::string file = name;  // a copy: clang 14 cannot capture a structured binding
+    CAPTURE(file);
+    const std::vector<uint8_t> b = read_file(kGolden + "/" + name);
+    for (size_t n = 0; n <= b.size(); ++n) {
+      CAPTURE(n);
+      std::unique_ptr<uint8_t[]> copy(new uint8_t[n ? n : 1]);
+      std::copy(b.begin(), b.begin() + std::ptrdiff_t(n), copy.get());
+      NmshStreamDecoder one, two;
+      two.set_threads(2, 4);
+      NmshResult r1, r2;
+      const std::vector<std::string> h1 = decoded_levels(one, copy.get(), n, &r1);
+      const std::vector<std::string> h2 = decoded_levels(two, copy.get(), n, &r2);
+      CHECK(h2 == h1);
+      CHECK(r2.status == r1.status);
+      for (size_t k = 0; k < h2.size() && k < levels.size(); ++k) CHECK(h2[k] == levels[k].hash);
+      if (n == b.size()) CHECK(h2.size() == levels.size());
+    }
+  }
+}
+
+TEST_CASE("twoThreadsGiveTheRecordedLevelsForEveryGrain") {
+  for (auto& [name, levels] : golden_hashes()) {
+    const std::string file = name;
+    CAPTURE(file);
+    const std::vector<uint8_t> b = read_file(kGolden + "/" + name);
+    for (uint32_t grain : {1u, 2u, 3u, 5u, 16u, 64u}) {  // from thousands of chunks per loop to one
+      CAPTURE(grain);
+      NmshStreamDecoder dec;
+      dec.set_threads(2, grain);
+      NmshResult r;
+      const std::vector<std::string> h = decoded_levels(dec, b.data(), b.size(), &r);
+      CHECK(r.status == NmshStatus::Finished);
+      REQUIRE(h.size() == levels.size());
+      for (size_t k = 0; k < h.size(); ++k) CHECK(h[k] == levels[k].hash);
+    }
+  }
+}
+
+TEST_CASE("twoThreadsReportTheSameErrorsAndLevelsOnCorruptedStreams") {
+  // As corruptionBehindValidChecksums: damage behind repaired CRCs fails in the middle of
+  // a level (the helper's refinement job still running) or decodes to another mesh.
+  const std::vector<uint8_t> good = read_file(kGolden + "/icosahedron-vnm-3.nmsh");
+  const std::vector<ChunkEnd> ends = chunk_ends(good);
+  int errors = 0;
+  for (size_t i = 5; i < good.size(); ++i) {
+    std::vector<uint8_t> b = good;
+    b[i] ^= 0x80;
+    size_t start = 5;
+    for (const ChunkEnd& c : ends) {
+      if (i < c.end) {
+        const size_t len = c.end - start - 9;
+        if (i < c.end - 4 && i >= start + 5) {
+          const uint32_t crc = crc32(&b[start], 5 + len);
+          for (int k = 0; k < 4; ++k) b[start + 5 + len + k] = uint8_t(crc >> (8 * k));
+        }
+        break;
+      }
+      start = c.end;
+    }
+    CAPTURE(i);
+    NmshStreamDecoder one, two;
+    two.set_threads(2, 4);
+    NmshResult r1, r2;
+    const std::vector<std::string> h1 = decoded_levels(one, b.data(), b.size(), &r1);
+    const std::vector<std::string> h2 = decoded_levels(two, b.data(), b.size(), &r2);
+    CHECK(h2 == h1);
+    CHECK(r2.status == r1.status);
+    CHECK(r2.error == r1.error);
+    CHECK(two.error_detail() == one.error_detail());
+    errors += r1.status == NmshStatus::Error;
+  }
+  CHECK(errors > 100);
+}

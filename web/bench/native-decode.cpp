@@ -6,6 +6,8 @@
 // thread CPU time, which other processes on a loaded machine disturb less than wall time.
 //   g++ -std=c++20 -O3 -ffp-contract=off -I. format/*.cpp web/bench/native-decode.cpp -o /tmp/native-decode
 //   /tmp/native-decode 15 build/web-bench/horse.nmsh build/web-bench/igea.nmsh
+// NMSH_THREADS=2 decodes with NmshStreamDecoder::set_threads(2) (add -pthread to the build);
+// the CPU time is then the calling thread's only.
 #include <malloc.h>
 #include <time.h>
 
@@ -38,6 +40,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const int reps = std::atoi(argv[1]);
+  const int threads = std::getenv("NMSH_THREADS") ? std::atoi(std::getenv("NMSH_THREADS")) : 1;
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   for (int a = 2; a < argc; ++a) {
@@ -50,7 +53,16 @@ int main(int argc, char** argv) {
       Mesh m;
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = cpu_ms();
-      const NmshError e = decode_nmsh(bytes.data(), bytes.size(), -1, &m);
+      NmshError e = NmshError::None;
+      {
+        NmshStreamDecoder dec;
+        dec.set_threads(threads);
+        NmshResult res = dec.append(bytes.data(), bytes.size());
+        while (res.status == NmshStatus::HeaderReady || res.status == NmshStatus::LevelReady) res = dec.append(nullptr, 0);
+        if (res.status == NmshStatus::NeedMoreData) res = dec.finish();
+        if (res.status == NmshStatus::Error) e = res.error;
+        else dec.take_mesh(&m);
+      }
       const double cpu = cpu_ms() - c0;
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (e != NmshError::None) {

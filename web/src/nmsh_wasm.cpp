@@ -12,6 +12,7 @@
 #include <new>
 #include <vector>
 
+#include "format/decode_helper.h"
 #include "format/nmsh_decoder.h"
 
 #define NMSH_EXPORT extern "C" __attribute__((used, visibility("default")))
@@ -38,8 +39,23 @@ NMSH_EXPORT WebDecoder* nmsh_new(double max_vertices, int max_levels) {
   if (max_levels > 0 && max_levels < limits.max_levels) limits.max_levels = max_levels;
   WebDecoder* d = new (std::nothrow) WebDecoder{nmsh::NmshStreamDecoder(limits), {}, {}};
   if (d) d->dec.set_float_positions(true);
+#if defined(NMSH_WASM_THREADS)
+  if (d) d->dec.set_threads(2);  // used once nmsh_helper_main runs in the helper Worker
+#endif
   return d;
 }
+
+#if defined(NMSH_WASM_THREADS)
+// The threaded build (web/build.sh: shared memory, nmsh_decoder_mt.wasm). The helper
+// Worker (web/nmsh-helper.js) instantiates this module on the same memory, moves its
+// stack pointer to the top of a block from nmsh_helper_stack (on the decoder's instance:
+// only that one allocates), and calls nmsh_helper_main, which never returns.
+NMSH_EXPORT uint8_t* nmsh_helper_stack(uint32_t size) {
+  uint8_t* p = static_cast<uint8_t*>(std::malloc(size));
+  return p ? p + (size & ~15u) : nullptr;
+}
+NMSH_EXPORT void nmsh_helper_main() { nmsh::serve_module_helper(); }
+#endif
 
 NMSH_EXPORT void nmsh_free(WebDecoder* d) { delete d; }
 
