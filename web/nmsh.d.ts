@@ -66,6 +66,11 @@ export interface NmshDecoderOptions {
   maxLevels?: number;
   /** Finish after this level; later bytes are ignored. */
   stopAfterLevel?: number;
+  /**
+   * Threaded build: elements per chunk of work shared with the helper thread (default
+   * 4096; levels under four chunks stay on one thread). Small values are for tests.
+   */
+  threadGrain?: number;
 }
 
 /**
@@ -73,7 +78,20 @@ export interface NmshDecoderOptions {
  * next to nmsh.js; or a URL, a Response, the bytes, or a compiled module.
  */
 export declare function initNmsh(
-  source?: string | URL | Response | BufferSource | WebAssembly.Module): Promise<void>;
+  source?: string | URL | Response | BufferSource | WebAssembly.Module,
+  options?: NmshInitOptions): Promise<void>;
+
+export interface NmshInitOptions {
+  /**
+   * Use the threaded build (dist/nmsh_decoder_mt.wasm, a helper Worker on shared memory)
+   * where SharedArrayBuffer is available (a cross-origin isolated page, or Node); the
+   * single-threaded build elsewhere. Same output bit for bit. Default false.
+   */
+  threads?: boolean;
+}
+
+/** Decoding threads of the loaded decoder: 2 once the threaded build's helper runs, else 1. */
+export declare function decoderThreads(): number;
 
 /** Push-model streaming decoder; one stream per object. */
 export declare class NmshDecoder {

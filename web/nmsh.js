@@ -32,17 +32,31 @@ export class NmshError extends Error {
   }
 }
 
-let wasm = null;  // the instance's exports once initNmsh() resolved
+let wasm = null;  // the instance's exports (and its memory) once initNmsh() resolved
 let initPromise = null;
+let helper = null;  // the threaded build's helper Worker
+
+// Whether this context can run the threaded build: shared memory needs a cross-origin
+// isolated page (COOP/COEP headers, web/serve.js) in a browser; Node always has it.
+function canShareMemory() {
+  if (typeof SharedArrayBuffer === 'undefined') return false;
+  if (typeof process !== 'undefined' && process.versions?.node) return true;
+  return globalThis.crossOriginIsolated === true && typeof Worker !== 'undefined';
+}
 
 /**
  * Loads and instantiates the decoder once. `source`: a URL (default: dist/nmsh_decoder.wasm
- * next to this file), a Response, bytes, or a compiled WebAssembly.Module.
+ * next to this file, or dist/nmsh_decoder_mt.wasm with threads), a Response, bytes, or a
+ * compiled WebAssembly.Module (a threaded one if it imports its memory).
+ * options.threads: true uses the threaded build where shared memory is available (a
+ * cross-origin isolated page, or Node), with a helper Worker; false (default) or
+ * elsewhere the single-threaded one. Both decode the same bits.
  */
-export function initNmsh(source) {
-  if (!initPromise) initPromise = instantiate(source).then((exports) => {
+export function initNmsh(source, options = {}) {
+  if (!initPromise) initPromise = instantiate(source, options).then((exports) => {
     exports._initialize();  // runs the C++ static constructors (a reactor module)
     wasm = exports;
+    if (exports.nmsh_helper_main) startHelper(exports);
   }, (e) => {
     initPromise = null;
     throw e;
@@ -50,15 +64,51 @@ export function initNmsh(source) {
   return initPromise;
 }
 
-async function instantiate(source) {
-  // The standalone build imports only these two: growth is noticed by re-creating views
-  // after each call, and an exit means abort (e.g. out of memory), raised as an error.
+/** Decoding threads of the loaded decoder: 2 once its helper Worker runs, else 1. */
+export function decoderThreads() { return wasm?.nmsh_threads ? wasm.nmsh_threads() : 1; }
+
+// The helper thread: a second instance of the module on the same memory. Decoders work
+// alone until it runs (format/decode_helper.h: it announces itself in shared memory).
+async function startHelper(exports) {
+  const stackTop = exports.nmsh_helper_stack(256 << 10);
+  if (!stackTop) return;
+  const url = new URL('./nmsh-helper.js', import.meta.url);
+  if (typeof Worker !== 'undefined') {
+    helper = new Worker(url, { type: 'module' });
+  } else {
+    const { Worker: NodeWorker } = await import('node:worker_threads');
+    helper = new NodeWorker(url);
+    helper.unref();  // a Node process may exit while the helper waits for jobs
+  }
+  helper.postMessage({ module: exports.module, memory: exports.memory, stackTop });
+}
+
+async function instantiate(source, options) {
+  // The standalone build imports only these two (and the threaded one its memory): growth
+  // is noticed by re-creating views after each call, and an exit means abort (e.g. out of
+  // memory), raised as an error.
   const imports = {
     env: { emscripten_notify_memory_growth() {} },
     wasi_snapshot_preview1: { proc_exit(code) { throw new NmshError('OutOfMemory', `decoder aborted (exit ${code})`); } },
   };
-  if (source instanceof WebAssembly.Module) return (await WebAssembly.instantiate(source, imports)).exports;
-  if (source === undefined) source = new URL('./dist/nmsh_decoder.wasm', import.meta.url);
+  const threaded = (m) => WebAssembly.Module.imports(m).some((i) => i.kind === 'memory');
+  const finish = (module, instance) => {
+    const ex = { ...instance.exports, module };
+    if (imports.env.memory) ex.memory = imports.env.memory;
+    return ex;
+  };
+  const compile = async (src) => {
+    if (src instanceof WebAssembly.Module) return src;
+    if (typeof Response !== 'undefined' && src instanceof Response) {
+      if (!src.ok) throw new Error(`nmsh: cannot load the decoder (${src.status} ${src.url})`);
+      if (WebAssembly.compileStreaming && src.headers.get('content-type') === 'application/wasm')
+        return WebAssembly.compileStreaming(src);
+      src = await src.arrayBuffer();
+    }
+    return WebAssembly.compile(src);
+  };
+  if (source === undefined)
+    source = new URL(options.threads && canShareMemory() ? './dist/nmsh_decoder_mt.wasm' : './dist/nmsh_decoder.wasm', import.meta.url);
   if (source instanceof URL || typeof source === 'string') {
     const url = String(source);
     if (url.startsWith('file:')) {  // Node: no fetch of file URLs
@@ -68,20 +118,20 @@ async function instantiate(source) {
       source = await fetch(url);
     }
   }
-  if (typeof Response !== 'undefined' && source instanceof Response) {
-    if (!source.ok) throw new Error(`nmsh: cannot load the decoder (${source.status} ${source.url})`);
-    if (WebAssembly.instantiateStreaming && source.headers.get('content-type') === 'application/wasm')
-      return (await WebAssembly.instantiateStreaming(source, imports)).instance.exports;
-    source = await source.arrayBuffer();
+  const module = await compile(source);
+  if (threaded(module)) {
+    if (!canShareMemory()) throw new Error('nmsh: the threaded decoder needs shared memory (a cross-origin isolated page)');
+    // 4 MB to start (the build's INITIAL_MEMORY), growing to at most 4 GB.
+    imports.env.memory = new WebAssembly.Memory({ initial: 64, maximum: 65536, shared: true });
   }
-  return (await WebAssembly.instantiate(source, imports)).instance.exports;
+  return finish(module, await WebAssembly.instantiate(module, imports));
 }
 
 function cString(ptr) {
   const bytes = new Uint8Array(wasm.memory.buffer, ptr);
   let n = 0;
   while (bytes[n] !== 0) ++n;
-  return new TextDecoder().decode(bytes.subarray(0, n));
+  return new TextDecoder().decode(bytes.slice(0, n));  // a copy: TextDecoder rejects shared memory
 }
 
 /** One decoded level: the mesh after `level` refinements of the base mesh (level 0). */
@@ -135,13 +185,16 @@ class NmshLevel {
 export class NmshDecoder {
   /**
    * options.maxVertices / options.maxLevels: lower the decoder's limits (a stream asking for
-   * more fails with LimitExceeded before allocating); options.stopAfterLevel: finish early.
+   * more fails with LimitExceeded before allocating); options.stopAfterLevel: finish early;
+   * options.threadGrain (threaded build): elements per chunk of work shared with the helper
+   * thread (default 4096, levels under 4 chunks stay on one thread; small values are for tests).
    */
   constructor(options = {}) {
     if (!wasm) throw new Error('nmsh: call and await initNmsh() before creating a decoder');
     this._ptr = wasm.nmsh_new(options.maxVertices ?? 0, options.maxLevels ?? 0);
     if (!this._ptr) throw new NmshError('OutOfMemory', 'cannot allocate the decoder');
     if (options.stopAfterLevel !== undefined) wasm.nmsh_stop_after_level(this._ptr, options.stopAfterLevel);
+    if (options.threadGrain && wasm.nmsh_set_grain) wasm.nmsh_set_grain(this._ptr, options.threadGrain);
     this.bytesReceived = 0;
     this.finished = false;
     this._header = null;

@@ -38,6 +38,10 @@ export function startServer({ root = resolve(fileURLToPath(import.meta.url), '..
     res.setHeader('Content-Type', TYPES[extname(file)] ?? 'application/octet-stream');
     res.setHeader('Content-Length', st.size);
     res.setHeader('Cache-Control', 'no-store');
+    // Cross-origin isolation, so that pages get SharedArrayBuffer: the threaded decoder
+    // (nmsh.js initNmsh(..., {threads: true})). Everything served is same-origin.
+    res.setHeader('Cross-Origin-Opener-Policy', 'same-origin');
+    res.setHeader('Cross-Origin-Embedder-Policy', 'require-corp');
     if (!quiet) console.log(req.method, url.pathname + url.search);
     if (req.method === 'HEAD') return res.end();
     const chunk = Number(url.searchParams.get('chunk')), delay = Number(url.searchParams.get('delay'));

@@ -5,6 +5,8 @@
 // each, and B / A. Each decode as bench.js does it in the page: 64-byte appends, every
 // level's positions converted to float32.
 //   node web/bench/ab.mjs OLD.wasm NEW.wasm 80 build/web-bench/horse.nmsh build/web-bench/igea.nmsh
+// A threaded build (dist/nmsh_decoder_mt.wasm) runs with its helper thread (waited for);
+// its CPU time then counts both threads, so compare wall times.
 import { readFileSync } from 'node:fs';
 
 const [a, b, reps, ...files] = process.argv.slice(2);
@@ -17,6 +19,9 @@ for (const [i, w] of [a, b].entries()) {
   // A second import of nmsh.js under another URL: its own module state, its own instance.
   const m = await import(new URL(`../nmsh.js?build=${i}`, import.meta.url).href);
   await m.initNmsh(readFileSync(w));
+  for (let t = 0; t < 200 && m.decoderThreads && m.decoderThreads() < 2 && w.includes('_mt'); ++t)
+    await new Promise((r) => setTimeout(r, 10));
+  console.log(`${['A', 'B'][i]}: ${w}, ${m.decoderThreads ? m.decoderThreads() : 1} thread(s)`);
   mods.push(m);
 }
 const median = (x) => x[x.length >> 1];

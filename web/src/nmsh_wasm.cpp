@@ -55,6 +55,11 @@ NMSH_EXPORT uint8_t* nmsh_helper_stack(uint32_t size) {
   return p ? p + (size & ~15u) : nullptr;
 }
 NMSH_EXPORT void nmsh_helper_main() { nmsh::serve_module_helper(); }
+// Per-element loops split in chunks of `grain` (default 4096; small grains put the tiny
+// golden streams on both threads in the tests).
+NMSH_EXPORT void nmsh_set_grain(WebDecoder* d, uint32_t grain) { d->dec.set_threads(2, grain); }
+// 2 once the helper Worker serves jobs, else 1.
+NMSH_EXPORT int nmsh_threads() { return nmsh::DecodeHelper().available() ? 2 : 1; }
 #endif
 
 NMSH_EXPORT void nmsh_free(WebDecoder* d) { delete d; }

@@ -65,11 +65,44 @@ test('workerDecodesLikeTheMainThread', async () => {
 });
 
 test('decoderWasmAndGlueStayWithin60KBGzipped', (t) => {
-  const files = ['web/dist/nmsh_decoder.wasm', 'web/nmsh.js', 'web/nmsh-worker.js'];
-  const sizes = files.map((f) => gzipSync(readFileSync(new URL(f, ROOT)), { level: 9 }).length);
-  const total = sizes.reduce((a, b) => a + b, 0);
-  t.diagnostic(`gzipped: ${files.map((f, i) => `${f} ${sizes[i]}`).join(', ')}; total ${total} bytes`);
-  assert.ok(total <= 60 * 1024, `${total} bytes gzipped`);
+  // A page loads one of the two builds: the single-threaded one, or the threaded one with
+  // its helper Worker's script.
+  for (const files of [['web/dist/nmsh_decoder.wasm', 'web/nmsh.js', 'web/nmsh-worker.js'],
+    ['web/dist/nmsh_decoder_mt.wasm', 'web/nmsh.js', 'web/nmsh-worker.js', 'web/nmsh-helper.js']]) {
+    const sizes = files.map((f) => gzipSync(readFileSync(new URL(f, ROOT)), { level: 9 }).length);
+    const total = sizes.reduce((a, b) => a + b, 0);
+    t.diagnostic(`gzipped: ${files.map((f, i) => `${f} ${sizes[i]}`).join(', ')}; total ${total} bytes`);
+    assert.ok(total <= 60 * 1024, `${total} bytes gzipped`);
+  }
+});
+
+// The threaded build in a cross-origin isolated page (web/serve.js sends COOP/COEP), its
+// helper Worker running and every level split between the threads in chunks of 4
+// elements: the same golden hashes, prefixes, piecewise appends, errors and views.
+test('threadedDecoderGivesTheSameLevelsErrorsAndViews', async () => {
+  const tp = await b.newPage();
+  try {
+    await tp.goto(`${b.base}/web/test/harness.html?threads`);
+    await tp.waitForFunction(() => window.checksReady === true);
+    assert.deepEqual(await tp.evaluate(() => window.checks.threadsInfo()), { isolated: true, threads: 2 });
+    const golden = parseGoldenHashes(readFileSync(new URL('corpus/golden/hashes.txt', ROOT), 'utf8'));
+    const got = await tp.evaluate(() => window.checks.goldenHashes());
+    for (const [file, levels] of golden) assert.deepEqual(got[file], levels, file);
+    for (const r of await tp.evaluate(() => window.checks.prefixes())) {
+      assert.equal(r.mismatchCount, 0, `${r.file}: ${JSON.stringify(r.mismatches)}`);
+      assert.deepEqual(r.pieceErrors, [], r.file);
+    }
+    const single = await page.evaluate(() => window.checks.invalidErrors());
+    const threaded = await tp.evaluate(() => window.checks.invalidErrors());
+    assert.deepEqual(threaded, single);
+    const v = await tp.evaluate(() => window.checks.viewsSurviveLaterLevelsAndMemoryGrowth('/web/viewer/samples/spot.nmsh'));
+    assert.deepEqual(v.whole, v.want);
+    assert.equal(v.grew, true, 'the shared memory grew');
+    assert.equal(v.lastAfterGrowth, v.want[3]);
+    assert.equal(v.f32ok, true);
+  } finally {
+    await tp.close();
+  }
 });
 
 test('viewsSurviveLaterLevelsAndMemoryGrowth', async () => {

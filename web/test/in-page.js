@@ -1,9 +1,30 @@
 // Checks that run inside the browser page (web/test/harness.html), called by
 // decoder.test.js through puppeteer. Each returns plain data for Node to assert on.
-import { initNmsh, NmshDecoder, NmshError } from '../nmsh.js';
+import { initNmsh, NmshDecoder as Decoder, NmshError, decoderThreads } from '../nmsh.js';
 import { levelHash, parseGoldenHashes } from './golden-hash.js';
 
 const GOLDEN = '/corpus/golden/';
+
+// harness.html?threads: the same checks with the threaded build and its helper Worker, every
+// level split between the two threads in chunks of 4 elements (format/decode_helper.h).
+const THREADS = new URLSearchParams(globalThis.location?.search ?? '').has('threads');
+class NmshDecoder extends Decoder {
+  constructor(options = {}) { super(THREADS ? { threadGrain: 4, ...options } : options); }
+}
+let ready = null;
+async function init() {
+  if (!ready) ready = (async () => {
+    await initNmsh(undefined, { threads: THREADS });
+    for (let t = 0; THREADS && decoderThreads() < 2 && t < 500; ++t) await new Promise((r) => setTimeout(r, 10));
+  })();
+  return ready;
+}
+
+/** What this page runs: crossOriginIsolated, and the decoder's threads once initialized. */
+export async function threadsInfo() {
+  await init();
+  return { isolated: globalThis.crossOriginIsolated === true, threads: decoderThreads() };
+}
 
 async function bytesOf(url) {
   const res = await fetch(url);
@@ -17,7 +38,7 @@ export async function goldenFiles() {
 
 // Every golden stream, appended whole: level -> {vertices, triangles, hash} computed in JS.
 export async function goldenHashes() {
-  await initNmsh();
+  await init();
   const out = {};
   for (const file of (await goldenFiles()).keys()) {
     const dec = new NmshDecoder();
@@ -46,7 +67,7 @@ export function chunkEnds(b) {
 // for those n bytes (with their hashes), what the chunk frames say should be complete,
 // and what finish() reports. Also the whole stream fed in pieces of 1..7 bytes.
 export async function prefixes() {
-  await initNmsh();
+  await init();
   const report = [];
   const golden = await goldenFiles();
   for (const [file, expected] of golden) {
@@ -130,7 +151,7 @@ export function withHugeSteps(stream) {
 // Each invalid golden file (and withHugeSteps of a golden one): the error code the decoder
 // reports (append or finish).
 export async function invalidErrors() {
-  await initNmsh();
+  await init();
   const text = await (await fetch(GOLDEN + 'invalid/expected.txt')).text();
   const out = [];
   const made = { 'non-finite (icosahedron-vnm-3.nmsh, steps 1e308)': withHugeSteps(await bytesOf(GOLDEN + 'icosahedron-vnm-3.nmsh')) };
@@ -164,7 +185,7 @@ export async function invalidErrors() {
 // The worker (nmsh-worker.js) fed a golden stream in 13-byte pieces: its float32
 // positions and indices must equal the main-thread decode's, rounded to float.
 export async function workerMatchesMainThread(file) {
-  await initNmsh();
+  await init();
   const b = await bytesOf(GOLDEN + file);
   const dec = new NmshDecoder();
   const ref = dec.append(b).map((l) => l.copy());
@@ -189,7 +210,7 @@ export async function workerMatchesMainThread(file) {
 // but the last copied before the decoder reuses its buffers); then WASM memory grows (another
 // decoder gets a 64 MB input) and the last level's view must still show the same mesh.
 export async function viewsSurviveLaterLevelsAndMemoryGrowth(url) {
-  await initNmsh();
+  await init();
   const b = await bytesOf(url);
   const ends = chunkEnds(b).map((c) => c.end);
   const ref = new NmshDecoder(), want = [];
