@@ -88,8 +88,19 @@ void refine_topology(const LevelTopology& c, LevelTopology* out) {
 void refine_topology(const TopologyView& c, Tri* fine_triangles, std::array<uint32_t, 3>* fine_face_edges,
                      std::array<uint32_t, 2>* fine_edge_vertices, std::array<uint32_t, 2>* fine_edge_faces,
                      const uint8_t* coarse_local, uint32_t* fine_across, uint8_t* fine_local) {
+  refine_topology_range(c, fine_triangles, fine_face_edges, fine_edge_vertices, fine_edge_faces, coarse_local,
+                        fine_across, fine_local, 0, c.triangle_count + c.edge_count);
+}
+
+void refine_topology_range(const TopologyView& c, Tri* fine_triangles, std::array<uint32_t, 3>* fine_face_edges,
+                           std::array<uint32_t, 2>* fine_edge_vertices, std::array<uint32_t, 2>* fine_edge_faces,
+                           const uint8_t* coarse_local, uint32_t* fine_across, uint8_t* fine_local, size_t begin,
+                           size_t end) {
   const uint32_t V = c.vertex_count, E = c.edge_count;
-  const uint32_t F = static_cast<uint32_t>(c.triangle_count);
+  const size_t F = c.triangle_count;
+  // Work item i < F is coarse triangle i, F + e coarse edge e.
+  const uint32_t tb = uint32_t(std::min(begin, F)), te = uint32_t(std::min(end, F));
+  const uint32_t eb = uint32_t(std::max(begin, F) - F), ee = uint32_t(std::max(end, F) - F);
   struct {
     Tri* triangles;
     std::array<uint32_t, 3>* face_edges;
@@ -100,7 +111,7 @@ void refine_topology(const TopologyView& c, Tri* fine_triangles, std::array<uint
   // Half of coarse edge e that touches vertex x.
   auto half = [&](uint32_t e, uint32_t x) { return 2 * e + uint32_t(c.edge_vertices[e][0] != x); };
 
-  for (uint32_t t = 0; t < F; ++t) {
+  for (uint32_t t = tb; t < te; ++t) {
     const Tri& tri = c.triangles[t];
     const uint32_t a = tri[0], b = tri[1], cc = tri[2];
     const uint32_t e0 = c.face_edges[t][0], e1 = c.face_edges[t][1], e2 = c.face_edges[t][2];
@@ -155,13 +166,13 @@ void refine_topology(const TopologyView& c, Tri* fine_triangles, std::array<uint
   }
   // A half of edge e has e's local indices in the corresponding children.
   if (coarse_local)
-    for (uint32_t e = 0; e < E; ++e) fine_local[2 * e] = fine_local[2 * e + 1] = coarse_local[e];
+    for (uint32_t e = eb; e < ee; ++e) fine_local[2 * e] = fine_local[2 * e + 1] = coarse_local[e];
   // Halves of coarse edge e: their vertices, and their faces, in the order fixed by the
   // spec: the corner children of the coarse edge's faces in the coarse edge's face order
   // (corner k of coarse triangle t is in its child 4t + k).
   // Corner of x in tri (x is one of them), without branches.
   auto corner = [](const Tri& tri, uint32_t x) { return uint32_t(tri[1] == x) | uint32_t(tri[2] == x) << 1; };
-  for (uint32_t e = 0; e < E; ++e) {
+  for (uint32_t e = eb; e < ee; ++e) {
     const uint32_t a = c.edge_vertices[e][0], b = c.edge_vertices[e][1];
     f.edge_vertices[2 * e] = {a, V + e};
     f.edge_vertices[2 * e + 1] = {V + e, b};

@@ -79,6 +79,14 @@ void refine_topology(const TopologyView& coarse, Tri* triangles, std::array<uint
                      const uint8_t* coarse_local = nullptr, uint32_t* fine_across = nullptr,
                      uint8_t* fine_local = nullptr);
 
+// The same for the work items [begin, end) only: item t < F is coarse triangle t (its four
+// children, interior edges and corner tables), item F + e coarse edge e (its halves).
+// Disjoint ranges write disjoint elements (the stream decoder's threads each take some).
+void refine_topology_range(const TopologyView& coarse, Tri* triangles, std::array<uint32_t, 3>* face_edges,
+                           std::array<uint32_t, 2>* edge_vertices, std::array<uint32_t, 2>* edge_faces,
+                           const uint8_t* coarse_local, uint32_t* fine_across, uint8_t* fine_local, size_t begin,
+                           size_t end);
+
 // Vertex and triangle counts after `levels` refinements of a base, computed without
 // building anything (used to validate headers before allocating). Saturates at UINT64_MAX.
 struct LevelCounts {

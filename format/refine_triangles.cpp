@@ -10,10 +10,11 @@ void refine_triangles(const LevelTopology& c, std::vector<Tri>* fine) {
   refine_triangles(view_of(c), fine->data());
 }
 
-void refine_triangles(const TopologyView& c, Tri* out) {
+void refine_triangles(const TopologyView& c, Tri* out) { refine_triangles_range(c, out, 0, c.triangle_count); }
+
+void refine_triangles_range(const TopologyView& c, Tri* out, size_t begin, size_t end) {
   const uint32_t V = c.vertex_count;
-  const size_t F = c.triangle_count;
-  for (size_t t = 0; t < F; ++t) {
+  for (size_t t = begin; t < end; ++t) {
     const Tri& tri = c.triangles[t];
     const auto& fe = c.face_edges[t];
     const uint32_t m0 = V + fe[0], m1 = V + fe[1], m2 = V + fe[2];

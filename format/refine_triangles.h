@@ -11,5 +11,7 @@ namespace nmsh {
 void refine_triangles(const LevelTopology& coarse, std::vector<Tri>* fine);
 // The same into 4F triangles the caller sized.
 void refine_triangles(const TopologyView& coarse, Tri* fine);
+// The children of coarse triangles [begin, end) only.
+void refine_triangles_range(const TopologyView& coarse, Tri* fine, size_t begin, size_t end);
 
 }  // namespace nmsh

@@ -137,6 +137,7 @@ void split(DecodeHelper* helper, size_t grain, size_t n, Body& body, const Befor
 
 // The refinement of one level's topology into arrays sized beforehand: the next level's
 // topology and corner tables, or only its triangles (face_edges null: the last level).
+// Work items as refine_topology_range's: F triangles, then (not for the last) E edges.
 struct RefineJob {
   TopologyView coarse;
   Tri* triangles;
@@ -147,20 +148,13 @@ struct RefineJob {
   uint32_t* fine_across = nullptr;
   uint8_t* fine_local = nullptr;
 
-  void run() const {
-    if (!face_edges) refine_triangles(coarse, triangles);
-    else refine_topology(coarse, triangles, face_edges, edge_vertices, edge_faces, coarse_local, fine_across, fine_local);
-  }
-  static void run_job(void* job) { static_cast<const RefineJob*>(job)->run(); }
-};
-
-// Joins the helper's job when the level's code leaves, on every return path (a job must
-// not outlive the arrays it writes).
-struct JoinOnExit {
-  DecodeHelper* helper;
-  ~JoinOnExit() { now(); }
-  void now() {
-    if (helper) helper->join();
+  size_t items() const { return coarse.triangle_count + (face_edges ? coarse.edge_count : 0); }
+  void operator()(size_t begin, size_t end) const {
+    if (!face_edges)
+      refine_triangles_range(coarse, triangles, begin, end);
+    else
+      refine_topology_range(coarse, triangles, face_edges, edge_vertices, edge_faces, coarse_local, fine_across,
+                            fine_local, begin, end);
   }
 };
 
@@ -529,15 +523,15 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           refine.triangles = fine.triangles.data();
         }
         // The next level's topology (or the last level's triangles) depends on the coarse
-        // topology only: the helper makes it while this thread decodes the coefficients.
-        if (helper) helper->post(&RefineJob::run_job, &refine);
-        else refine.run();
-        JoinOnExit joined{helper};
-        if (!coding::code_level(c, S.models, S.topo, S.parent, q, hint, next))
+        // topology only: the helper makes it while this thread decodes the coefficients,
+        // and this one takes the chunks that are left when it is done.
+        bool decoded = false;
+        split(helper, grain_, refine.items(), refine,
+              [&] { decoded = coding::code_level(c, S.models, S.topo, S.parent, q, hint, next); });
+        if (!decoded)
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
-        joined.now();
         {
           const CoefficientView cv = q.view();
           std::atomic<bool> finite{true};

@@ -3,7 +3,20 @@
 // for WebGL) against draco3d's WASM decoder on a .drc (decode plus the copy of indices and
 // float32 positions out of its heap, as three.js's DRACOLoader does). Bytes are in memory
 // before timing: this measures decoding, not the network.
-import { initNmsh, NmshDecoder } from '../nmsh.js';
+import * as single from '../nmsh.js';
+
+// The threaded build (a cross-origin isolated page: web/serve.js sends COOP/COEP) as a
+// second copy of nmsh.js, so both builds run in this page: its own module state.
+let threaded = null;
+export async function threadedDecoder() {
+  if (!threaded) {
+    const m = await import('../nmsh.js?threads');
+    await m.initNmsh(undefined, { threads: true });
+    for (let t = 0; m.decoderThreads() < 2 && t < 500; ++t) await new Promise((r) => setTimeout(r, 10));
+    threaded = m;
+  }
+  return { threads: threaded.decoderThreads(), isolated: globalThis.crossOriginIsolated === true };
+}
 
 async function bytesOf(url) {
   const res = await fetch(url);
@@ -13,8 +26,8 @@ async function bytesOf(url) {
 
 // One decode of the whole stream, fed in `piece`-byte appends so the time at which each
 // level comes out is known (to within one piece's decode).
-function nmshOnce(bytes, piece) {
-  const dec = new NmshDecoder();
+function nmshOnce(bytes, piece, api) {
+  const dec = new api.NmshDecoder();
   const t0 = performance.now();
   const levels = [];
   for (let pos = 0; pos < bytes.length; pos += piece)
@@ -28,12 +41,14 @@ function nmshOnce(bytes, piece) {
   return { ms, first: levels[0].ms, final: levels.at(-1).ms, triangles: levels.at(-1).triangles, vertices: levels.at(-1).vertices, levels };
 }
 
-export async function nmsh(url, reps = 7) {
-  await initNmsh();
+// threads: the threaded build (threadedDecoder() first), else the single-threaded one.
+export async function nmsh(url, reps = 7, threads = false) {
+  const api = threads ? threaded : single;
+  if (!threads) await single.initNmsh();
   const bytes = await bytesOf(url);
-  nmshOnce(bytes, 64);  // warm-up (JIT tiers, WASM memory growth)
+  nmshOnce(bytes, 64, api);  // warm-up (JIT tiers, WASM memory growth)
   const runs = [];
-  for (let i = 0; i < reps; ++i) runs.push(nmshOnce(bytes, 64));
+  for (let i = 0; i < reps; ++i) runs.push(nmshOnce(bytes, 64, api));
   runs.sort((a, b) => a.ms - b.ms);
   return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
 }

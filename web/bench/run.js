@@ -2,7 +2,7 @@
 // Browser decode benchmark (run by hand: scripts/web.sh --bench). Decodes the horse and
 // igea streams made by make-streams.sh (build/web-bench/) with the nmsh WASM decoder and
 // the same meshes at about the same PSNR with draco3d's WASM decoder, in one headless
-// chromium run, then loads each .nmsh into the viewer through a throttled server to time
+// chromium run (the nmsh decoder both single-threaded and threaded), then loads each .nmsh into the viewer through a throttled server to time
 // "first level on screen after its bytes arrived". Prints the issue's summary line last.
 import { readFileSync } from 'node:fs';
 import { launch } from '../test/browser.js';
@@ -15,17 +15,26 @@ try {
   const page = await b.newPage();
   await page.goto(`${b.base}/web/bench/bench.html`);
   await page.waitForFunction(() => window.benchReady === true);
-  const total = { nmsh: { tri: 0, ms: 0 }, draco: { tri: 0, ms: 0 } };
+  // Both nmsh builds (web/nmsh.js: single-threaded, and threaded with its helper Worker in
+  // this cross-origin isolated page) and draco3d, taken in turns per mesh.
+  const info = await page.evaluate(() => window.bench.threadedDecoder());
+  console.log(`page: cross-origin isolated ${info.isolated}, threaded decoder ${info.threads} thread(s)`);
+  const total = { nmsh: { tri: 0, ms: 0 }, nmsh1: { tri: 0, ms: 0 }, draco: { tri: 0, ms: 0 } };
   for (const m of meshes) {
-    const n = await page.evaluate((u) => window.bench.nmsh(u), `/${dir}/${m.nmsh}`);
+    const n1 = await page.evaluate((u) => window.bench.nmsh(u, 7, false), `/${dir}/${m.nmsh}`);
+    const n = await page.evaluate((u) => window.bench.nmsh(u, 7, true), `/${dir}/${m.nmsh}`);
     const d = await page.evaluate((u) => window.bench.draco(u), `/${dir}/${m.drc}`);
-    const mt = n.best.triangles / n.best.ms / 1e3, dt = d.best.triangles / d.best.ms / 1e3;
-    console.log(`${m.name}: nmsh ${n.bytes} B (${m.nmshPsnr.toFixed(1)} dB), ${n.best.triangles} triangles, ` +
-      `first level ${n.best.first.toFixed(2)} ms, final level ${n.best.final.toFixed(1)} ms (median ${n.median.final.toFixed(1)}), ${mt.toFixed(1)} M triangles/s`);
+    const dt = d.best.triangles / d.best.ms / 1e3;
+    for (const [label, r] of [['nmsh, 1 thread', n1], [`nmsh, ${info.threads} threads`, n]]) {
+      const t = r.best.triangles / r.best.ms / 1e3;
+      console.log(`${m.name}: ${label}: ${r.bytes} B (${m.nmshPsnr.toFixed(1)} dB), ${r.best.triangles} triangles, ` +
+        `first level ${r.best.first.toFixed(2)} ms, final level ${r.best.final.toFixed(1)} ms (median ${r.median.final.toFixed(1)}), ${t.toFixed(1)} M triangles/s; ratio ${(t / dt).toFixed(1)}`);
+      console.log(`${m.name}: ${label}: levels ${r.best.levels.map((l) => `${l.level}:${l.triangles}@${l.ms.toFixed(1)}ms`).join(' ')}`);
+    }
     console.log(`${m.name}: draco3d qp ${m.qp} ${d.bytes} B (${m.dracoPsnr.toFixed(1)} dB), ${d.best.triangles} triangles, ` +
-      `decode ${d.best.ms.toFixed(1)} ms (median ${d.median.ms.toFixed(1)}), ${dt.toFixed(1)} M triangles/s; ratio ${(mt / dt).toFixed(1)}`);
-    console.log(`${m.name}: nmsh levels ${n.best.levels.map((l) => `${l.level}:${l.triangles}@${l.ms.toFixed(1)}ms`).join(' ')}`);
+      `decode ${d.best.ms.toFixed(1)} ms (median ${d.median.ms.toFixed(1)}), ${dt.toFixed(1)} M triangles/s`);
     total.nmsh.tri += n.best.triangles; total.nmsh.ms += n.best.ms;
+    total.nmsh1.tri += n1.best.triangles; total.nmsh1.ms += n1.best.ms;
     total.draco.tri += d.best.triangles; total.draco.ms += d.best.ms;
   }
   // The viewer on a stream arriving in 512-byte pieces every 20 ms (decoder loaded first).
@@ -66,6 +75,8 @@ try {
     }
   }
   const nm = total.nmsh.tri / total.nmsh.ms / 1e3, dm = total.draco.tri / total.draco.ms / 1e3;
+  const n1 = total.nmsh1.tri / total.nmsh1.ms / 1e3;
+  console.log(`single-threaded build: nmsh ${n1.toFixed(1)} M triangles/s, draco3d ${dm.toFixed(1)} M triangles/s (ratio ${(n1 / dm).toFixed(1)})`);
   console.log(`browser decode: nmsh ${nm.toFixed(1)} M triangles/s, draco3d ${dm.toFixed(1)} M triangles/s (ratio ${(nm / dm).toFixed(1)})`);
 } finally {
   await b.close();
