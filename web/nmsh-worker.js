@@ -5,12 +5,12 @@
 // It answers { type: 'header', header }, { type: 'level', id, level, vertices, triangles,
 // codedBytes, positions: Float32Array, indices: Uint32Array } (buffers transferred, so one
 // copy out of WASM memory and none across threads; `id` is the chunk that completed the
-// level), then { type: 'done' } or { type: 'error', code, message }. Every reply carries
+// level), then { type: 'done', threads } (the decoder's threads: 2 with the threaded build's helper) or { type: 'error', code, message }. Every reply carries
 // the `id` of the request it answers. { type: 'reset' } starts a new stream; { type: 'init',
 // wasm } loads the decoder ahead of the first chunk and answers { type: 'ready' }; `wasm`
 // (optional) is another .wasm URL or a compiled WebAssembly.Module (the viewer compiles the
 // module while the worker's scripts load, so the worker only instantiates it).
-import { initNmsh, NmshDecoder } from './nmsh.js';
+import { initNmsh, NmshDecoder, decoderThreads } from './nmsh.js';
 
 let dec = null, failed = false, wasmUrl;
 
@@ -61,10 +61,10 @@ async function handle(msg) {
                codedBytes: l.codedBytes, positions, indices }, [positions.buffer, indices.buffer]);
       }
       if (error) throw error;
-      if (d.finished) post({ type: 'done', id: msg.id });
+      if (d.finished) post({ type: 'done', id: msg.id, threads: decoderThreads() });
     } else if (msg.type === 'end') {
       d.finish();
-      post({ type: 'done', id: msg.id });
+      post({ type: 'done', id: msg.id, threads: decoderThreads() });
     }
   } catch (e) {
     fail(e, msg.id);

@@ -85,7 +85,8 @@ export interface NmshInitOptions {
   /**
    * Use the threaded build (dist/nmsh_decoder_mt.wasm, a helper Worker on shared memory)
    * where SharedArrayBuffer is available (a cross-origin isolated page, or Node); the
-   * single-threaded build elsewhere. Same output bit for bit. Default false.
+   * single-threaded build elsewhere. Same output bit for bit. Default: the single-threaded
+   * build; a threaded module given as the source starts its helper unless this is false.
    */
   threads?: boolean;
 }
@@ -136,5 +137,5 @@ export type NmshWorkerReply =
   | { type: 'level'; id?: number; level: number; vertices: number; triangles: number; codedBytes: number;
       positions: Float32Array; indices: Uint32Array }
   | { type: 'ready'; id?: number }
-  | { type: 'done'; id?: number }
+  | { type: 'done'; id?: number; threads: number }
   | { type: 'error'; id?: number; code: NmshErrorCode | 'Error'; message: string };

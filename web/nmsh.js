@@ -48,15 +48,16 @@ function canShareMemory() {
  * Loads and instantiates the decoder once. `source`: a URL (default: dist/nmsh_decoder.wasm
  * next to this file, or dist/nmsh_decoder_mt.wasm with threads), a Response, bytes, or a
  * compiled WebAssembly.Module (a threaded one if it imports its memory).
- * options.threads: true uses the threaded build where shared memory is available (a
- * cross-origin isolated page, or Node), with a helper Worker; false (default) or
- * elsewhere the single-threaded one. Both decode the same bits.
+ * options.threads: true loads the threaded build where shared memory is available (a
+ * cross-origin isolated page, or Node), with a helper Worker; by default (or elsewhere) the
+ * single-threaded one. A threaded module given as `source` starts its helper unless
+ * threads is false (then it decodes on one thread). Both builds decode the same bits.
  */
 export function initNmsh(source, options = {}) {
   if (!initPromise) initPromise = instantiate(source, options).then((exports) => {
     exports._initialize();  // runs the C++ static constructors (a reactor module)
     wasm = exports;
-    if (exports.nmsh_helper_main) startHelper(exports);
+    if (exports.nmsh_helper_main && options.threads !== false) startHelper(exports);
   }, (e) => {
     initPromise = null;
     throw e;

@@ -17,13 +17,14 @@ try {
   await page.waitForFunction(() => window.benchReady === true);
   // Both nmsh builds (web/nmsh.js: single-threaded, and threaded with its helper Worker in
   // this cross-origin isolated page) and draco3d, taken in turns per mesh.
+  const reps = Number(process.env.NMSH_BENCH_REPS ?? 7);  // decodes per decoder and mesh (best and median)
   const info = await page.evaluate(() => window.bench.threadedDecoder());
   console.log(`page: cross-origin isolated ${info.isolated}, threaded decoder ${info.threads} thread(s)`);
   const total = { nmsh: { tri: 0, ms: 0 }, nmsh1: { tri: 0, ms: 0 }, draco: { tri: 0, ms: 0 } };
   for (const m of meshes) {
-    const n1 = await page.evaluate((u) => window.bench.nmsh(u, 7, false), `/${dir}/${m.nmsh}`);
-    const n = await page.evaluate((u) => window.bench.nmsh(u, 7, true), `/${dir}/${m.nmsh}`);
-    const d = await page.evaluate((u) => window.bench.draco(u), `/${dir}/${m.drc}`);
+    const n1 = await page.evaluate((u, r) => window.bench.nmsh(u, r, false), `/${dir}/${m.nmsh}`, reps);
+    const n = await page.evaluate((u, r) => window.bench.nmsh(u, r, true), `/${dir}/${m.nmsh}`, reps);
+    const d = await page.evaluate((u, r) => window.bench.draco(u, r), `/${dir}/${m.drc}`, reps);
     const dt = d.best.triangles / d.best.ms / 1e3;
     for (const [label, r] of [['nmsh, 1 thread', n1], [`nmsh, ${info.threads} threads`, n]]) {
       const t = r.best.triangles / r.best.ms / 1e3;

@@ -49,6 +49,8 @@ test('levelsAreShownWhileTheRestOfTheStreamIsStillArriving', async (t) => {
     s.header.levels.map((c, k) => [k, c.vertices, c.triangles]));
   assert.equal(s.error, null);
   assert.equal(await text('#o-level'), '3 of 3');
+  // The page is cross-origin isolated (web/serve.js), so its worker runs the threaded build.
+  assert.deepEqual(await page.evaluate(() => [self.crossOriginIsolated, window.nmshViewer.threads]), [true, 2]);
   for (const l of s.levels)
     t.diagnostic(`level ${l.level}: decoded ${(l.decodedAt - l.arrivedAt).toFixed(1)} ms, on screen ${(l.drawnAt - l.arrivedAt).toFixed(1)} ms after its last byte arrived`);
 });

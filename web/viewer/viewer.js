@@ -11,8 +11,11 @@ import { createRenderer } from './renderer.js';
 // else: the worker gets the compiled module (no fetch and compile of its own after its
 // scripts load) and this thread instantiates it for the base mesh.
 // index.html starts it before the module scripts load (window.nmshDecoderModule).
-const compiled = window.nmshDecoderModule ?? compileDecoder(new URL('../dist/nmsh_decoder.wasm', import.meta.url));
-const mainReady = compiled.then((module) => initNmsh(module));
+// With the threaded build (a cross-origin isolated page) the worker runs its helper thread;
+// this thread's decoder only decodes the base mesh and needs none.
+const compiled = window.nmshDecoderModule ?? compileDecoder(new URL(
+  self.crossOriginIsolated ? '../dist/nmsh_decoder_mt.wasm' : '../dist/nmsh_decoder.wasm', import.meta.url));
+const mainReady = compiled.then((module) => initNmsh(module, { threads: false }));
 mainReady.catch(() => {});  // the worker reports a decoder that cannot load
 
 async function compileDecoder(url) {
@@ -68,6 +71,7 @@ function onWorker(msg) {
     addLevel(msg, msg.positions, msg.indices, arrival.get(msg.id));
   } else if (msg.type === 'done') {
     viewer.done = true;
+    viewer.threads = msg.threads;
     updateOverlay();
   } else if (msg.type === 'error') {
     showError(`${msg.code}: ${msg.message}`);
