@@ -88,3 +88,29 @@ export async function draco(url, reps = 7) {
   runs.sort((a, b) => a.ms - b.ms);
   return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
 }
+
+// The three decoders in turns (single-threaded nmsh, threaded nmsh, draco3d; one decode
+// each per round after a warm-up of each), so that a machine whose load changes by the
+// second slows all three alike: what the ratio needs. Best and median of `reps` each.
+export async function inTurns(nmshUrl, drcUrl, reps = 15) {
+  await single.initNmsh();
+  await threadedDecoder();
+  if (!dracoModule) {
+    const wasmBinary = await bytesOf('/web/node_modules/draco3d/draco_decoder.wasm');
+    dracoModule = await window.DracoDecoderModule({ wasmBinary });
+  }
+  const nb = await bytesOf(nmshUrl), db = await bytesOf(drcUrl);
+  const runs = { single: [], threaded: [], draco: [] };
+  nmshOnce(nb, 64, single), nmshOnce(nb, 64, threaded), dracoOnce(dracoModule, db);
+  for (let i = 0; i < reps; ++i) {
+    runs.single.push(nmshOnce(nb, 64, single));
+    runs.threaded.push(nmshOnce(nb, 64, threaded));
+    runs.draco.push(dracoOnce(dracoModule, db));
+  }
+  const out = {};
+  for (const [k, r] of Object.entries(runs)) {
+    r.sort((a, b) => a.ms - b.ms);
+    out[k] = { bytes: k === 'draco' ? db.length : nb.length, best: r[0], median: r[r.length >> 1] };
+  }
+  return out;
+}

@@ -16,15 +16,15 @@ try {
   await page.goto(`${b.base}/web/bench/bench.html`);
   await page.waitForFunction(() => window.benchReady === true);
   // Both nmsh builds (web/nmsh.js: single-threaded, and threaded with its helper Worker in
-  // this cross-origin isolated page) and draco3d, taken in turns per mesh.
-  const reps = Number(process.env.NMSH_BENCH_REPS ?? 7);  // decodes per decoder and mesh (best and median)
+  // this cross-origin isolated page) and draco3d, one decode of each in turn (bench.js
+  // inTurns), best of NMSH_BENCH_REPS (15) each.
+  const reps = Number(process.env.NMSH_BENCH_REPS ?? 15);  // decodes per decoder and mesh (best and median)
   const info = await page.evaluate(() => window.bench.threadedDecoder());
   console.log(`page: cross-origin isolated ${info.isolated}, threaded decoder ${info.threads} thread(s)`);
   const total = { nmsh: { tri: 0, ms: 0 }, nmsh1: { tri: 0, ms: 0 }, draco: { tri: 0, ms: 0 } };
   for (const m of meshes) {
-    const n1 = await page.evaluate((u, r) => window.bench.nmsh(u, r, false), `/${dir}/${m.nmsh}`, reps);
-    const n = await page.evaluate((u, r) => window.bench.nmsh(u, r, true), `/${dir}/${m.nmsh}`, reps);
-    const d = await page.evaluate((u, r) => window.bench.draco(u, r), `/${dir}/${m.drc}`, reps);
+    const all = await page.evaluate((u, v, r) => window.bench.inTurns(u, v, r), `/${dir}/${m.nmsh}`, `/${dir}/${m.drc}`, reps);
+    const n1 = all.single, n = all.threaded, d = all.draco;
     const dt = d.best.triangles / d.best.ms / 1e3;
     for (const [label, r] of [['nmsh, 1 thread', n1], [`nmsh, ${info.threads} threads`, n]]) {
       const t = r.best.triangles / r.best.ms / 1e3;
