@@ -13,10 +13,15 @@
 
 namespace nmsh {
 
-// posted counts the jobs handed out (and the stop request), done the last one finished.
-// fn and arg are written before posted is released and read after it is acquired.
+// posted counts the jobs handed out (and the stop request), done the last one the helper
+// is through with. job is the posted job's state, (its number << 2) | phase: kPosted
+// until the helper takes it (kRunning) or the decoder withdraws it (kIdle: a helper that
+// was not scheduled in time costs no wait; its chunks were all done by the decoder's
+// thread). fn and arg are written before the job is released and read after the helper's
+// take acquires it.
 struct DecodeHelper::Control {
   std::atomic<uint32_t> posted{0}, done{0};
+  std::atomic<uint32_t> job{0};
   std::atomic<uint32_t> alive{0}, stop{0};
   Fn fn = nullptr;
   void* arg = nullptr;
@@ -24,7 +29,10 @@ struct DecodeHelper::Control {
 
 namespace {
 
+constexpr uint32_t kIdle = 0, kPosted = 1, kRunning = 2;
+
 // A short spin before sleeping: between the jobs of one level the gap is microseconds.
+// (100,000 spins in WASM, about 0.1-0.2 ms, measured no different in Node under load 16.)
 constexpr int kSpins = 4000;
 
 inline void relax() {
@@ -73,7 +81,9 @@ void serve(DecodeHelper::Control& c, uint32_t seen) {
       else sleep_while(c.posted, seen);
     seen = g;
     if (c.stop.load(std::memory_order_acquire)) return;
-    c.fn(c.arg);
+    uint32_t expected = g << 2 | kPosted;  // not withdrawn, and not a later job's
+    if (c.job.compare_exchange_strong(expected, g << 2 | kRunning, std::memory_order_acq_rel))
+      c.fn(c.arg);
     c.done.store(g, std::memory_order_release);
     wake(c.done);
   }
@@ -132,14 +142,21 @@ bool DecodeHelper::available() const { return c_ != nullptr; }
 void DecodeHelper::post(Fn fn, void* arg) {
   c_->fn = fn;
   c_->arg = arg;
-  c_->posted.fetch_add(1, std::memory_order_acq_rel);
+  const uint32_t g = c_->posted.load(std::memory_order_relaxed) + 1;
+  c_->job.store(g << 2 | kPosted, std::memory_order_release);
+  c_->posted.store(g, std::memory_order_release);
   wake(c_->posted);
   pending_ = true;
 }
 
 void DecodeHelper::join() {
   if (!pending_) return;
+  pending_ = false;
   const uint32_t g = c_->posted.load(std::memory_order_relaxed);
+  uint32_t expected = g << 2 | kPosted;
+  if (c_->job.compare_exchange_strong(expected, g << 2 | kIdle, std::memory_order_acq_rel))
+    return;  // withdrawn before the helper took it: it will not touch the job
+  pending_ = true;
   for (int spins = 0;;) {
     const uint32_t d = c_->done.load(std::memory_order_acquire);
     if (d == g) break;
