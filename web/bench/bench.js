@@ -3,7 +3,20 @@
 // for WebGL) against draco3d's WASM decoder on a .drc (decode plus the copy of indices and
 // float32 positions out of its heap, as three.js's DRACOLoader does). Bytes are in memory
 // before timing: this measures decoding, not the network.
-import { initNmsh, NmshDecoder } from '../nmsh.js';
+import * as single from '../nmsh.js';
+
+// The threaded build (a cross-origin isolated page: web/serve.js sends COOP/COEP) as a
+// second copy of nmsh.js, so both builds run in this page: its own module state.
+let threaded = null;
+export async function threadedDecoder() {
+  if (!threaded) {
+    const m = await import('../nmsh.js?threads');
+    await m.initNmsh(undefined, { threads: true });
+    for (let t = 0; m.decoderThreads() < 2 && t < 500; ++t) await new Promise((r) => setTimeout(r, 10));
+    threaded = m;
+  }
+  return { threads: threaded.decoderThreads(), isolated: globalThis.crossOriginIsolated === true };
+}
 
 async function bytesOf(url) {
   const res = await fetch(url);
@@ -13,8 +26,8 @@ async function bytesOf(url) {
 
 // One decode of the whole stream, fed in `piece`-byte appends so the time at which each
 // level comes out is known (to within one piece's decode).
-function nmshOnce(bytes, piece) {
-  const dec = new NmshDecoder();
+function nmshOnce(bytes, piece, api) {
+  const dec = new api.NmshDecoder();
   const t0 = performance.now();
   const levels = [];
   for (let pos = 0; pos < bytes.length; pos += piece)
@@ -28,12 +41,14 @@ function nmshOnce(bytes, piece) {
   return { ms, first: levels[0].ms, final: levels.at(-1).ms, triangles: levels.at(-1).triangles, vertices: levels.at(-1).vertices, levels };
 }
 
-export async function nmsh(url, reps = 7) {
-  await initNmsh();
+// threads: the threaded build (threadedDecoder() first), else the single-threaded one.
+export async function nmsh(url, reps = 7, threads = false) {
+  const api = threads ? threaded : single;
+  if (!threads) await single.initNmsh();
   const bytes = await bytesOf(url);
-  nmshOnce(bytes, 64);  // warm-up (JIT tiers, WASM memory growth)
+  nmshOnce(bytes, 64, api);  // warm-up (JIT tiers, WASM memory growth)
   const runs = [];
-  for (let i = 0; i < reps; ++i) runs.push(nmshOnce(bytes, 64));
+  for (let i = 0; i < reps; ++i) runs.push(nmshOnce(bytes, 64, api));
   runs.sort((a, b) => a.ms - b.ms);
   return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
 }
@@ -72,4 +87,30 @@ export async function draco(url, reps = 7) {
   for (let i = 0; i < reps; ++i) runs.push(dracoOnce(dracoModule, bytes));
   runs.sort((a, b) => a.ms - b.ms);
   return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
+}
+
+// The three decoders in turns (single-threaded nmsh, threaded nmsh, draco3d; one decode
+// each per round after a warm-up of each), so that a machine whose load changes by the
+// second slows all three alike: what the ratio needs. Best and median of `reps` each.
+export async function inTurns(nmshUrl, drcUrl, reps = 15) {
+  await single.initNmsh();
+  await threadedDecoder();
+  if (!dracoModule) {
+    const wasmBinary = await bytesOf('/web/node_modules/draco3d/draco_decoder.wasm');
+    dracoModule = await window.DracoDecoderModule({ wasmBinary });
+  }
+  const nb = await bytesOf(nmshUrl), db = await bytesOf(drcUrl);
+  const runs = { single: [], threaded: [], draco: [] };
+  nmshOnce(nb, 64, single), nmshOnce(nb, 64, threaded), dracoOnce(dracoModule, db);
+  for (let i = 0; i < reps; ++i) {
+    runs.single.push(nmshOnce(nb, 64, single));
+    runs.threaded.push(nmshOnce(nb, 64, threaded));
+    runs.draco.push(dracoOnce(dracoModule, db));
+  }
+  const out = {};
+  for (const [k, r] of Object.entries(runs)) {
+    r.sort((a, b) => a.ms - b.ms);
+    out[k] = { bytes: k === 'draco' ? db.length : nb.length, best: r[0], median: r[r.length >> 1] };
+  }
+  return out;
 }
