@@ -214,6 +214,8 @@ int main(int argc, char** argv) {
       rc.add("input_base", res.input_base ? "true" : "false");
       rc.num("ceiling_psnr", rate.ceiling_psnr).integer("ceiling_levels", rate.ceiling_levels);
       rc.integer("vertex_cap", rate.vertex_cap).integer("level_cap", rate.level_cap);
+      if (rate.rival_vertex_limit) rc.integer("rival_vertex_limit", rate.rival_vertex_limit);
+      rc.integer("encoded_vertices", res.encoded_vertices);  // every trial's finest level: the work done
       rc.integer("trial_count", rate.trials.size()).add("trials", json_array(trials));
       top.add("rate_control", rc.str());
     }

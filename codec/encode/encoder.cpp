@@ -97,12 +97,21 @@ bool better_for_goal(const EncodeOptions& opt, const EncodeResult& a, const Enco
   return b.bytes.size() < a.bytes.size();
 }
 
+// The input-as-base candidate's options: the controller's one level count, the base alone.
+EncodeOptions input_base_options(const EncodeOptions& opt) {
+  EncodeOptions o = opt;
+  o.remesh.levels = 1;
+  o.remesh.base_only = true;
+  o.probe_cache = nullptr;
+  return o;
+}
+
 // The input-as-base candidate (EncodeOptions::try_input_base). One encode at the chosen
 // finest step first: it is at least as accurate there (its one level interpolates the
 // input), so if it is not smaller at that step the controller is not run on it, unless the
-// pyramid fell short of the goal.
+// pyramid fell short of the goal. `alt`: the input as base if already built, else null.
 bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
-                    EncodeResult* out, std::string* error) {
+                    PreparedInput* alt, EncodeResult* out, uint64_t* encoded_vertices, std::string* error) {
   if (in.param->base().positions.size() >= in.input().positions.size()) return true;  // already the input
   // Coding the input directly costs its connectivity (about 2 bits per vertex) plus its
   // positions (Draco at 54-60 dB on 1.6k-8.6k-vertex meshes: 9-13 bits per vertex): below
@@ -117,17 +126,19 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   // It has no refinement level: its finest level is the input, which must fit the vertex cap
   // the controller worked under.
   if (in.input().positions.size() > out->rate.vertex_cap) return true;
-  PreparedInput alt;
-  if (!input_as_base(in, &alt, error)) return false;
-  EncodeOptions o = opt;
-  o.remesh.levels = 1;
-  o.remesh.base_only = true;  // the controller's one level count: the base alone
-  o.probe_cache = nullptr;
+  PreparedInput built;
+  if (!alt) {
+    if (!input_as_base(in, &built, error)) return false;
+    alt = &built;
+  }
+  const EncodeOptions o = input_base_options(opt);
   EncodeResult first;
-  if (!encode_fixed(alt, o, 1, out->step, &first, error)) return false;
+  if (!encode_fixed(*alt, o, 1, out->step, &first, error)) return false;
+  *encoded_vertices += first.remesh.levels.back().positions.size();
   if (opt.target_size == 0 && !short_of_goal && first.bytes.size() >= out->bytes.size()) return true;
   EncodeResult cand;
-  if (!run_rate_control(alt, o, reference, &cand, error)) return false;
+  if (!run_rate_control(*alt, o, reference, &cand, error)) return false;
+  *encoded_vertices += cand.rate.encoded_vertices;
   if (opt.verbose)
     std::fprintf(stderr, "nmenc: rate: input as base: %zu bytes, %.2f dB (pyramid: %zu bytes, %.2f dB)\n",
                  cand.bytes.size(), cand.rate.psnr, out->bytes.size(), out->rate.psnr);
@@ -135,6 +146,43 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   *out = std::move(cand);
   out->input_base = true;
   return true;
+}
+
+// Bits per input vertex that coding a mesh as its own base costs at least: half the least
+// of the 70 CGAL meshes that took the input as base at -q 60 (6.0, a paraboloid patch).
+constexpr double kInputBaseFloorBits = 3;
+
+// The rival bound (rate_control.h, kMinPyramidBitsPerVertex): on a small input the
+// automatic vertex cap's floor lets the pyramid grow to hundreds of times the input's
+// vertices (a 12-vertex input: 8 levels, 800k vertices, 38 s) where the input as its own
+// base wins by 10x in milliseconds. One encode of the input as base at the goal's nominal
+// step (finer than the step its controller lands on: the file is larger than the one it
+// chooses) gives B bytes; no pyramid finest level above 8 B / kMinPyramidBitsPerVertex
+// vertices can be smaller. Returns that vertex limit (0: no bound: the goal is a size, a
+// PSNR beyond the probes', the levels or the cap are the user's, or the input is too large
+// for the bound to be below the automatic cap, so it is not worth its encode); `alt`
+// receives the input as base when it was built.
+uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, double diag, PreparedInput* alt,
+                          bool* built, uint64_t* encoded_vertices, std::string* error) {
+  *built = false;
+  if (!opt.try_input_base || !opt.input_base_bound || opt.remesh.levels > 0 || opt.max_vertices > 0 || opt.target_size > 0) return 0;
+  const double P = opt.target_psnr > 0 ? opt.target_psnr : nominal_psnr(opt.quality);
+  if (P > 100) return 0;  // beyond the probes' nominal PSNR the input as base may fall short too
+  const uint64_t V = in.input().positions.size();
+  if (in.param->base().positions.size() >= V) return 0;  // the pyramid's base is the input already
+  const uint64_t cap = std::max<uint64_t>(4 * V, kMinVertexCap);
+  if (double(V) * kInputBaseFloorBits / kMinPyramidBitsPerVertex >= double(cap)) return 0;
+  if (!input_as_base(in, alt, error)) return UINT64_MAX;
+  *built = true;
+  EncodeResult est;
+  const double step = std::sqrt(12.0) * diag * std::pow(10.0, -P / 20.0);  // nominal P
+  if (!encode_fixed(*alt, input_base_options(opt), 1, step, &est, error)) return UINT64_MAX;
+  *encoded_vertices += V;
+  const double limit = 8.0 * double(est.bytes.size()) / kMinPyramidBitsPerVertex;
+  if (opt.verbose)
+    std::fprintf(stderr, "nmenc: rate: input as base at nominal %.1f dB: %zu bytes: pyramids up to %.0f vertices\n",
+                 P, est.bytes.size(), limit);
+  return limit >= double(cap) ? 0 : uint64_t(limit);
 }
 
 }  // namespace
@@ -149,9 +197,27 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
     reference = std::make_unique<DistanceReference>(in.input(), in.bvh,
                                                     distance_options(opt.distance_samples, opt.level_errors));
   if (controlled) {
-    if (!run_rate_control(in, opt, *reference, out, error)) return false;
-    if (opt.try_input_base && opt.remesh.levels == 0 && !try_input_base(in, opt, *reference, out, error))
-      return false;
+    PreparedInput alt;
+    bool built = false;
+    uint64_t work = 0;
+    const uint64_t limit = input_base_bound(in, opt, diag, &alt, &built, &work, error);
+    if (limit == UINT64_MAX) return false;
+    const Mesh& base = in.param->base();
+    EdgeTable edges;
+    if (limit) build_edge_table(base, edges);
+    if (limit && finest_vertices(base.positions.size(), edges.num_edges(), base.triangles.size(), 1) > limit) {
+      // Not even one level can beat the input as base: no pyramid.
+      if (!run_rate_control(alt, input_base_options(opt), *reference, out, error)) return false;
+      out->input_base = true;
+      work += out->rate.encoded_vertices;
+    } else {
+      if (!run_rate_control(in, opt, *reference, out, error, limit)) return false;
+      work += out->rate.encoded_vertices;
+      if (opt.try_input_base && opt.remesh.levels == 0 &&
+          !try_input_base(in, opt, *reference, built ? &alt : nullptr, out, &work, error))
+        return false;
+    }
+    out->encoded_vertices = work;
   } else {
     const int L = opt.remesh.levels > 0
                       ? opt.remesh.levels

@@ -38,6 +38,9 @@ struct EncodeOptions {
   // goal: a small or faceted input resamples badly at high rates, and coded directly it
   // costs about what a single-rate codec pays (encoder.cpp, input_as_base).
   bool try_input_base = true;
+  // With try_input_base on a small input: no pyramid larger than the input as base can
+  // beat is tried (encoder.cpp, input_base_bound). Off: the whole search (tests compare).
+  bool input_base_bound = true;
 };
 
 struct EncodeLevelStats {
@@ -58,6 +61,9 @@ struct EncodeResult {
   double psnr = -1;        // finest level vs input, when measured
   RateReport rate;         // what the controller tried and chose (empty under fixed steps)
   bool input_base = false; // the base mesh is the input itself (try_input_base won)
+  // Finest-level vertices of every encode the controller and the input-as-base candidate
+  // ran (the work done; rate.encoded_vertices counts the chosen candidate's alone).
+  uint64_t encoded_vertices = 0;
   double seconds = 0;
 };
 

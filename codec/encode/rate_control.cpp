@@ -54,8 +54,8 @@ using ResultPtr = std::shared_ptr<EncodeResult>;
 
 class Controller {
  public:
-  Controller(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& ref)
-      : in_(in), opt_(opt), ref_(ref), diag_(ref.diagonal()) {}
+  Controller(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& ref, uint64_t rival_limit)
+      : in_(in), opt_(opt), ref_(ref), diag_(ref.diagonal()), rival_limit_(rival_limit) {}
 
   bool run(EncodeResult* out, std::string* error);
 
@@ -64,6 +64,7 @@ class Controller {
   const EncodeOptions& opt_;
   const DistanceReference& ref_;
   const double diag_;
+  const uint64_t rival_limit_;  // finest vertices beyond which a rival file wins (0: none)
   RateReport rep_;
   int min_levels_ = 1, max_levels_ = 1;
   std::map<int, double> ceiling_;  // PSNR of a probe at L levels
@@ -147,8 +148,13 @@ bool Controller::limits(std::string* error) {
   // has more than 4 x its vertices at level 1).
   rep_.vertex_cap = opt_.max_vertices > 0 ? opt_.max_vertices
                                           : std::max({4 * in_v, kMinVertexCap, finest_vertices(V, E, F, 1)});
+  uint64_t limit = std::min<uint64_t>(rep_.vertex_cap, 1u << 28);
+  if (rival_limit_ > 0 && opt_.remesh.levels == 0) {
+    rep_.rival_vertex_limit = rival_limit_;
+    limit = std::min(limit, rival_limit_);
+  }
   int cap = 0;
-  for (int L = 1; L <= 10 && finest_vertices(V, E, F, L) <= std::min<uint64_t>(rep_.vertex_cap, 1u << 28); ++L) cap = L;
+  for (int L = 1; L <= 10 && finest_vertices(V, E, F, L) <= limit; ++L) cap = L;
   rep_.level_cap = cap;
   if (opt_.remesh.levels > 0) {
     // The input as base (RemeshOptions::base_only) has no refinement level whatever L says.
@@ -160,6 +166,10 @@ bool Controller::limits(std::string* error) {
     }
     min_levels_ = max_levels_ = opt_.remesh.levels;
     return true;
+  }
+  if (cap < 1 && rival_limit_ > 0 && rival_limit_ < rep_.vertex_cap) {
+    *error = "no level count fits the rival file's vertex limit";  // encode_mesh checks one level fits first
+    return false;
   }
   if (cap < 1) {
     *error = "--max-vertices " + std::to_string(rep_.vertex_cap) + " is below the " +
@@ -182,6 +192,7 @@ ResultPtr Controller::trial(int L, double step, bool probe, bool measure) {
     if (opt_.verbose) std::fprintf(stderr, "nmenc: rate: %d levels failed: %s\n", L, err.c_str());
     return nullptr;
   }
+  rep_.encoded_vertices += r->remesh.levels.back().positions.size();
   RateTrial t;
   t.levels = L;
   t.step = r->step;
@@ -561,8 +572,8 @@ bool Controller::run(EncodeResult* out, std::string* error) {
 }  // namespace
 
 bool run_rate_control(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
-                      EncodeResult* out, std::string* error) {
-  Controller c(in, opt, reference);
+                      EncodeResult* out, std::string* error, uint64_t rival_vertex_limit) {
+  Controller c(in, opt, reference, rival_vertex_limit);
   return c.run(out, error);
 }
 

@@ -58,6 +58,12 @@ constexpr uint64_t kProbeStartVertices = 250000;  // first probe's finest level 
 // 6,645 as its own base), anchor_dense (3.8k) more than 121k, lion (7.5k) 5 levels; a floor of
 // 65,536 lost them (it saved up to 8x CPU where the input as base won: spot -q 80 21.4 -> 2.3 s).
 constexpr uint64_t kMinVertexCap = uint64_t(1) << 19;
+// A pyramid costs at least this many bits per finest-level vertex: half the least that any
+// automatic pyramid that won spent (fandisk, --target-psnr 70: 0.103; -q 60: 0.176; 68
+// pyramids of the 138-mesh CGAL sweep at -q 60: 0.176 and up). With a rival file (the input
+// as its own base) of B bytes, level counts whose finest level has more than 8 B / this
+// vertices cannot give a smaller file and are not tried (encoder.cpp, input_base_bound).
+constexpr double kMinPyramidBitsPerVertex = 0.05;
 
 // Nominal PSNR of quality q (0..100): 40 + 0.6 q dB.
 double nominal_psnr(double quality);
@@ -92,12 +98,14 @@ struct RateReport {
   double ceiling_psnr = -1; // highest PSNR measured, and the setting that gave it
   int ceiling_levels = 0;
   double ceiling_step = 0;
-  int level_cap = 0;        // most levels under the vertex cap
+  int level_cap = 0;        // most levels under the vertex cap (and the rival limit)
   uint64_t vertex_cap = 0;
+  uint64_t rival_vertex_limit = 0;  // finest vertices no level count exceeds (0: none), from a rival file
   int levels = 0;           // chosen
   double step = 0;
   double psnr = -1;
   std::vector<RateTrial> trials;  // in order; probes first
+  uint64_t encoded_vertices = 0;  // finest-level vertices of the trials encoded (the work done)
   std::string message;      // why the goal is out of reach (one line), empty if reached
 };
 
@@ -105,8 +113,11 @@ struct RateReport {
 uint64_t finest_vertices(uint64_t base_vertices, uint64_t base_edges, uint64_t base_triangles, int levels);
 
 // Runs the controller for opt's goal (target_psnr > 0, target_size > 0, else quality).
-// opt.remesh.levels > 0 fixes the level count. False only on a failed encode.
+// opt.remesh.levels > 0 fixes the level count. rival_vertex_limit > 0 (automatic levels):
+// no level count whose finest level has more vertices is tried, as it cannot beat a rival
+// file (see kMinPyramidBitsPerVertex); at least one level must fit it. False only on a
+// failed encode.
 bool run_rate_control(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
-                      EncodeResult* out, std::string* error);
+                      EncodeResult* out, std::string* error, uint64_t rival_vertex_limit = 0);
 
 }  // namespace nmsh
