@@ -91,8 +91,12 @@ void MapsParameterization::finish(const ParamOptions& opt) {
 }
 
 void MapsParameterization::relax(const ParamOptions& opt) {
-  measure_distortion(&stats_.distortion_median_before, &stats_.distortion_p95_before, &stats_.distortion_max_before);
-  {
+  // Without smoothing nothing moves but the hair below: the figures before are those after
+  // (complete() copies them), measured once (the input as its own base: a tenth of its time).
+  before_measured_ = opt.smooth;
+  if (before_measured_) {
+    measure_distortion(&stats_.distortion_median_before, &stats_.distortion_p95_before,
+                       &stats_.distortion_max_before);
     const StretchStats s = measure_stretch(input_, charts_, params_);
     stats_.stretch_l2_before = s.l2, stats_.stretch_linf_p99_before = s.linf_p99;
     stats_.area_p99_before = s.area_p99, stats_.area_over4_before = s.area_over4_fraction;
@@ -133,6 +137,12 @@ void MapsParameterization::complete() {
     stats_.stretch_l2 = s.l2, stats_.stretch_linf_median = s.linf_median, stats_.stretch_linf_p99 = s.linf_p99;
     stats_.stretch_linf_max = s.linf_max, stats_.area_median = s.area_median, stats_.area_p99 = s.area_p99;
     stats_.area_max = s.area_max, stats_.area_over4 = s.area_over4_fraction;
+  }
+  if (!before_measured_) {
+    stats_.distortion_median_before = stats_.distortion_median, stats_.distortion_p95_before = stats_.distortion_p95;
+    stats_.distortion_max_before = stats_.distortion_max, stats_.stretch_l2_before = stats_.stretch_l2;
+    stats_.stretch_linf_p99_before = stats_.stretch_linf_p99, stats_.area_p99_before = stats_.area_p99;
+    stats_.area_over4_before = stats_.area_over4;
   }
   const auto t1 = Clock::now();
   build_index();

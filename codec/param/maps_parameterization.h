@@ -79,6 +79,7 @@ class MapsParameterization final : public Parameterization {
   std::vector<Grid> grids_;
   std::vector<uint32_t> cell_start_, cell_items_;
   ParamStats stats_;
+  bool before_measured_ = false;  // relax() measured the *_before statistics
 };
 
 }  // namespace nmsh
