@@ -4,7 +4,7 @@
 usage: bench/sweep_compare.py --build build --reference REF_DIR --out cmp.jsonl [--min-vertices N]
                               [--max-vertices N] MESH... [-- NMENC_OPTIONS...]
 
-Per mesh: REF_DIR/nmenc then BUILD/nmenc with the same options (default: nmenc's defaults),
+Per mesh: REF_DIR/nmenc and BUILD/nmenc (in turn first) with the same options (default: nmenc's defaults),
 each under /usr/bin/time (CPU = user + system, peak RSS), niced; the new build also writes
 --stats, whose rate_control block gives input_base, rival_vertex_limit and encoded_vertices
 (the finest-level vertices of every trial: the work done). One JSON line per mesh, then a
@@ -73,8 +73,14 @@ def main():
             if v is not None and (v < a.min_vertices or (a.max_vertices and v > a.max_vertices)):
                 continue
             name = os.path.splitext(os.path.basename(mesh))[0]
-            ref = run(os.path.join(a.reference, "nmenc"), mesh, name + ".ref", False)
-            new = run(os.path.join(a.build, "nmenc"), mesh, name + ".new", True)
+            # The second of two back-to-back runs measured 5-10 % slower here (anchor_dense:
+            # either build second), so the order alternates from mesh to mesh.
+            if len(rows) % 2 == 0:
+                ref = run(os.path.join(a.reference, "nmenc"), mesh, name + ".ref", False)
+                new = run(os.path.join(a.build, "nmenc"), mesh, name + ".new", True)
+            else:
+                new = run(os.path.join(a.build, "nmenc"), mesh, name + ".new", True)
+                ref = run(os.path.join(a.reference, "nmenc"), mesh, name + ".ref", False)
             row = {"mesh": name, "vertices": v, "ref": ref, "new": new}
             rows.append(row)
             f.write(json.dumps(row) + "\n")

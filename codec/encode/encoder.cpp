@@ -172,6 +172,7 @@ uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, dou
   if (in.param->base().positions.size() >= V) return 0;  // the pyramid's base is the input already
   const uint64_t cap = std::max<uint64_t>(4 * V, kMinVertexCap);
   if (double(V) * kInputBaseFloorBits / kMinPyramidBitsPerVertex >= double(cap)) return 0;
+  const auto t0 = std::chrono::steady_clock::now();
   if (!input_as_base(in, alt, error)) return UINT64_MAX;
   *built = true;
   EncodeResult est;
@@ -180,8 +181,9 @@ uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, dou
   *encoded_vertices += V;
   const double limit = 8.0 * double(est.bytes.size()) / kMinPyramidBitsPerVertex;
   if (opt.verbose)
-    std::fprintf(stderr, "nmenc: rate: input as base at nominal %.1f dB: %zu bytes: pyramids up to %.0f vertices\n",
-                 P, est.bytes.size(), limit);
+    std::fprintf(stderr,
+                 "nmenc: rate: input as base at nominal %.1f dB: %zu bytes (%.2f s): pyramids up to %.0f vertices\n", P,
+                 est.bytes.size(), seconds_since(t0), limit);
   return limit >= double(cap) ? 0 : uint64_t(limit);
 }
 
