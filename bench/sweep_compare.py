@@ -5,9 +5,10 @@ usage: bench/sweep_compare.py --build build --reference REF_DIR --out cmp.jsonl 
                               [--max-vertices N] MESH... [-- NMENC_OPTIONS...]
 
 Per mesh: REF_DIR/nmenc and BUILD/nmenc (in turn first) with the same options (default: nmenc's defaults),
-each under /usr/bin/time (CPU = user + system, peak RSS), niced; the new build also writes
---stats, whose rate_control block gives input_base, rival_vertex_limit and encoded_vertices
-(the finest-level vertices of every trial: the work done). One JSON line per mesh, then a
+each under /usr/bin/time (CPU = user + system, peak RSS), niced, both with --stats (whose
+per-level error measures cost the same for both when they choose the same file); its
+rate_control block gives input_base, and from the new build rival_vertex_limit and
+encoded_vertices (the finest-level vertices of every trial: the work done). One JSON line per mesh, then a
 summary on stdout: files whose bytes differ, total CPU of each build and their ratio, per
 group (input as base chosen or not). Alternating per mesh keeps both builds in the same
 minute of a shared machine's load; totals over many meshes are what to compare (single
@@ -51,16 +52,17 @@ def main():
     a = ap.parse_args(argv[:argv.index("--")] if "--" in argv else argv)
     work = tempfile.mkdtemp(prefix="nmsh-sweep-compare-")
 
-    def run(nmenc, mesh, tag, stats):
+    def run(nmenc, mesh, tag):
+        # Both builds write --stats (it measures every level, which costs time: the same
+        # work for both as long as they choose the same file).
         dst = os.path.join(work, tag + ".nmsh")
         cmd = ["nice", "/usr/bin/time", "-f", "%U %S %M", nmenc, mesh, "-f", "-o", dst, "--quiet"] + opts
-        if stats:
-            cmd += ["--stats", os.path.join(work, tag + ".json")]
+        cmd += ["--stats", os.path.join(work, tag + ".json")]
         p = subprocess.run(cmd, capture_output=True, text=True)
         u, s, kb = p.stderr.strip().splitlines()[-1].split()
         r = {"rc": p.returncode, "bytes": os.path.getsize(dst) if p.returncode == 0 else -1,
              "cpu": float(u) + float(s), "kb": int(kb)}
-        if stats and p.returncode == 0:
+        if p.returncode == 0:
             rc = json.load(open(os.path.join(work, tag + ".json"))).get("rate_control", {})
             r.update(input_base=rc.get("input_base"), limit=rc.get("rival_vertex_limit", 0),
                      work=rc.get("encoded_vertices"))
@@ -76,11 +78,11 @@ def main():
             # The second of two back-to-back runs measured 5-10 % slower here (anchor_dense:
             # either build second), so the order alternates from mesh to mesh.
             if len(rows) % 2 == 0:
-                ref = run(os.path.join(a.reference, "nmenc"), mesh, name + ".ref", False)
-                new = run(os.path.join(a.build, "nmenc"), mesh, name + ".new", True)
+                ref = run(os.path.join(a.reference, "nmenc"), mesh, name + ".ref")
+                new = run(os.path.join(a.build, "nmenc"), mesh, name + ".new")
             else:
-                new = run(os.path.join(a.build, "nmenc"), mesh, name + ".new", True)
-                ref = run(os.path.join(a.reference, "nmenc"), mesh, name + ".ref", False)
+                new = run(os.path.join(a.build, "nmenc"), mesh, name + ".new")
+                ref = run(os.path.join(a.reference, "nmenc"), mesh, name + ".ref")
             row = {"mesh": name, "vertices": v, "ref": ref, "new": new}
             rows.append(row)
             f.write(json.dumps(row) + "\n")
