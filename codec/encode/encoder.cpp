@@ -154,8 +154,8 @@ constexpr double kInputBaseFloorBits = 3;
 
 // The rival bound (rate_control.h, kMinPyramidBitsPerVertex): on a small input the
 // automatic vertex cap's floor lets the pyramid grow to hundreds of times the input's
-// vertices (a 12-vertex input: 8 levels, 800k vertices, 38 s) where the input as its own
-// base wins by 10x in milliseconds. One encode of the input as base at the goal's nominal
+// vertices (quint_tris, 12 vertices: 8 levels, 327k vertices, 38 s) where the input as its
+// own base is a tenth of the bytes. One encode of the input as base at the goal's nominal
 // step (finer than the step its controller lands on: the file is larger than the one it
 // chooses) gives B bytes; no pyramid finest level above 8 B / kMinPyramidBitsPerVertex
 // vertices can be smaller. Returns that vertex limit (0: no bound: the goal is a size, a
@@ -165,7 +165,9 @@ constexpr double kInputBaseFloorBits = 3;
 uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, double diag, PreparedInput* alt,
                           bool* built, uint64_t* encoded_vertices, std::string* error) {
   *built = false;
-  if (!opt.try_input_base || !opt.input_base_bound || opt.remesh.levels > 0 || opt.max_vertices > 0 || opt.target_size > 0) return 0;
+  if (!opt.try_input_base || !opt.input_base_bound || opt.remesh.levels > 0 || opt.max_vertices > 0 ||
+      opt.target_size > 0)
+    return 0;
   const double P = opt.target_psnr > 0 ? opt.target_psnr : nominal_psnr(opt.quality);
   if (P > 100) return 0;  // beyond the probes' nominal PSNR the input as base may fall short too
   const uint64_t V = in.input().positions.size();
@@ -208,7 +210,8 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
     EdgeTable edges;
     if (limit) build_edge_table(base, edges);
     if (limit && finest_vertices(base.positions.size(), edges.num_edges(), base.triangles.size(), 1) > limit) {
-      // Not even one level can beat the input as base: no pyramid.
+      // Not even one level can beat the input as base: no pyramid (rare: a base of thousands
+      // of vertices whose input codes in a few hundred bytes, e.g. a finely meshed plane).
       if (!run_rate_control(alt, input_base_options(opt), *reference, out, error)) return false;
       out->input_base = true;
       work += out->rate.encoded_vertices;
