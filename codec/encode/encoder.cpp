@@ -210,8 +210,8 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
     EdgeTable edges;
     if (limit) build_edge_table(base, edges);
     if (limit && finest_vertices(base.positions.size(), edges.num_edges(), base.triangles.size(), 1) > limit) {
-      // Not even one level can beat the input as base: no pyramid (rare: a base of thousands
-      // of vertices whose input codes in a few hundred bytes, e.g. a finely meshed plane).
+      // Not even one level can beat the input as base: no pyramid (it needs a base of
+      // thousands of vertices whose input codes in a few hundred bytes; not met in the sweep).
       if (!run_rate_control(alt, input_base_options(opt), *reference, out, error)) return false;
       out->input_base = true;
       work += out->rate.encoded_vertices;
