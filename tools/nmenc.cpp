@@ -48,7 +48,8 @@ void usage() {
       "                      the input itself is also tried as the base mesh and kept when it\n"
       "                      is the smaller file (small or faceted inputs at high quality)\n"
       "  --max-vertices N    at most N vertices at the finest level (default 0 = automatic:\n"
-      "                      4 x the input's, at least 524288; fewer when the target needs fewer)\n"
+      "                      4 x the input's, at least 524288; fewer when the target needs fewer,\n"
+      "                      or when a finer pyramid cannot beat the input coded as its own base)\n"
       "  --method M          inm | vnm | vvm (default vnm)\n"
       "  --levels N          refinement levels (default 0 = chosen by the rate controller)\n"
       "  --aperture A        pierce aperture, fraction of the edge (default 0.2)\n"
@@ -216,6 +217,8 @@ int main(int argc, char** argv) {
       rc.add("input_base", res.input_base ? "true" : "false");
       rc.num("ceiling_psnr", rate.ceiling_psnr).integer("ceiling_levels", rate.ceiling_levels);
       rc.integer("vertex_cap", rate.vertex_cap).integer("level_cap", rate.level_cap);
+      if (rate.rival_vertex_limit) rc.integer("rival_vertex_limit", rate.rival_vertex_limit);
+      rc.integer("encoded_vertices", res.encoded_vertices);  // every trial's finest level: the work done
       rc.integer("trial_count", rate.trials.size()).add("trials", json_array(trials));
       top.add("rate_control", rc.str());
     }
