@@ -68,6 +68,27 @@ std::vector<ChunkEnd> chunk_ends(const std::vector<uint8_t>& b) {
   return out;
 }
 
+// `good` with byte i XORed by x, and the CRC of the chunk holding it repaired when i is in
+// that chunk's payload (so the decoder meets the corruption instead of a checksum error).
+std::vector<uint8_t> flip_with_crc(const std::vector<uint8_t>& good, const std::vector<ChunkEnd>& ends, size_t i,
+                                   uint8_t x) {
+  std::vector<uint8_t> b = good;
+  b[i] ^= x;
+  size_t start = 5;
+  for (const ChunkEnd& c : ends) {
+    if (i < c.end) {
+      const size_t len = c.end - start - 9;
+      if (i < c.end - 4 && i >= start + 5) {
+        const uint32_t crc = crc32(&b[start], 5 + len);
+        for (int k = 0; k < 4; ++k) b[start + 5 + len + k] = uint8_t(crc >> (8 * k));
+      }
+      break;
+    }
+    start = c.end;
+  }
+  return b;
+}
+
 NmshError error_named(const std::string& s) {
   static const std::map<std::string, NmshError> names = {
       {"BadMagic", NmshError::BadMagic},           {"UnsupportedVersion", NmshError::UnsupportedVersion},
@@ -230,20 +251,7 @@ TEST_CASE("corruptionBehindValidChecksumsIsATypedErrorOrAValidMesh") {
   int errors = 0, decoded = 0;
   for (size_t i = 5; i < good.size(); ++i)
     for (uint8_t x : {uint8_t(0x01), uint8_t(0x80), uint8_t(0xFF)}) {
-      std::vector<uint8_t> b = good;
-      b[i] ^= x;
-      size_t start = 5;
-      for (const ChunkEnd& c : ends) {  // repair the CRC of the chunk holding byte i
-        if (i < c.end) {
-          const size_t len = c.end - start - 9;
-          if (i < c.end - 4 && i >= start + 5) {
-            const uint32_t crc = crc32(&b[start], 5 + len);
-            for (int k = 0; k < 4; ++k) b[start + 5 + len + k] = uint8_t(crc >> (8 * k));
-          }
-          break;
-        }
-        start = c.end;
-      }
+      const std::vector<uint8_t> b = flip_with_crc(good, ends, i, x);
       Mesh m;
       NmshInfo info;
       const NmshError e = decode_nmsh(b.data(), b.size(), -1, &m, &info);
@@ -413,20 +421,7 @@ TEST_CASE("twoThreadsReportTheSameErrorsAndLevelsOnCorruptedStreams") {
   const std::vector<ChunkEnd> ends = chunk_ends(good);
   int errors = 0;
   for (size_t i = 5; i < good.size(); ++i) {
-    std::vector<uint8_t> b = good;
-    b[i] ^= 0x80;
-    size_t start = 5;
-    for (const ChunkEnd& c : ends) {
-      if (i < c.end) {
-        const size_t len = c.end - start - 9;
-        if (i < c.end - 4 && i >= start + 5) {
-          const uint32_t crc = crc32(&b[start], 5 + len);
-          for (int k = 0; k < 4; ++k) b[start + 5 + len + k] = uint8_t(crc >> (8 * k));
-        }
-        break;
-      }
-      start = c.end;
-    }
+    const std::vector<uint8_t> b = flip_with_crc(good, ends, i, 0x80);
     CAPTURE(i);
     NmshStreamDecoder one, two;
     two.set_threads(2, 4);
