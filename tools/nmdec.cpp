@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <string>
 #include <sys/stat.h>
+#include <thread>
 #include <vector>
 
 #include "common/cli.h"
@@ -35,6 +36,8 @@ void usage() {
       "                    (default: %llu)\n"
       "  --max-memory B    refuse streams whose decoding needs more than B bytes (suffix K,\n"
       "                    M, G allowed; default: %lluG)\n"
+      "  --threads N       decoding threads (default 0 = every core; the decoder uses at\n"
+      "                    most 2, on levels of at least 16384 edges); same output for any N\n"
       "  -v, --verbose     per-level figures on stderr\n"
       "  --quiet           print nothing but errors\n"
       "  -h, --help        this help\n"
@@ -113,6 +116,7 @@ int main(int argc, char** argv) {
   int level = -1;
   long long incremental = 0;
   bool info = false, force = false, quiet = false, verbose = false, use_double = false, have_input = false;
+  int threads = 0;  // 0: every core (the decoder uses at most 2)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&] { return cli::option_value(argc, argv, i); };
@@ -137,6 +141,8 @@ int main(int argc, char** argv) {
       limits.max_memory = cli::byte_size(a, value(), 1);
     } else if (a == "--double") {
       use_double = true;
+    } else if (a == "--threads") {
+      threads = cli::threads(a, value());
     } else if (a == "-v" || a == "--verbose") {
       verbose = true;
     } else if (a == "--quiet") {
@@ -167,6 +173,7 @@ int main(int argc, char** argv) {
   if (!in) fail(input + ": cannot open");
   NmshStreamDecoder dec(limits);
   if (level >= 0) dec.set_stop_after_level(level);
+  dec.set_threads(threads == 0 ? int(std::thread::hardware_concurrency()) : threads);
   const size_t piece = incremental > 0 ? size_t(incremental) : size_t(1) << 20;
   std::vector<uint8_t> buf(piece);
   std::vector<uint8_t> whole;  // non-incremental: decode from one buffer, zero-copy

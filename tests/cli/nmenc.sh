@@ -11,7 +11,7 @@ fails=0
 check() { if ! eval "$2"; then echo "FAIL: $1"; fails=$((fails + 1)); fi; }
 
 [ -x "$NMENC" ] || { echo "nmenc not built"; exit 1; }
-for opt in -o -f -q --target-psnr --target-size --best-effort --max-vertices --method --levels --aperture --foot-reach --vnm-levels --base-size --predictor --format-version --step --stats --threads -v --quiet --help; do
+for opt in -o -f -q --target-psnr --target-size --best-effort --max-vertices --method --levels --aperture --foot-reach --vnm-levels --base-size --feature-angle --predictor --format-version --step --stats --threads -v --quiet --help; do
   check "--help lists $opt" '$NMENC --help | grep -qE -- "[ ,]$opt( |,|$)"'
 done
 check "no input: exit 1, one line" '[ "$($NMENC 2>&1 | wc -l)" = 1 ] && ! $NMENC 2>/dev/null'
