@@ -4,7 +4,9 @@
 
 #include <bit>
 #include <cerrno>
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <new>
@@ -224,6 +226,26 @@ bool read_mesh(const std::string& path, Mesh& out, std::string& error) {
   return read_mesh_from_memory(name, mesh_format_from_path(path), buf.data(), buf.size(), out, error);
 }
 
+// float32 is enough when it moves no coordinate by more than this fraction of the bounding-box
+// diagonal (a PSNR ceiling near 120 dB); a model far from the origin needs float64.
+constexpr double kFloat32Tolerance = 1e-6;
+
+bool float32_suffices(const Mesh& m) {
+  if (m.positions.empty()) return true;
+  Vec3 lo = m.positions[0], hi = lo;
+  double worst = 0;
+  for (const Vec3& p : m.positions) {
+    lo = vmin(lo, p);
+    hi = vmax(hi, p);
+    for (int k = 0; k < 3; ++k) {
+      const float f = float(p[k]);
+      if (!std::isfinite(f)) return false;  // beyond float's range
+      worst = std::max(worst, std::abs(double(f) - p[k]));
+    }
+  }
+  return worst <= kFloat32Tolerance * norm(hi - lo);
+}
+
 bool write_mesh(const std::string& path, const Mesh& m, std::string& error, bool double_precision) {
   const std::string& name = path;
   const MeshFormat fmt = mesh_format_from_path(path);
@@ -236,7 +258,7 @@ bool write_mesh(const std::string& path, const Mesh& m, std::string& error, bool
   std::string bytes;
   try {
     switch (fmt) {
-      case MeshFormat::Ply: bytes = encode_ply(m, double_precision); break;
+      case MeshFormat::Ply: bytes = encode_ply(m, double_precision || !float32_suffices(m)); break;
       case MeshFormat::Obj: bytes = encode_obj(m); break;
       case MeshFormat::Off: bytes = encode_off(m); break;
       default:

@@ -25,9 +25,13 @@ bool read_mesh(const std::string& path, Mesh& out, std::string& error);
 bool read_mesh_from_memory(const std::string& name, MeshFormat fmt, const void* data, size_t size,
                            Mesh& out, std::string& error);
 
-// Write a mesh: binary little-endian PLY (float32 x y z, or double with `double_precision`),
-// OBJ or OFF (17 significant digits, lossless for doubles), chosen from the extension.
+// Write a mesh: binary little-endian PLY (float32 x y z; double with `double_precision`, or
+// when float32 would move a coordinate by more than 1e-6 of the bounding-box diagonal, as
+// for a model far from the origin), OBJ or OFF (17 significant digits, lossless for
+// doubles), chosen from the extension.
 bool write_mesh(const std::string& path, const Mesh& m, std::string& error, bool double_precision = false);
+// Whether float32 keeps every coordinate of m within 1e-6 of its bounding-box diagonal.
+bool float32_suffices(const Mesh& m);
 
 // Binary PLY with per-vertex RGB colours (for looking at patch layouts and non-normal
 // vertices); `rgb` has one entry per vertex.

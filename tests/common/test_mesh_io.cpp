@@ -334,6 +334,27 @@ TEST_CASE("writers round-trip: double PLY, OBJ and OFF exactly; float PLY to flo
     for (int k = 0; k < 3; ++k) CHECK(back.positions[i][k] == double(float(small.positions[i][k])));
 }
 
+TEST_CASE("a PLY of a model far from the origin is written in float64, so no precision is lost") {
+  // fandisk-sized (diagonal ~ 2) but 1e7 from the origin: float32's step there is 1, half
+  // the model; a decoded file written so would be a different shape.
+  Mesh near = awkward_octahedron();
+  near.positions[1].x = -0.25;
+  near.positions[3].y = 0.125;
+  Mesh far = near;
+  for (Vec3& p : far.positions) p = p + Vec3{1e7, -3e6, 5e5};
+  CHECK(float32_suffices(near));
+  CHECK_FALSE(float32_suffices(far));
+  CHECK_FALSE(float32_suffices(awkward_octahedron()));  // -1e300 / 7 overflows float
+  std::string err;
+  const std::string path = temp_path("far.ply");
+  REQUIRE_MESSAGE(write_mesh(path, far, err), err);
+  CHECK(slurp(path).find("property double x") != std::string::npos);
+  Mesh back;
+  REQUIRE_MESSAGE(read_mesh(path, back, err), err);
+  REQUIRE(back.positions.size() == far.positions.size());
+  for (size_t i = 0; i < far.positions.size(); ++i) CHECK(back.positions[i] == far.positions[i]);
+}
+
 TEST_CASE("writers reject unknown formats and out-of-range indices") {
   Mesh m = awkward_octahedron();
   std::string err;
