@@ -72,6 +72,32 @@ Mesh torus(double R, double r, int nu, int nv) {
   return m;
 }
 
+Mesh uv_sphere(int segments, int rings, double radius) {
+  const int S = std::max(segments, 3), R = std::max(rings, 2);
+  Mesh m;
+  m.positions.reserve(size_t(S) * (R - 1) + 2);
+  m.positions.push_back({0, 0, radius});
+  for (int j = 1; j < R; ++j) {
+    const double th = std::numbers::pi * j / R;
+    for (int i = 0; i < S; ++i) {
+      const double ph = 2 * std::numbers::pi * i / S;
+      m.positions.push_back({radius * std::sin(th) * std::cos(ph), radius * std::sin(th) * std::sin(ph), radius * std::cos(th)});
+    }
+  }
+  const uint32_t south = uint32_t(m.positions.size());
+  m.positions.push_back({0, 0, -radius});
+  auto id = [&](int j, int i) { return uint32_t(1 + (j - 1) * S + (i % S)); };
+  // Rings run north to south and segments CCW seen from +z: (j, i) -> (j+1, i) -> (j+1, i+1) is outward.
+  for (int i = 0; i < S; ++i) m.triangles.push_back({0, id(1, i), id(1, i + 1)});
+  for (int j = 1; j + 1 < R; ++j)
+    for (int i = 0; i < S; ++i) {
+      m.triangles.push_back({id(j, i), id(j + 1, i), id(j + 1, i + 1)});
+      m.triangles.push_back({id(j, i), id(j + 1, i + 1), id(j, i + 1)});
+    }
+  for (int i = 0; i < S; ++i) m.triangles.push_back({south, id(R - 1, i + 1), id(R - 1, i)});
+  return m;
+}
+
 Mesh grid(int nx, int ny, double width, double height) {
   nx = std::max(nx, 1);
   ny = std::max(ny, 1);

@@ -14,6 +14,12 @@ Mesh icosphere(int subdivisions, double radius = 1.0);
 // z and `nv` around the tube (each >= 3). V = nu*nv, F = 2*nu*nv, genus 1, closed.
 Mesh torus(double R, double r, int nu, int nv);
 
+// Latitude-longitude sphere of `radius`: `segments` around z (>= 3) and `rings` bands from
+// pole to pole (>= 2), the poles fans of `segments` triangles (the valence of a CAD or
+// modelling-tool export's poles). V = segments*(rings-1) + 2, F = 2*segments*(rings-1),
+// genus 0, closed.
+Mesh uv_sphere(int segments, int rings, double radius = 1.0);
+
 // Planar grid of nx by ny cells (each >= 1) covering [0,width] x [0,height] at z = 0,
 // normals +z. V = (nx+1)(ny+1), F = 2*nx*ny, one boundary loop, a disk.
 Mesh grid(int nx, int ny, double width = 1.0, double height = 1.0);

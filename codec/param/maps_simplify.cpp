@@ -171,39 +171,61 @@ bool Simplifier::ring_of(uint32_t u, Ring& r) const {
   r.f.clear();
   r.open = false;
   if (k == 0) return false;
-  uint32_t a[64], b[64];
-  bool used[64] = {};
-  if (k > 64) return false;
+  // Face i around u is the spoke pair a[i] -> b[i] (CCW); the fan continues from face i to
+  // the face whose a is b[i]. Valences are usually small (a linear scan), but a pole of a
+  // UV sphere or a fan of a CAD disk has hundreds or thousands of faces (a sorted lookup).
+  thread_local std::vector<uint32_t> a, b;
+  thread_local std::vector<uint8_t> used;
+  thread_local std::vector<std::pair<uint32_t, uint32_t>> by_a;  // (a, face), sorted
+  a.resize(k);
+  b.resize(k);
+  used.assign(k, 0);
   for (size_t i = 0; i < k; ++i) {
     const Tri& t = faces_[fs[i]];
     const int c = t[0] == u ? 0 : (t[1] == u ? 1 : 2);
     a[i] = t[(c + 1) % 3];
     b[i] = t[(c + 2) % 3];
   }
+  constexpr size_t kLinear = 32;
+  if (k > kLinear) {
+    by_a.resize(k);
+    for (size_t i = 0; i < k; ++i) by_a[i] = {a[i], uint32_t(i)};
+    std::sort(by_a.begin(), by_a.end());
+    for (size_t i = 1; i < k; ++i)
+      if (by_a[i].first == by_a[i - 1].first) return false;  // spoke used twice: not a fan
+  }
+  // The face (not yet used) whose a is x, k if none.
+  auto face_from = [&](uint32_t x) -> size_t {
+    if (k <= kLinear) {
+      for (size_t j = 0; j < k; ++j)
+        if (!used[j] && a[j] == x) return j;
+      return k;
+    }
+    const auto it = std::lower_bound(by_a.begin(), by_a.end(), std::pair{x, 0u});
+    return it != by_a.end() && it->first == x && !used[it->second] ? it->second : k;
+  };
+  // A face no other face leads to starts an open fan; two of them: several fans.
   size_t start = 0;
   int starts = 0;
-  for (size_t i = 0; i < k; ++i) {
-    bool has_pred = false;
-    for (size_t j = 0; j < k && !has_pred; ++j) has_pred = b[j] == a[i];
-    if (!has_pred) {
-      start = i;
-      ++starts;
-    }
+  {
+    thread_local std::vector<uint32_t> bs;
+    bs.assign(b.begin(), b.end());
+    std::sort(bs.begin(), bs.end());
+    for (size_t i = 0; i < k; ++i)
+      if (!std::binary_search(bs.begin(), bs.end(), a[i])) {
+        start = i;
+        ++starts;
+      }
   }
   if (starts > 1) return false;  // several fans: not a manifold vertex
   r.open = starts == 1;
   size_t cur = start;
   for (size_t step = 0; step < k; ++step) {
-    used[cur] = true;
+    used[cur] = 1;
     r.n.push_back(a[cur]);
     r.f.push_back(fs[cur]);
     if (step + 1 == k) break;
-    size_t nxt = k;
-    for (size_t j = 0; j < k; ++j)
-      if (!used[j] && a[j] == b[cur]) {
-        nxt = j;
-        break;
-      }
+    const size_t nxt = face_from(b[cur]);
     if (nxt == k) return false;
     cur = nxt;
   }
@@ -212,10 +234,10 @@ bool Simplifier::ring_of(uint32_t u, Ring& r) const {
   else if (b[cur] != a[start])
     return false;
   // A manifold ring has distinct vertices.
-  for (size_t i = 0; i < r.n.size(); ++i)
-    for (size_t j = i + 1; j < r.n.size(); ++j)
-      if (r.n[i] == r.n[j]) return false;
-  return true;
+  thread_local std::vector<uint32_t> sorted;
+  sorted.assign(r.n.begin(), r.n.end());
+  std::sort(sorted.begin(), sorted.end());
+  return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
 }
 
 // Distinct neighbours of x (a handful: a linear scan beats any set).
@@ -223,7 +245,9 @@ void Simplifier::neighbours(uint32_t x, std::vector<uint32_t>& out) const {
   out.clear();
   for (uint32_t f : vf_[x])
     for (uint32_t w : faces_[f])
-      if (w != x && std::find(out.begin(), out.end(), w) == out.end()) out.push_back(w);
+      if (w != x) out.push_back(w);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
 size_t Simplifier::degree(uint32_t x) const {
@@ -662,7 +686,7 @@ bool Simplifier::guarded_targets(uint32_t u, Removal& x) const {
     const size_t new_deg_v = vnb.size() - 1 + (m - 1 - nopp);
     if (new_deg_v > size_t(opt_.max_valence) || new_deg_v < 3) continue;
     for (size_t o = 0; o < nopp && ok; ++o)
-      if (degree(opp[o]) - 1 < 3) ok = false;
+      if (vf_[opp[o]].size() < 4 && degree(opp[o]) - 1 < 3) ok = false;  // a degree is at least the face count
     if (!ok) continue;
     x.passing.push_back({-qmin, t});
   }
@@ -852,24 +876,15 @@ void Simplifier::detect_features() {
   if (!(opt_.feature_angle_deg > 0)) return;
   const double thr = opt_.feature_angle_deg * kPi / 180;
   std::vector<std::pair<uint32_t, uint32_t>> cand;
-  for (uint32_t f = 0; f < in_.triangles.size(); ++f) {
-    const Tri& t = in_.triangles[f];
-    for (int e = 0; e < 3; ++e) {
-      // Each later face of an edge against its first face (smallest index), found among
-      // the faces of the edge's first vertex (vf_ is still the input's incidence).
-      const uint32_t a = t[e], b = t[(e + 1) % 3];
-      uint32_t first = f;
-      for (uint32_t g : vf_[a]) {
-        const Tri& tg = in_.triangles[g];
-        if (g >= first) continue;
-        for (int i = 0; i < 3; ++i)
-          if (undirected_edge_key(tg[i], tg[(i + 1) % 3]) == undirected_edge_key(a, b)) first = g;
-      }
-      if (first == f) continue;
-      const Tri& g = in_.triangles[first];
-      const double ang = angle_between(face_normal(t[0], t[1], t[2]), face_normal(g[0], g[1], g[2]));
-      if (ang > thr) cand.push_back({t[e], t[(e + 1) % 3]});
-    }
+  EdgeTable table;  // sort-based: a valence-20,000 fan costs no more than 20,000 small ones
+  build_edge_table(in_, table);
+  for (size_t e = 0; e < table.num_edges(); ++e) {
+    if (table.faces_of(e) != 2) continue;
+    const uint32_t h0 = table.half_edges[table.edge_begin[e]], h1 = table.half_edges[table.edge_begin[e] + 1];
+    const Tri& t = in_.triangles[h0 / 3];
+    const Tri& g = in_.triangles[h1 / 3];
+    const double ang = angle_between(face_normal(t[0], t[1], t[2]), face_normal(g[0], g[1], g[2]));
+    if (ang > thr) cand.push_back({half_edge_from(in_, h0), half_edge_to(in_, h0)});
   }
   // Union-find over vertices of candidate edges; keep components with enough edges.
   std::unordered_map<uint32_t, uint32_t> parent;

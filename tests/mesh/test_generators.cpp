@@ -107,6 +107,23 @@ TEST_CASE("torus: counts, genus 1, closed, outward volume") {
   for (const Vec3& p : m.positions) CHECK(std::hypot(std::hypot(p.x, p.y) - R, p.z) == doctest::Approx(r));
 }
 
+TEST_CASE("uv_sphere: counts, genus 0, closed, outward, poles of valence `segments`") {
+  const int S = 200, R = 16;
+  const Mesh m = uv_sphere(S, R, 2.0);
+  CHECK(m.positions.size() == size_t(S) * (R - 1) + 2);
+  CHECK(m.triangles.size() == 2 * size_t(S) * (R - 1));
+  const ValidationReport rep = check_valid(m);
+  CHECK(rep.genus == 0);
+  CHECK(rep.boundary_loops == 0);
+  CHECK(closed_and_oriented(m));
+  CHECK(signed_volume(m) > 0);
+  CHECK(signed_volume(m) == doctest::Approx(4.0 / 3.0 * std::numbers::pi * 8).epsilon(0.05));
+  size_t at_pole = 0;
+  for (const Tri& t : m.triangles) at_pole += t[0] == 0 || t[1] == 0 || t[2] == 0;
+  CHECK(at_pole == size_t(S));
+  for (const Vec3& p : m.positions) CHECK(norm(p) == doctest::Approx(2.0));
+}
+
 TEST_CASE("grid: a disk with one boundary loop, all normals +z, exact area") {
   const Mesh m = grid(5, 3, 2.0, 1.5);
   CHECK(m.positions.size() == 6 * 4);

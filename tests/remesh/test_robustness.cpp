@@ -215,6 +215,9 @@ TEST_CASE("hard shapes: thin plate, thin tube, crease block, needles") {
   check_shape({"thin tube", torus(1.0, 0.04, 96, 8)}, 4);
   check_shape({"crease block", scaled(cube(1.0, 6), {2, 1, 0.5})}, 4);
   check_shape({"needles and slivers", torus(1.0, 0.3, 160, 5)}, 4);
+  // Poles of valence 256, as in a modelling tool's UV sphere: refused as "non-manifold"
+  // while the simplifier's vertex rings were capped at 64 faces.
+  check_shape({"UV sphere with valence-256 poles", uv_sphere(256, 24)}, 4);
 }
 
 TEST_CASE("hard shapes: 200 holes, 50 components, genus 8") {
