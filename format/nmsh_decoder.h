@@ -173,7 +173,15 @@ class NmshStreamDecoder {
 
   // The last complete level, -1 before the base mesh is decoded.
   int level() const { return level_; }
-  // Mesh of the last complete level. References stay valid until the next append/finish.
+  // Mesh of the last complete level, as arrays of the decoder's own (no copy; valid until
+  // the next append/finish): what a viewer uploads.
+  const Vec3* positions_data() const;
+  size_t vertex_count() const;
+  const Tri* triangles_data() const;
+  size_t triangle_count() const;
+  // The same as std::vectors, copied from those arrays on the first call for each level
+  // (the decoder's arrays grow without zeroing, which std::vector cannot). References
+  // stay valid until the next append/finish. Not to be called from two threads at once.
   const std::vector<Vec3>& positions() const;
   const std::vector<Tri>& triangles() const;
   void copy_mesh(Mesh* out) const;
@@ -182,8 +190,9 @@ class NmshStreamDecoder {
   // unless enabled by set_float_positions(true) before the first append.
   void set_float_positions(bool enable) { float_positions_ = enable; }
   const float* positions_f32() const;
-  // Once Finished: moves the last level's mesh into *out without copying (positions()
-  // and triangles() are empty afterwards). False, and *out untouched, before Finished.
+  // Once Finished: moves the last level's mesh into *out (one copy out of the decoder's
+  // arrays, none if positions() made it already; positions() and triangles() are empty
+  // afterwards). False, and *out untouched, before Finished.
   bool take_mesh(Mesh* out);
 
   // Quantized coefficients decoded so far (base, and levels 1..level()), kept only if
@@ -200,6 +209,7 @@ class NmshStreamDecoder {
   struct State;
   NmshResult run(const uint8_t* data, size_t size, size_t* consumed);
   NmshResult fail(NmshError e, std::string detail);
+  void refresh_public() const;
 
   NmshLimits limits_;
   std::unique_ptr<State> s_;

@@ -59,7 +59,8 @@ std::string chunk_name(Expect e, int level) {
 
 // The first vertex with an infinite or NaN coordinate, or positions.size() (levels: only
 // called after apply_level found one).
-size_t first_non_finite(const std::vector<Vec3>& positions) {
+template <class Positions>
+size_t first_non_finite(const Positions& positions) {
   for (size_t i = 0; i < positions.size(); ++i)
     if (!is_finite(positions[i])) return i;
   return positions.size();
@@ -81,7 +82,7 @@ std::string hex32(uint32_t v) {
 // code_level reads have LevelTopology's names.
 struct DecoderTopology {
   uint32_t vertex_count = 0;
-  std::vector<Tri> triangles;
+  FlatArray<Tri> triangles;
   FlatArray<std::array<uint32_t, 2>> edge_vertices, edge_faces;
   FlatArray<std::array<uint32_t, 3>> face_edges;
 
@@ -181,7 +182,13 @@ struct NmshStreamDecoder::State {
   Expect expect = Expect::Magic;
   int next_level = 1;  // level the next level chunk produces
   DecoderTopology topo, fine_topo;
-  std::vector<Vec3> positions, fine_positions;  // the last level's, and the next one's
+  // The last level's positions and the next one's, and the std::vector copies that
+  // positions() and triangles() make on request (public_generation: of which level).
+  FlatArray<Vec3> positions, fine_positions;
+  mutable std::vector<Vec3> public_positions;
+  mutable std::vector<Tri> public_triangles;
+  uint64_t generation = 0;  // counts the changes of the last level's mesh
+  mutable uint64_t public_generation = ~uint64_t(0);
   // Normal-line directions of the current level's vertices; the next level's are these
   // followed by its odd vertices' (the edge normals of the prediction, written in place:
   // even vertices keep their numbers and their directions).
@@ -209,8 +216,27 @@ struct NmshStreamDecoder::State {
 NmshStreamDecoder::NmshStreamDecoder(const NmshLimits& limits) : limits_(limits), s_(new (std::nothrow) State) {}
 NmshStreamDecoder::~NmshStreamDecoder() = default;
 
-const std::vector<Vec3>& NmshStreamDecoder::positions() const { return s_->positions; }
-const std::vector<Tri>& NmshStreamDecoder::triangles() const { return s_->topo.triangles; }
+// The std::vector form of the last level (positions(), triangles()), copied once per level.
+void NmshStreamDecoder::refresh_public() const {
+  State& S = *s_;
+  if (S.public_generation == S.generation) return;
+  S.public_positions.assign(S.positions.begin(), S.positions.end());
+  S.public_triangles.assign(S.topo.triangles.begin(), S.topo.triangles.end());
+  S.public_generation = S.generation;
+}
+
+const std::vector<Vec3>& NmshStreamDecoder::positions() const {
+  refresh_public();
+  return s_->public_positions;
+}
+const std::vector<Tri>& NmshStreamDecoder::triangles() const {
+  refresh_public();
+  return s_->public_triangles;
+}
+const Vec3* NmshStreamDecoder::positions_data() const { return s_ ? s_->positions.data() : nullptr; }
+size_t NmshStreamDecoder::vertex_count() const { return s_ ? s_->positions.size() : 0; }
+const Tri* NmshStreamDecoder::triangles_data() const { return s_ ? s_->topo.triangles.data() : nullptr; }
+size_t NmshStreamDecoder::triangle_count() const { return s_ ? s_->topo.triangles.size() : 0; }
 const float* NmshStreamDecoder::positions_f32() const {
   return float_positions_ && level_ >= 0 && s_ ? s_->positions32.data() : nullptr;
 }
@@ -220,16 +246,22 @@ void NmshStreamDecoder::copy_mesh(Mesh* out) const {
     out->triangles.clear();
     return;
   }
-  out->positions = s_->positions;
-  out->triangles = s_->topo.triangles;
+  out->positions.assign(s_->positions.begin(), s_->positions.end());
+  out->triangles.assign(s_->topo.triangles.begin(), s_->topo.triangles.end());
 }
 
 bool NmshStreamDecoder::take_mesh(Mesh* out) {
   if (!finished_ || error_ != NmshError::None || level_ < 0 || !s_) return false;
-  out->positions = std::move(s_->positions);
-  out->triangles = std::move(s_->topo.triangles);
-  s_->positions.clear();
-  s_->topo.triangles.clear();
+  State& S = *s_;
+  refresh_public();  // the one copy (the decoder's own arrays grow without zeroing)
+  out->positions = std::move(S.public_positions);
+  out->triangles = std::move(S.public_triangles);
+  S.positions.clear();
+  S.topo.triangles.clear();
+  S.public_positions.clear();
+  S.public_triangles.clear();
+  ++S.generation;
+  S.public_generation = S.generation;
   return true;
 }
 
@@ -411,12 +443,14 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         {  // into the decoder's own containers
           DecoderTopology& T = S.topo;
           T.vertex_count = base_topo.vertex_count;
-          T.triangles = std::move(base_topo.triangles);
-          const size_t E0 = base_topo.edge_count(), F0 = T.triangles.size();
+          const size_t E0 = base_topo.edge_count(), F0 = base_topo.triangles.size();
+          std::copy(base_topo.triangles.begin(), base_topo.triangles.end(), T.triangles.resize_for_overwrite(F0));
           std::copy(base_topo.edge_vertices.begin(), base_topo.edge_vertices.end(), T.edge_vertices.resize_for_overwrite(E0));
           std::copy(base_topo.edge_faces.begin(), base_topo.edge_faces.end(), T.edge_faces.resize_for_overwrite(E0));
           std::copy(base_topo.face_edges.begin(), base_topo.face_edges.end(), T.face_edges.resize_for_overwrite(F0));
-          S.positions = std::move(base_geom.positions);
+          std::copy(base_geom.positions.begin(), base_geom.positions.end(),
+                    S.positions.resize_for_overwrite(base_geom.positions.size()));
+          ++S.generation;
           if (float_positions_)
             to_float(S.positions.data(), S.positions.size(), S.positions32.resize_for_overwrite(3 * S.positions.size()));
           std::copy(base_geom.normals.begin(), base_geom.normals.end(), S.normals.resize_for_overwrite(base_geom.normals.size()));
@@ -503,25 +537,22 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           if (!S.helper) S.helper = std::make_unique<DecodeHelper>();
           if (S.helper->available()) helper = S.helper.get();
         }
-        // The prediction: the odd vertices' normals straight into the next level's
-        // normals (after the V the even vertices keep), the offsets, and with version 2
-        // and later the offsets' context hints from the same loop.
-        {
-          const Vec3* P = S.positions.data();
-          auto faces = [&](size_t b, size_t e) { face_normals(coarse, P, FN, b, e); };
-          split(helper, grain_, F, faces);
-          auto edges = [&](size_t b, size_t e) {
-            predict_edges(coarse, P, q.params.predictor, FN, across, local, N + V, offset, hint, q.params.step,
-                          uint32_t(b), uint32_t(e));
-          };
-          // The public std::vectors zero what they add (about a tenth of the work): this
-          // thread does that while the helper starts on the edges.
-          split(helper, grain_, E, edges, [&] {
-            resize_for_overwrite(S.fine_positions, size_t(V) + E);
-            resize_for_overwrite(fine.triangles, 4 * F);
-          });
-          refine.triangles = fine.triangles.data();
-        }
+        const Vec3* P = S.positions.data();
+        auto faces = [&](size_t b, size_t e) { face_normals(coarse, P, FN, b, e); };
+        auto edges = [&](size_t b, size_t e) {
+          predict_edges(coarse, P, q.params.predictor, FN, across, local, N + V, offset, hint, q.params.step,
+                        uint32_t(b), uint32_t(e));
+        };
+        // The prediction: the odd vertices' normals straight into the next level's normals
+        // (after the V the even vertices keep), the offsets, and with version 2 and later
+        // the offsets' context hints from the same loop.
+        split(helper, grain_, F, faces);
+        // This thread grows the next level's mesh (FlatArrays, written in full below: no
+        // zeroing) while the helper starts on the edges.
+        split(helper, grain_, E, edges, [&] {
+          S.fine_positions.resize_for_overwrite(size_t(V) + E);
+          refine.triangles = fine.triangles.resize_for_overwrite(4 * F);
+        });
         // The next level's topology (or the last level's triangles) depends on the coarse
         // topology only: the helper makes it while this thread decodes the coefficients,
         // and this one takes the chunks that are left when it is done.
@@ -556,7 +587,8 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         S.parent.flag = next.flag;
         S.parent_buffer = out;
         std::swap(S.topo, S.fine_topo);
-        std::swap(S.positions, S.fine_positions);
+        S.positions.swap(S.fine_positions);
+        ++S.generation;
         S.positions32.swap(S.fine_positions32);
         if (keep_pyramid_) pyramid_.levels.push_back(q.quantized(V, E));
         info_.levels[k].chunk_bytes = total;

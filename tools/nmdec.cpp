@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
   auto on_level = [&](int k, double seconds) {
     if (verbose)
       std::fprintf(stderr, "nmdec: level %d: %zu vertices, %zu triangles, %llu bytes, %.2f ms\n", k,
-                   dec.positions().size(), dec.triangles().size(),
+                   dec.vertex_count(), dec.triangle_count(),
                    (unsigned long long)dec.info().levels[k].chunk_bytes, seconds * 1e3);
     if (incremental > 0 && !output.empty()) {
       Mesh m;

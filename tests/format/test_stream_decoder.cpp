@@ -134,6 +134,33 @@ TEST_CASE("goldenFilesDecodeToTheRecordedMeshAtEveryLevel") {
   }
 }
 
+TEST_CASE("pointerAndVectorAccessorsShowTheSameLevel") {
+  // positions_data()/triangles_data() are the decoder's own arrays (what the WASM shim
+  // hands to JS); positions()/triangles() copies of them, refreshed for each level.
+  const std::vector<uint8_t> b = read_file(kGolden + "/torus-vnm-2-v5-chosen.nmsh");
+  const auto levels = golden_hashes().at("torus-vnm-2-v5-chosen.nmsh");
+  NmshStreamDecoder dec;
+  size_t seen = 0;
+  NmshResult r = dec.append(b.data(), b.size());
+  for (; r.status == NmshStatus::HeaderReady || r.status == NmshStatus::LevelReady; r = dec.append(nullptr, 0)) {
+    if (r.status != NmshStatus::LevelReady) continue;
+    CAPTURE(r.level);
+    const Mesh flat{std::vector<Vec3>(dec.positions_data(), dec.positions_data() + dec.vertex_count()),
+                    std::vector<Tri>(dec.triangles_data(), dec.triangles_data() + dec.triangle_count())};
+    CHECK(hex64(golden_hash(flat)) == levels[size_t(r.level)].hash);
+    CHECK(hex64(golden_hash(Mesh{dec.positions(), dec.triangles()})) == levels[size_t(r.level)].hash);
+    ++seen;
+  }
+  REQUIRE(r.status == NmshStatus::Finished);
+  CHECK(seen == levels.size());
+  Mesh m;
+  REQUIRE(dec.take_mesh(&m));
+  CHECK(hex64(golden_hash(m)) == levels.back().hash);
+  CHECK(dec.positions().empty());
+  CHECK(dec.triangles().empty());
+  CHECK(dec.vertex_count() == 0);
+}
+
 TEST_CASE("invalidGoldenFilesAreRejectedWithTheNamedError") {
   std::ifstream f(kGolden + "/invalid/expected.txt");
   REQUIRE(f.good());

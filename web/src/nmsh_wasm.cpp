@@ -89,17 +89,17 @@ NMSH_EXPORT void nmsh_stop_after_level(WebDecoder* d, int level) { d->dec.set_st
 
 // The last complete level.
 NMSH_EXPORT int nmsh_level(const WebDecoder* d) { return d->dec.level(); }
-NMSH_EXPORT uint32_t nmsh_vertex_count(const WebDecoder* d) { return uint32_t(d->dec.positions().size()); }
-NMSH_EXPORT uint32_t nmsh_triangle_count(const WebDecoder* d) { return uint32_t(d->dec.triangles().size()); }
+NMSH_EXPORT uint32_t nmsh_vertex_count(const WebDecoder* d) { return uint32_t(d->dec.vertex_count()); }
+NMSH_EXPORT uint32_t nmsh_triangle_count(const WebDecoder* d) { return uint32_t(d->dec.triangle_count()); }
 // x, y, z doubles per vertex (Vec3 is three packed doubles).
 NMSH_EXPORT const double* nmsh_positions(const WebDecoder* d) {
   static_assert(sizeof(nmsh::Vec3) == 3 * sizeof(double));
-  return d->dec.positions().empty() ? nullptr : &d->dec.positions()[0].x;
+  return d->dec.vertex_count() ? &d->dec.positions_data()[0].x : nullptr;
 }
 // Three uint32 per triangle.
 NMSH_EXPORT const uint32_t* nmsh_triangles(const WebDecoder* d) {
   static_assert(sizeof(nmsh::Tri) == 3 * sizeof(uint32_t));
-  return d->dec.triangles().empty() ? nullptr : d->dec.triangles()[0].data();
+  return d->dec.triangle_count() ? d->dec.triangles_data()[0].data() : nullptr;
 }
 // The positions rounded to float (what WebGL takes): the decoder makes them while it
 // reconstructs each level (set_float_positions), so this only hands out the pointer.
