@@ -102,9 +102,14 @@ class Controller {
       if (known >= threshold) return true;
       Pending& p = it->second;
       if (p.upper < 0) {
-        p.upper = ref_.psnr_upper_bound(p.result->remesh.levels[L]);
+        // Measured only as far as needed to tell whether it clears this threshold: a
+        // bound that stops early is still a bound (above the full one), so a later
+        // question with another threshold gets the same answer, at worst by measuring.
+        bool early = false;
+        p.upper = ref_.psnr_upper_bound(p.result->remesh.levels[L], threshold, &early);
         if (opt_.verbose)
-          std::fprintf(stderr, "nmenc: rate: %d levels: ceiling at most %.2f dB (one direction measured)\n", L, p.upper);
+          std::fprintf(stderr, "nmenc: rate: %d levels: ceiling %s %.2f dB (one direction measured%s)\n", L,
+                       early ? "below" : "at most", early ? threshold : p.upper, early ? ", in part" : "");
       }
       if (p.upper < threshold) return false;
     }

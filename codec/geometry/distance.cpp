@@ -121,6 +121,36 @@ struct Side {
   }
 };
 
+// The chunks of `points` in index order, a fixed number at a time, until their sum of
+// squared distances exceeds `stop_sum2` (or all are measured); the sums of the chunks
+// measured. The stopping point does not depend on the thread count.
+Sums measure_until(const std::vector<Vec3>& points, const TriangleBVH& target, double floor, double tiny2,
+                   int threads, double stop_sum2, bool* stopped) {
+  constexpr size_t kChunksPerStep = 8;
+  const size_t chunks = (points.size() + kChunk - 1) / kChunk;
+  std::vector<Sums> partial(chunks);
+  Sums total;
+  *stopped = false;
+  for (size_t c0 = 0; c0 < chunks; c0 += kChunksPerStep) {
+    const size_t c1 = std::min(chunks, c0 + kChunksPerStep);
+    parallel_for(c1 - c0, threads, [&](size_t b, size_t e) {
+      for (size_t c = c0 + b; c < c0 + e; ++c)
+        measure_chunk(points, c * kChunk, std::min(points.size(), (c + 1) * kChunk), target, floor, tiny2, partial[c]);
+    }, 1);
+    for (size_t c = c0; c < c1; ++c) {
+      total.max = std::max(total.max, partial[c].max);
+      total.sum += partial[c].sum;
+      total.sum2 += partial[c].sum2;
+      total.n += partial[c].n;
+    }
+    if (c1 < chunks && total.sum2 > stop_sum2) {
+      *stopped = true;
+      break;
+    }
+  }
+  return total;
+}
+
 DirectedDistance directed(const Side& from, const Side& to, double diag, double floor, double tiny2, int threads,
                           bool vertex_max) {
   const auto t0 = Clock::now();
@@ -198,6 +228,32 @@ double DistanceReference::psnr_upper_bound(const Mesh& b) const {
   const double floor = 16 * DBL_EPSILON * std::max(side_a.max_coordinate, side_b.max_coordinate);
   const DirectedDistance d = directed(side_a, side_b, diag, floor, floor * floor, threads, impl_->options.vertex_max);
   return d.rms > 0 ? -20.0 * std::log10(d.rms) : kInf;
+}
+
+double DistanceReference::psnr_upper_bound(const Mesh& b, double below, bool* early) const {
+  *early = false;
+  const Side& side_a = impl_->side;
+  if (side_a.samples.empty() || !std::isfinite(below)) return psnr_upper_bound(b);
+  const int threads = resolve_threads(impl_->options.threads);
+  const Side side_b(b, 0, 0, threads);
+  const double diag = bounding_box(side_a.vertices).diagonal();
+  if (!(diag > 0)) return psnr_upper_bound(b);
+  const double floor = 16 * DBL_EPSILON * std::max(side_a.max_coordinate, side_b.max_coordinate);
+  // PSNR < below  <=>  sum2 / n > (diag 10^(-below/20))^2, n = every sample; stop with a
+  // relative margin far above the rounding of any order of summation.
+  const double n = double(side_a.samples.size());
+  const double rms_below = diag * std::pow(10.0, -below / 20.0);
+  const double stop_sum2 = rms_below * rms_below * n * (1 + 1e-9);
+  bool stopped = false;
+  const Sums s = measure_until(side_a.samples, *side_b.bvh, floor, floor * floor, threads, stop_sum2, &stopped);
+  if (stopped) {
+    *early = true;
+    // The samples measured so far, as if the rest were at distance 0: still >= the bound.
+    const double rms = std::sqrt(s.sum2 / n) / diag;
+    return std::min(rms > 0 ? -20.0 * std::log10(rms) : kInf, std::nextafter(below, -kInf));
+  }
+  const double rms = std::sqrt(s.sum2 / double(s.n)) / diag;
+  return rms > 0 ? -20.0 * std::log10(rms) : kInf;
 }
 
 DistanceReport mesh_distance(const Mesh& a, const Mesh& b, const DistanceOptions& options) {

@@ -80,6 +80,12 @@ class DistanceReference {
   // The PSNR of A's samples against B alone (one direction of measure(b), about half its
   // queries): never below measure(b).psnr, which takes the larger RMS of both directions.
   double psnr_upper_bound(const Mesh& b) const;
+  // The same bound when it is at least `below`; else a value v with bound <= v < below,
+  // found as soon as the samples measured so far prove the bound is below `below` (their
+  // squared distances only add up), and *early is set. A choice that only asks whether
+  // the bound clears `below` gets the same answer at a fraction of the queries when the
+  // surface is far from it (a coarse pyramid level against a fine target).
+  double psnr_upper_bound(const Mesh& b, double below, bool* early) const;
   double diagonal() const;
 
  private:

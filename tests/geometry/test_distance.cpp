@@ -311,6 +311,36 @@ TEST_CASE("psnr_upper_bound is the A-to-B direction alone: never below measure's
   }
 }
 
+TEST_CASE("psnr_upper_bound with a threshold: the full bound when it clears it, else stops early below it") {
+  const Mesh a = icosphere(4, 1.0);
+  DistanceOptions opt;
+  opt.samples = 200000;  // 49 chunks: several steps of measure_until
+  opt.vertex_max = false;
+  for (int threads : {1, 2}) {
+    CAPTURE(threads);
+    opt.threads = threads;
+    const DistanceReference ref(a, opt);
+    for (const Mesh& b : {icosphere(1, 1.0), icosphere(3, 1.0), transformed(a, 1.001, {})}) {
+      const double full = ref.psnr_upper_bound(b);
+      CAPTURE(full);
+      for (double below : {full - 10, full - 1e-6, full, full + 1e-6, full + 0.5, full + 30}) {
+        CAPTURE(below);
+        bool early = true;
+        const double v = ref.psnr_upper_bound(b, below, &early);
+        if (full >= below) {
+          CHECK(!early);
+          CHECK(v == full);  // bit-identical to the one-argument bound
+        } else {
+          CHECK(v >= full);  // still a bound
+          CHECK(v < below);  // and proves the answer
+          // Far below the threshold, the first step of chunks decides.
+          if (below > full + 20) CHECK(early);
+        }
+      }
+    }
+  }
+}
+
 TEST_CASE("degenerate triangles, zero-area and empty meshes give no NaN") {
   const Mesh a = grid_cube(4);
   Mesh b = a;
