@@ -1,16 +1,9 @@
 #include "codec/param/param_smoothing.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 
-#include <memory>
-#include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for_each.h>
-#include <tbb/task_arena.h>
-
 #include "codec/param/param_stretch.h"
-#include "common/parallel.h"
 
 namespace nmsh {
 
@@ -75,29 +68,6 @@ Rings build_rings(const Mesh& input) {
   return r;
 }
 
-// The vertices that may move (as relax skips the others), and per such vertex the number
-// of its neighbours that may move and come before it in index order.
-struct MoveOrder {
-  std::vector<uint8_t> node;
-  std::vector<uint32_t> before;
-  std::vector<uint32_t> roots;  // nodes with no such neighbour
-};
-
-MoveOrder move_order(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed, const Rings& R,
-                     const std::vector<ParamPoint>& params) {
-  const size_t nv = input.positions.size();
-  MoveOrder o;
-  o.node.assign(nv, 0);
-  o.before.assign(nv, 0);
-  for (uint32_t i = 0; i < nv; ++i) o.node[i] = !fixed[i] && params[i].face < charts.num_faces();
-  for (uint32_t i = 0; i < nv; ++i) {
-    if (!o.node[i]) continue;
-    for (uint32_t j = R.nstart[i]; j < R.nstart[i + 1]; ++j) o.before[i] += R.nlist[j] < i && o.node[R.nlist[j]];
-    if (o.before[i] == 0) o.roots.push_back(i);
-  }
-  return o;
-}
-
 // One incident triangle's part of a move's acceptance test.
 struct TriangleTerm {
   double value = 0;  // stretch ratio (kConformal) or stretch energy (kEnergy)
@@ -123,9 +93,12 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
                       const std::vector<double>& nscale, const std::vector<double>& face_scale2, Accept mode, int sweeps,
                       std::vector<ParamPoint>& params) {
   SmoothingReport rep;
+  std::vector<ParamPoint> pts;
+  std::vector<Vec2> P;
+  Chart chart, scratch;
   // Per input triangle: its term of the acceptance test at the current parameters, kept
   // while none of its corners moves (each vertex's "before" terms are then all cached).
-  std::vector<TriangleTerm> cache(input.triangles.size());
+  std::vector<TriangleTerm> cache(input.triangles.size()), before, after;
   std::vector<uint8_t> cached(input.triangles.size(), 0);
   // A move may raise the worst stretch of its triangles up to this, not beyond.
   constexpr double kAcceptableStretch = 2.0;
@@ -133,27 +106,13 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
   const auto& tlist = R.tlist;
   const auto& nstart = R.nstart;
   const auto& nlist = R.nlist;
-  // A sweep in index order, on every core: a vertex's move reads and writes only its own
-  // and its neighbours' parameters and its triangles' terms, so it gives the serial sweep's
-  // numbers as soon as its smaller-index neighbours have moved and before its larger-index
-  // ones do: each move releases the neighbours after it whose earlier ones are all done.
-  struct Scratch {
-    std::vector<ParamPoint> pts;
-    std::vector<Vec2> P;
-    Chart chart, scratch;
-    std::vector<TriangleTerm> before, after;
-  };
-  // Returns whether vertex i moved.
-  auto visit = [&](uint32_t i, Scratch& S) -> bool {
-      auto& pts = S.pts;
-      auto& P = S.P;
-      auto& chart = S.chart;
-      auto& scratch = S.scratch;
-      auto& before = S.before;
-      auto& after = S.after;
-      if (fixed[i] || params[i].face >= charts.num_faces()) return false;
+  const size_t nv = input.positions.size();
+  for (int s = 0; s < sweeps; ++s) {
+    size_t moved = 0;
+    for (uint32_t i = 0; i < nv; ++i) {
+      if (fixed[i] || params[i].face >= charts.num_faces()) continue;
       const uint32_t n0 = nstart[i], n1 = nstart[i + 1];
-      if (n1 - n0 < 3) return false;
+      if (n1 - n0 < 3) continue;
       pts.clear();
       pts.push_back(params[i]);
       bool ok = true;
@@ -161,7 +120,7 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
         if (params[nlist[j]].face >= charts.num_faces()) ok = false;
         pts.push_back(params[nlist[j]]);
       }
-      if (!ok) return false;
+      if (!ok) continue;
       uint32_t hint;
       const uint32_t center = charts.covering_center(pts.data(), int(pts.size()), false, &hint);
       P.resize(pts.size());
@@ -169,10 +128,10 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
         for (size_t j = 0; j < pts.size(); ++j) charts.to_hinge(center, pts[j], &P[j], hint);
       } else {
         // Near a base vertex or across several patches: a fan or tree chart.
-        if (!charts.chart_covering(pts.data(), int(pts.size()), &chart, false)) return false;
+        if (!charts.chart_covering(pts.data(), int(pts.size()), &chart, false)) continue;
         bool all = true;
         for (size_t j = 0; j < pts.size() && all; ++j) all = chart_position(charts, chart, pts[j], &P[j]);
-        if (!all) return false;
+        if (!all) continue;
       }
       Vec2 target{0, 0};
       double wsum = 0, scale2 = 0;
@@ -184,13 +143,13 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
         wsum += w;
         scale2 = std::max(scale2, (q.x - P[0].x) * (q.x - P[0].x) + (q.y - P[0].y) * (q.y - P[0].y));
       }
-      if (!(wsum > 0)) return false;
+      if (!(wsum > 0)) continue;
       target.x /= wsum;
       target.y /= wsum;
       // Converged here (the move would be under 0.1% of the ring size, 1% for the stretch
       // relaxation, which is a refinement): skip the checks.
       const double dx = target.x - P[0].x, dy = target.y - P[0].y;
-      if (dx * dx + dy * dy < (mode == Accept::kEnergy ? 1e-4 : 1e-6) * scale2) return false;
+      if (dx * dx + dy * dy < (mode == Accept::kEnergy ? 1e-4 : 1e-6) * scale2) continue;
       // Judge a move by the canonical images of the incident triangles (the same ones
       // the fold count and evaluate use): folded count and worst stretch (kConformal) or
       // the stretch energy (kEnergy), from each triangle's term (`bad` or `value`).
@@ -259,45 +218,16 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
                                 ? worst_after <= worst_before || worst_after <= kAcceptableStretch
                                 : worst_after < worst_before;
         if (bad_after < bad_before || (bad_after == 0 && better)) {
+          ++moved;
           for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) cache[tlist[k]] = after[k - tstart[i]];
-          return true;
+          break;
         }
         params[i] = old;  // the cached terms still hold
       }
-      return false;
-  };
-  const size_t nv = input.positions.size();
-  const int threads = resolve_threads(0);
-  MoveOrder order;
-  std::unique_ptr<std::atomic<uint32_t>[]> waiting;
-  if (threads > 1) {
-    order = move_order(input, charts, fixed, R, params);
-    waiting.reset(new std::atomic<uint32_t>[nv]);
-  }
-  tbb::enumerable_thread_specific<Scratch> scratch;
-  tbb::task_arena arena(threads);
-  for (int s = 0; s < sweeps; ++s) {
-    std::atomic<size_t> moved{0};
-    if (threads <= 1) {
-      Scratch& S = scratch.local();
-      size_t m = 0;
-      for (uint32_t i = 0; i < nv; ++i) m += visit(i, S);
-      moved = m;
-    } else {
-      for (size_t i = 0; i < nv; ++i) waiting[i].store(order.before[i], std::memory_order_relaxed);
-      arena.execute([&] {
-        tbb::parallel_for_each(order.roots.begin(), order.roots.end(), [&](uint32_t i, tbb::feeder<uint32_t>& feeder) {
-          if (visit(i, scratch.local())) moved.fetch_add(1, std::memory_order_relaxed);
-          for (uint32_t j = nstart[i]; j < nstart[i + 1]; ++j) {
-            const uint32_t k = nlist[j];
-            if (k > i && order.node[k] && waiting[k].fetch_sub(1, std::memory_order_acq_rel) == 1) feeder.add(k);
-          }
-        });
-      });
     }
-    rep.moves += moved.load();
+    rep.moves += moved;
     ++rep.sweeps;
-    if (moved.load() == 0) break;
+    if (moved == 0) break;
   }
   return rep;
 }
