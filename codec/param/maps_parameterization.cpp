@@ -424,17 +424,9 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
   const size_t nv = input.positions.size();
   size_t kept = 0;
   int stretch_retries = 0;
-  // Each retry repeats the previous run's history up to its first removal of a newly kept
-  // vertex instead of evaluating it again (the same base as a run from scratch).
-  SimplifyHistory history[2];
   for (int attempt = 0;; ++attempt) {
     SimplifyResult sr;
-    so.record = &history[attempt % 2];
-    so.replay = attempt > 0 ? &history[(attempt + 1) % 2] : nullptr;
     if (!maps_simplify(input, so, sr, error)) return nullptr;
-    if (opt.verbose && so.replay)
-      std::fprintf(stderr, "maps: repeated %zu of the previous run's %zu removal attempts\n", so.record->replayed,
-                   so.replay->events.size());
     auto p = std::make_unique<MapsParameterization>(input, std::move(sr));
     // The relaxation moves only free vertices and takes no move that folds a triangle of a
     // vertex without folds around it; so when every folded (or chartless) triangle has its

@@ -102,19 +102,6 @@ class Simplifier {
   void commit(const Removal& x);
   // One round: priorities, then independent prefixes of the priority order.
   size_t simplify_round(size_t target);
-  // This round's candidates in priority order (and the area guard's limit for the round).
-  void round_order(std::vector<std::pair<double, uint32_t>>& order);
-  // The batches of order[next...]; returns the removals committed.
-  size_t run_order(const std::vector<std::pair<double, uint32_t>>& order, size_t next, size_t target);
-  // Round round_ of opt_.replay, up to its first removal of a vertex this run keeps (then
-  // the rest of the round is evaluated); *whole: the round was repeated to its end.
-  size_t replay_round(size_t target, bool* whole);
-  // The removal of u into ring index t that a previous run committed, without its guards.
-  bool replay_removal(uint32_t u, int t);
-  bool kept(uint32_t w) const { return w != kNone && !opt_.keep.empty() && opt_.keep[w]; }
-  void record(uint32_t u, int target) {
-    if (opt_.record) opt_.record->events.push_back({u, int32_t(target)});
-  }
   size_t next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next);
   bool claimed(uint32_t w) const;
   double priority_parts(uint32_t u, double* area, double* curv) const;
@@ -174,7 +161,6 @@ class Simplifier {
   size_t alive_count_ = 0;
   double max_face_area_ = INFINITY;  // area guard of this round (max_area_ratio x mean)
   uint32_t round_ = 0;
-  Removal replay_scratch_;
   size_t batches_ = 0, batched_ = 0;  // for -v: how parallel the rounds were
 };
 
@@ -908,7 +894,7 @@ void Simplifier::detect_features() {
 // reads only the closed 1-ring's vertex stars (and the points they carry) and a commit
 // writes only its own, so evaluating a batch at once and committing it in order gives
 // exactly what removing one vertex after the other gives, for any thread count.
-void Simplifier::round_order(std::vector<std::pair<double, uint32_t>>& order) {
+size_t Simplifier::simplify_round(size_t target) {
   const size_t nv = in_.positions.size();
   if (opt_.max_area_ratio > 0) {
     double total = 0;
@@ -927,30 +913,17 @@ void Simplifier::round_order(std::vector<std::pair<double, uint32_t>>& order) {
     }
   }, 2048);
   double amax = 0, cmax = 0;
-  uint32_t amax_v = kNone, cmax_v = kNone;
   for (uint32_t w = 0; w < nv; ++w)
-    if (is_cand[w]) {
-      if (amax_v == kNone || area_[w] > amax) amax = area_[w], amax_v = w;
-      if (cmax_v == kNone || curv_[w] > cmax) cmax = curv_[w], cmax_v = w;
-    }
-  if (opt_.record) opt_.record->rounds.push_back({opt_.record->events.size(), amax_v, cmax_v});
-  order.clear();
+    if (is_cand[w]) amax = std::max(amax, area_[w]), cmax = std::max(cmax, curv_[w]);
+  std::vector<std::pair<double, uint32_t>> order;
   for (uint32_t w = 0; w < nv; ++w)
     if (is_cand[w])
       order.push_back({0.5 * area_[w] / (amax > 0 ? amax : 1) + 0.5 * curv_[w] / (cmax > 0 ? cmax : 1), w});
   std::vector<uint8_t>().swap(is_cand);
   std::sort(order.begin(), order.end());
-}
 
-size_t Simplifier::simplify_round(size_t target) {
-  std::vector<std::pair<double, uint32_t>> order;
-  round_order(order);
-  return run_order(order, 0, target);
-}
-
-size_t Simplifier::run_order(const std::vector<std::pair<double, uint32_t>>& order, size_t next, size_t target) {
   size_t removed = 0;
-  while (next < order.size()) {
+  for (size_t next = 0; next < order.size();) {
     if (alive_count_ <= target) break;
     const size_t n = next_batch(order, next);
     ++batches_;
@@ -961,7 +934,6 @@ size_t Simplifier::run_order(const std::vector<std::pair<double, uint32_t>>& ord
     }, batch_work_ < kMinParallelWork ? n : 1);
     for (size_t i = 0; i < n; ++i) {
       if (alive_count_ <= target) break;
-      record(batch_[i].u, batch_[i].target);
       if (batch_[i].target >= 0) {
         commit(batch_[i]);
         ++removed;
@@ -971,73 +943,6 @@ size_t Simplifier::run_order(const std::vector<std::pair<double, uint32_t>>& ord
     }
   }
   return removed;
-}
-
-// Why a repeated prefix is exact: the batches commit as if one removal were evaluated after
-// the other in priority order, and an evaluation reads only the mesh. With more vertices
-// kept, the round's order is the previous one without them (unless one of them set the
-// priorities' scale), so up to the first removal of a newly kept vertex the same vertices
-// are evaluated on the same mesh with the same results; a kept vertex's failure changed
-// nothing but its own settled flag, which a kept vertex never reads.
-size_t Simplifier::replay_round(size_t target, bool* whole) {
-  const SimplifyHistory& h = *opt_.replay;
-  const SimplifyHistory::Round& R = h.rounds[round_];
-  const size_t e0 = R.first_event;
-  const size_t e1 = round_ + 1 < h.rounds.size() ? h.rounds[round_ + 1].first_event : h.events.size();
-  const bool reorder = kept(R.area_max_vertex) || kept(R.curv_max_vertex);
-  size_t d = e0;
-  if (!reorder)
-    while (d < e1 && !(kept(h.events[d].u) && h.events[d].target >= 0)) ++d;
-  *whole = !reorder && d == e1;
-  std::vector<std::pair<double, uint32_t>> order;
-  if (*whole) {
-    if (opt_.record) opt_.record->rounds.push_back({opt_.record->events.size(), R.area_max_vertex, R.curv_max_vertex});
-  } else {
-    round_order(order);  // from the round's first state, before anything is repeated
-  }
-  size_t removed = 0;
-  uint32_t last = kNone;
-  for (size_t e = e0; e < d; ++e) {
-    const SimplifyHistory::Event& ev = h.events[e];
-    if (kept(ev.u)) continue;  // a failure (d stops at a removal): this run never evaluates it
-    if (alive_count_ <= target) break;
-    record(ev.u, ev.target);
-    if (opt_.record) ++opt_.record->replayed;
-    last = ev.u;
-    if (ev.target >= 0) {
-      if (!replay_removal(ev.u, ev.target)) return SIZE_MAX;
-      ++removed;
-    } else {
-      settled_[ev.u] = 1;
-    }
-  }
-  if (*whole) return removed;
-  size_t next = 0;
-  if (last != kNone)
-    for (size_t i = 0; i < order.size(); ++i)
-      if (order[i].second == last) {
-        next = i + 1;
-        break;
-      }
-  return removed + run_order(order, next, target);
-}
-
-bool Simplifier::replay_removal(uint32_t u, int t) {
-  Removal& x = replay_scratch_;
-  x.u = u;
-  x.target = -1;
-  if (!gather_star(u, x) || !flatten_star(u, x)) return false;
-  gather_carried(u, x);
-  fan(x, size_t(t), x.js, x.new_uv);
-  x.placed.resize(x.carried.size());
-  for (size_t ci = 0; ci < x.carried.size(); ++ci) {
-    std::array<double, 3> bary;
-    const size_t i = locate(x.new_uv, x.carried[ci].second, &bary);
-    x.placed[ci] = {uint32_t(i), bary};
-  }
-  x.target = t;
-  commit(x);
-  return true;
 }
 
 // w's closed 1-ring meets one claimed by the batch.
@@ -1151,30 +1056,9 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
   area_.assign(nv, 0);
   curv_.assign(nv, 0);
   claim_.assign(nv, 0);
-  // A history to repeat: valid only if this run keeps every vertex that one kept.
-  bool replaying = opt_.replay && opt_.replay->keep.size() <= nv;
-  if (replaying)
-    for (size_t w = 0; w < opt_.replay->keep.size(); ++w)
-      if (opt_.replay->keep[w] && !kept(uint32_t(w))) replaying = false;
-  if (opt_.record) {
-    *opt_.record = SimplifyHistory{};
-    opt_.record->keep = opt_.keep;
-  }
   for (round_ = 0; alive_count_ > target; ++round_) {
     batches_ = batched_ = 0;
-    size_t removed;
-    if (replaying && round_ < opt_.replay->rounds.size()) {
-      bool whole = false;
-      removed = replay_round(target, &whole);
-      if (removed == SIZE_MAX) {
-        error = "internal error: the simplification's history did not repeat";
-        return false;
-      }
-      replaying = whole;
-    } else {
-      replaying = false;
-      removed = simplify_round(target);
-    }
+    const size_t removed = simplify_round(target);
     if (opt_.verbose)
       std::fprintf(stderr, "maps: round %u removed %zu, %zu vertices left (%.1f evaluations per batch)\n", round_,
                    removed, alive_count_, batches_ ? double(batched_) / double(batches_) : 0.0);

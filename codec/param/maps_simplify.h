@@ -8,7 +8,6 @@
 // collapse along its feature line, with each side flattened to a half disk, so feature
 // points stay on base edges. Feature corners and endpoints are never removed.
 #pragma once
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,27 +15,6 @@
 #include "common/mesh.h"
 
 namespace nmsh {
-
-// What a simplification did, in order, so that a run with more vertices kept (the fold
-// retry) can repeat it without evaluating again up to the first removal of a newly kept
-// vertex: every removal it applied (vertex, ring index of its target) or failure (target
-// -1), in the sequential order the batches commit them, and per round the candidates with
-// the largest area and curvature (they normalize the priorities: keeping one reorders the
-// round). The repeated part gives the same state a run from scratch would reach.
-struct SimplifyHistory {
-  struct Event {
-    uint32_t u;
-    int32_t target;
-  };
-  struct Round {
-    size_t first_event = 0;  // events [first_event, next round's first_event)
-    uint32_t area_max_vertex = UINT32_MAX, curv_max_vertex = UINT32_MAX;
-  };
-  std::vector<Event> events;
-  std::vector<Round> rounds;
-  std::vector<uint8_t> keep;  // the run's kept vertices (a replay must keep all of them)
-  size_t replayed = 0;        // events this run took from the replayed history
-};
 
 struct SimplifyOptions {
   int target_vertices = 0;               // 0: stop where the guards stop
@@ -54,10 +32,6 @@ struct SimplifyOptions {
   // Input vertices that stay in the base mesh (size = input vertices, or empty for none).
   // build_maps_parameterization keeps the vertices around a fold here and simplifies again.
   std::vector<uint8_t> keep;
-  // Optional: a previous run's history to repeat up to where this run's `keep` changes
-  // it (its keep must be a subset of this one's), and where to record this run's.
-  const SimplifyHistory* replay = nullptr;
-  SimplifyHistory* record = nullptr;
   // Worker threads (0: every core, within the process's ThreadLimit); the result is the
   // same for any count.
   int threads = 0;
