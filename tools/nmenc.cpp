@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
   EncodeOptions opt;
   opt.quality = kDefaultQuality;
   PrepareOptions popt;
+  popt.param.diagnostics = false;  // nmenc reports no distortion figures
   bool force = false, quiet = false, best_effort = false, set_q = false;
   int threads = 0;
   for (int i = 1; i < argc; ++i) {

@@ -76,6 +76,7 @@ bool input_as_base(const PreparedInput& in, PreparedInput* out, std::string* err
   ParamOptions po;
   po.target_base_vertices = int(in.input().positions.size());
   po.smooth = false;
+  po.diagnostics = false;
   out->name = in.name;
   out->mesh = in.input();
   std::string perr;

@@ -93,7 +93,8 @@ void MapsParameterization::finish(const ParamOptions& opt) {
 void MapsParameterization::relax(const ParamOptions& opt) {
   // Without smoothing nothing moves but the hair below: the figures before are those after
   // (complete() copies them), measured once (the input as its own base: a tenth of its time).
-  before_measured_ = opt.smooth;
+  diagnostics_ = opt.diagnostics;
+  before_measured_ = opt.smooth && opt.diagnostics;
   if (before_measured_) {
     measure_distortion(&stats_.distortion_median_before, &stats_.distortion_p95_before,
                        &stats_.distortion_max_before);
@@ -131,7 +132,7 @@ void MapsParameterization::relax(const ParamOptions& opt) {
 }
 
 void MapsParameterization::complete() {
-  measure_distortion(&stats_.distortion_median, &stats_.distortion_p95, &stats_.distortion_max);
+  if (diagnostics_) measure_distortion(&stats_.distortion_median, &stats_.distortion_p95, &stats_.distortion_max);
   {
     const StretchStats s = measure_stretch(input_, charts_, params_);
     stats_.stretch_l2 = s.l2, stats_.stretch_linf_median = s.linf_median, stats_.stretch_linf_p99 = s.linf_p99;

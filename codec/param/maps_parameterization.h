@@ -80,6 +80,7 @@ class MapsParameterization final : public Parameterization {
   std::vector<uint32_t> cell_start_, cell_items_;
   ParamStats stats_;
   bool before_measured_ = false;  // relax() measured the *_before statistics
+  bool diagnostics_ = true;       // ParamOptions::diagnostics of the last relax()
 };
 
 }  // namespace nmsh

@@ -58,6 +58,10 @@ struct ParamOptions {
   // vertices in the base (up to max_stretch_retries re-simplifications); <= 0: off.
   double max_stretch = 8;
   int max_stretch_retries = 2;
+  // The figures only a report reads (nmparam, nmremesh --stats): distortion before and after
+  // smoothing and the stretch before it. The stretch after is always measured (the stretch
+  // retry uses it); nmenc turns the rest off (4-5 % of igea's parameterization).
+  bool diagnostics = true;
 };
 
 struct ParamStats {

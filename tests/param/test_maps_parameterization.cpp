@@ -328,3 +328,25 @@ TEST_CASE("maps parameterization of the shared corpus meshes") {
     check_parameterization(name, m, ParamOptions{}, 2000, 5e-4);
   }
 }
+
+TEST_CASE("maps parameterization without diagnostics is the same map, minus the report's figures") {
+  const Mesh m = torus(1.0, 0.35, 48, 20);
+  ParamOptions full, lean;
+  lean.diagnostics = false;
+  std::string err;
+  auto a = build_maps_parameterization(m, full, err);
+  REQUIRE_MESSAGE(a, err);
+  auto b = build_maps_parameterization(m, lean, err);
+  REQUIRE_MESSAGE(b, err);
+  REQUIRE(a->vertex_params().size() == b->vertex_params().size());
+  for (size_t i = 0; i < a->vertex_params().size(); ++i) {
+    CHECK(a->vertex_params()[i].face == b->vertex_params()[i].face);
+    CHECK(a->vertex_params()[i].b == b->vertex_params()[i].b);
+  }
+  CHECK(a->base().triangles == b->base().triangles);
+  // The stretch after smoothing drives the stretch retry: always measured.
+  CHECK(b->stats().stretch_linf_median == a->stats().stretch_linf_median);
+  CHECK(a->stats().distortion_median > 0);
+  CHECK(b->stats().distortion_median == 0);
+  CHECK(b->stats().distortion_median_before == 0);
+}
