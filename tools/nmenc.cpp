@@ -47,6 +47,10 @@ void usage() {
       "  --no-input-base     keep a simplified base mesh: by default, with automatic levels,\n"
       "                      the input itself is also tried as the base mesh and kept when it\n"
       "                      is the smaller file (small or faceted inputs at high quality)\n"
+      "  --no-larger-base    keep the simplifier's base size: by default, with automatic\n"
+      "                      levels and base size, a base 2.5 x larger with one level fewer\n"
+      "                      is also tried when one encode says it may be smaller, and kept\n"
+      "                      when it is (about twice the encode time where it is tried)\n"
       "  --max-vertices N    at most N vertices at the finest level (default 0 = automatic:\n"
       "                      4 x the input's, at least 524288; fewer when the target needs fewer,\n"
       "                      or when a finer pyramid cannot beat the input coded as its own base)\n"
@@ -105,6 +109,7 @@ int main(int argc, char** argv) {
       opt.max_vertices = static_cast<uint64_t>(n);
     } else if (a == "--best-effort") best_effort = true;
     else if (a == "--no-input-base") opt.try_input_base = false;
+    else if (a == "--no-larger-base") opt.larger_base_factor = 0;
     else if (cli::remesh_flag(a, value, &opt.remesh, &opt.vnm_levels, &popt)) continue;
     else if (a == "--predictor") {
       const std::string p = value();

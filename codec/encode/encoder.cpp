@@ -149,6 +149,59 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   return true;
 }
 
+// A file of a pyramid at 60-80 dB grows by about this factor per dB (the base-size sweep:
+// rocker-arm, bunny70k and pinion moved 4-9 % per 0.4-0.7 dB): the screening below compares a
+// candidate at another PSNR through it.
+constexpr double kBytesPerDb = 1.08;
+
+// The larger-base candidate (EncodeOptions::larger_base_factor). The simplifier stops where
+// its guards do; a base `factor` times larger with one level fewer is often the smaller
+// pyramid (fandisk, bunny70k, igea, rocker-arm: 11-27 %) and sometimes not (mannequin-devil
+// +8 %). One encode at the chosen step screens it: only when its bytes, carried to the
+// chosen file's PSNR at kBytesPerDb, are fewer does the controller run on it, and the
+// better file for the goal is kept.
+bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
+                     uint64_t limit, EncodeResult* out, uint64_t* encoded_vertices, std::string* error) {
+  const size_t L = out->remesh.levels.empty() ? 0 : out->remesh.levels.size() - 1;
+  if (!(opt.larger_base_factor > 1) || !in.simplified || in.param_options.target_base_vertices > 0 ||
+      opt.remesh.levels > 0 || L < 2 || out->input_base)
+    return true;
+  const double base = double(in.param->base().positions.size());
+  const double target = std::round(opt.larger_base_factor * base);
+  if (target >= 0.25 * double(in.input().positions.size())) return true;  // no pyramid left to speak of
+  PreparedInput alt;
+  alt.name = in.name;
+  alt.mesh = in.input();
+  alt.param_options = in.param_options;
+  alt.param_options.target_base_vertices = int(target);
+  alt.param_options.verbose = false;
+  alt.simplified = true;
+  std::string perr;
+  alt.param = build_maps_parameterization(alt.mesh, alt.param_options, perr);
+  if (!alt.param) return true;  // no such base: the chosen file stands
+  alt.bvh = in.bvh;
+  EncodeOptions o = opt;
+  o.probe_cache = nullptr;  // the probes are the other base's
+  EncodeResult first;
+  if (!encode_fixed(alt, o, int(L) - 1, out->step, &first, error)) return false;
+  *encoded_vertices += first.remesh.levels.back().positions.size();
+  const double psnr = reference.measure(first.remesh.levels.back()).psnr;
+  const double carried = double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr);
+  if (opt.verbose)
+    std::fprintf(stderr, "nmenc: rate: base of %.0f vertices, %zu levels at the same step: %zu bytes, %.2f dB (%s)\n",
+                 target, L - 1, first.bytes.size(), psnr, carried < double(out->bytes.size()) ? "trying it" : "not tried");
+  if (!(carried < double(out->bytes.size()))) return true;
+  EncodeResult cand;
+  if (!run_rate_control(alt, o, reference, &cand, error, limit)) return false;
+  *encoded_vertices += cand.rate.encoded_vertices;
+  if (opt.verbose)
+    std::fprintf(stderr, "nmenc: rate: larger base: %zu bytes, %.2f dB (base of %zu: %zu bytes, %.2f dB)\n",
+                 cand.bytes.size(), cand.rate.psnr, size_t(base), out->bytes.size(), out->rate.psnr);
+  if (!better_for_goal(opt, *out, cand)) return true;
+  *out = std::move(cand);
+  return true;
+}
+
 // Bits per input vertex that coding a mesh as its own base costs at least: half the least
 // of the 70 CGAL meshes that took the input as base at -q 60 (6.0, a paraboloid patch).
 constexpr double kInputBaseFloorBits = 3;
@@ -222,6 +275,8 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
       if (opt.try_input_base && opt.remesh.levels == 0 &&
           !try_input_base(in, opt, *reference, built ? &alt : nullptr, out, &work, error))
         return false;
+      // After the input as base: where that wins (spot) a pyramid is not worth a second base.
+      if (!try_larger_base(in, opt, *reference, limit, out, &work, error)) return false;
     }
     out->encoded_vertices = work;
   } else {

@@ -41,6 +41,11 @@ struct EncodeOptions {
   // With try_input_base on a small input: no pyramid larger than the input as base can
   // beat is tried (encoder.cpp, input_base_bound). Off: the whole search (tests compare).
   bool input_base_bound = true;
+  // Controlled encodes with an automatic level count and base size also try a base this many
+  // times larger, one level fewer, and keep the smaller file for the goal (encoder.cpp,
+  // try_larger_base): the simplifier stops where its guards do, and a coarser base is not
+  // always the cheaper pyramid (fandisk 1,905 -> 1,382 bytes at 2.5x). <= 1: off.
+  double larger_base_factor = 2.5;
 };
 
 struct EncodeLevelStats {

@@ -47,6 +47,8 @@ bool prepare_input(const std::string& path, const PrepareOptions& opt, PreparedI
     return false;
   }
   out->param_seconds = seconds_since(t1);
+  out->simplified = true;
+  out->param_options = opt.param;
   out->bvh = std::make_unique<TriangleBVH>(out->param->input());
   return true;
 }

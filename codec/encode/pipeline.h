@@ -18,6 +18,10 @@ struct PreparedInput {
   std::unique_ptr<Parameterization> param;       // over `mesh` (or its own generated input)
   std::shared_ptr<const TriangleBVH> bvh;        // over param->input() (shared by inputs over the same mesh)
   double read_seconds = 0, param_seconds = 0;
+  // How `param` was built: a MAPS simplification with these options (the encoder may build
+  // another base from them), or false for a generated input's analytic parameterization.
+  bool simplified = false;
+  ParamOptions param_options;
   const Mesh& input() const { return param->input(); }
 };
 

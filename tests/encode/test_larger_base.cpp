@@ -1,0 +1,66 @@
+// The larger-base candidate (encoder.cpp try_larger_base, EncodeOptions::larger_base_factor):
+// with an automatic base and level count the encoder also tries a base 2.5x larger with one
+// level fewer, and keeps whichever file serves the goal better.
+#include <doctest/doctest.h>
+
+#include "codec/encode/encoder.h"
+#include "format/nmsh_decoder.h"
+
+using namespace nmsh;
+
+namespace {
+
+PreparedInput prepare(const std::string& path, const PrepareOptions& po = {}) {
+  PreparedInput in;
+  std::string err;
+  REQUIRE_MESSAGE(prepare_input(path, po, &in, &err), err);
+  return in;
+}
+
+EncodeResult encode(const PreparedInput& in, const EncodeOptions& opt) {
+  EncodeResult r;
+  std::string err;
+  REQUIRE_MESSAGE(encode_mesh(in, opt, &r, &err), err);
+  return r;
+}
+
+size_t base_vertices(const EncodeResult& r) { return r.remesh.levels.front().positions.size(); }
+
+}  // namespace
+
+TEST_CASE("fandisk: the larger base is the smaller file, reaches the goal, and decodes to what was measured") {
+  // fandisk (6,475 vertices): the simplifier stops at 41 base vertices and the controller
+  // needs 5 levels (about 40k vertices) for 76 dB; a base of 2.5x that reaches it with fewer.
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj");
+  EncodeOptions on, off;
+  off.larger_base_factor = 0;
+  const EncodeResult a = encode(in, on), b = encode(in, off);
+  CHECK(a.rate.reached);
+  CHECK(b.rate.reached);
+  CAPTURE(a.bytes.size());
+  CAPTURE(b.bytes.size());
+  CHECK(a.bytes.size() < b.bytes.size());
+  CHECK(base_vertices(b) == in.param->base().positions.size());
+  CHECK(base_vertices(a) > 2 * base_vertices(b));
+  CHECK(a.remesh.levels.size() < b.remesh.levels.size());
+  // The stream is self-contained: it decodes to the finest level the controller measured.
+  Mesh dec;
+  REQUIRE(decode_nmsh(a.bytes.data(), a.bytes.size(), -1, &dec) == NmshError::None);
+  CHECK(dec.positions.size() == a.remesh.levels.back().positions.size());
+  CHECK(dec.triangles == a.remesh.levels.back().triangles);
+}
+
+TEST_CASE("the candidate is not built when the user fixes the levels or the base size") {
+  const std::string path = std::string(NMSH_CORPUS_DIR) + "/fandisk.obj";
+  const PreparedInput in = prepare(path);
+  EncodeOptions fixed_levels;
+  fixed_levels.remesh.levels = 4;
+  fixed_levels.try_input_base = false;
+  const EncodeResult a = encode(in, fixed_levels);
+  CHECK(base_vertices(a) == in.param->base().positions.size());
+  PrepareOptions po;
+  po.param.target_base_vertices = 60;
+  const PreparedInput sized = prepare(path, po);
+  const EncodeResult b = encode(sized, EncodeOptions{});
+  CHECK(base_vertices(b) == sized.param->base().positions.size());
+}
