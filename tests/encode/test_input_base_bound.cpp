@@ -4,26 +4,12 @@
 #include <doctest/doctest.h>
 
 #include "codec/encode/encoder.h"
+#include "encode_helpers.h"
 
 using namespace nmsh;
+using nmsh::test::encode;
+using nmsh::test::prepare;
 
-namespace {
-
-PreparedInput prepare(const std::string& path, const PrepareOptions& po = {}) {
-  PreparedInput in;
-  std::string err;
-  REQUIRE_MESSAGE(prepare_input(path, po, &in, &err), err);
-  return in;
-}
-
-EncodeResult encode(const PreparedInput& in, const EncodeOptions& opt) {
-  EncodeResult r;
-  std::string err;
-  REQUIRE_MESSAGE(encode_mesh(in, opt, &r, &err), err);
-  return r;
-}
-
-}  // namespace
 
 TEST_CASE("a small faceted input: the same file as the whole search, with a fraction of its work") {
   // quint_tris (CGAL, 12 vertices, 20 flat faces; its base has 7): coded as its own base in

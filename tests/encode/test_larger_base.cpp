@@ -4,25 +4,14 @@
 #include <doctest/doctest.h>
 
 #include "codec/encode/encoder.h"
+#include "encode_helpers.h"
 #include "format/nmsh_decoder.h"
 
 using namespace nmsh;
+using nmsh::test::encode;
+using nmsh::test::prepare;
 
 namespace {
-
-PreparedInput prepare(const std::string& path, const PrepareOptions& po = {}) {
-  PreparedInput in;
-  std::string err;
-  REQUIRE_MESSAGE(prepare_input(path, po, &in, &err), err);
-  return in;
-}
-
-EncodeResult encode(const PreparedInput& in, const EncodeOptions& opt) {
-  EncodeResult r;
-  std::string err;
-  REQUIRE_MESSAGE(encode_mesh(in, opt, &r, &err), err);
-  return r;
-}
 
 size_t base_vertices(const EncodeResult& r) { return r.remesh.levels.front().positions.size(); }
 
