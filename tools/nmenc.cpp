@@ -221,6 +221,7 @@ int main(int argc, char** argv) {
       rc.add("reached", rate.reached ? "true" : "false").add("at_ceiling", rate.at_ceiling ? "true" : "false");
       rc.num("psnr", rate.psnr).integer("levels", rate.levels).num("step", rate.step);
       rc.add("input_base", res.input_base ? "true" : "false");
+      rc.add("larger_base", res.larger_base ? "true" : "false").integer("base_vertices", res.levels.empty() ? 0 : res.levels.front().vertices);
       rc.num("ceiling_psnr", rate.ceiling_psnr).integer("ceiling_levels", rate.ceiling_levels);
       rc.integer("vertex_cap", rate.vertex_cap).integer("level_cap", rate.level_cap);
       if (rate.rival_vertex_limit) rc.integer("rival_vertex_limit", rate.rival_vertex_limit);

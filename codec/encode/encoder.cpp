@@ -199,6 +199,7 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
                  cand.bytes.size(), cand.rate.psnr, size_t(base), out->bytes.size(), out->rate.psnr);
   if (!better_for_goal(opt, *out, cand)) return true;
   *out = std::move(cand);
+  out->larger_base = true;
   return true;
 }
 

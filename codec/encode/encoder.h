@@ -66,6 +66,7 @@ struct EncodeResult {
   double psnr = -1;        // finest level vs input, when measured
   RateReport rate;         // what the controller tried and chose (empty under fixed steps)
   bool input_base = false; // the base mesh is the input itself (try_input_base won)
+  bool larger_base = false; // the base is the larger candidate's (try_larger_base won)
   // Finest-level vertices of every encode the controller and the input-as-base candidate
   // ran (the work done; rate.encoded_vertices counts the chosen candidate's alone).
   uint64_t encoded_vertices = 0;

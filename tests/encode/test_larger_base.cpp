@@ -29,6 +29,8 @@ TEST_CASE("fandisk: the larger base is the smaller file, reaches the goal, and d
   CAPTURE(a.bytes.size());
   CAPTURE(b.bytes.size());
   CHECK(a.bytes.size() < b.bytes.size());
+  CHECK(a.larger_base);
+  CHECK_FALSE(b.larger_base);
   CHECK(base_vertices(b) == in.param->base().positions.size());
   CHECK(base_vertices(a) > 2 * base_vertices(b));
   CHECK(a.remesh.levels.size() < b.remesh.levels.size());
