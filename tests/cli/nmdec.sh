@@ -34,9 +34,9 @@ check "truncated file is an error" '! $NMDEC $G/invalid/truncated-in-level-1.nms
 check "truncated file still gives its complete levels incrementally" '! $NMDEC $G/invalid/truncated-in-level-1.nmsh -o $T/t.ply --incremental 64 2>/dev/null; [ -s $T/t.L0.ply ] && [ ! -e $T/t.L1.ply ]'
 check "missing input file" '! $NMDEC $T/nope.nmsh -o $T/x.ply 2>$T/err && grep -q "nope.nmsh: cannot open" $T/err'
 check "bad output extension" '! $NMDEC $F -o $T/x.xyz 2>/dev/null'
-# Threads: at -q 60 fandisk has 5 levels, the last refining 29,952 edges (over 16,384), so
-# two threads split it.
-check "--threads 1 and 2 write the same mesh" '$B/nmenc $S/corpus/fandisk.obj -o $T/fan.nmsh --quiet -q 60 && $NMDEC $T/fan.nmsh -o $T/t1.ply --threads 1 --quiet && $NMDEC $T/fan.nmsh -o $T/t2.ply --threads 2 --quiet && cmp -s $T/t1.ply $T/t2.ply && $NMDEC $T/fan.nmsh --info | grep -q "\"edges\": [0-9]\{6,\}"'
+# Threads: fandisk at 5 levels, the last refining 29,952 edges (over 16,384), so two threads
+# split it.
+check "--threads 1 and 2 write the same mesh" '$B/nmenc $S/corpus/fandisk.obj -o $T/fan.nmsh --quiet -q 60 --levels 5 && $NMDEC $T/fan.nmsh -o $T/t1.ply --threads 1 --quiet && $NMDEC $T/fan.nmsh -o $T/t2.ply --threads 2 --quiet && cmp -s $T/t1.ply $T/t2.ply && $NMDEC $T/fan.nmsh --info | grep -q "\"edges\": [0-9]\{6,\}"'
 check "bad --threads is an error" '! $NMDEC $F -o $T/x.ply --threads -1 2>/dev/null && ! $NMDEC $F -o $T/x.ply --threads 1.5 2>/dev/null'
 # Limits (issue 12): one line naming the limit and the option that raises it.
 check "--max-vertices below the stream is a one-line error naming it" '! $NMDEC $F -o $T/lim.ply --max-vertices 641 2>$T/err && [ "$(wc -l <$T/err)" = 1 ] && grep -q "max_vertices = 641 (raise it with --max-vertices)" $T/err && [ ! -e $T/lim.ply ]'
