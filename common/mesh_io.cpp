@@ -231,19 +231,14 @@ bool read_mesh(const std::string& path, Mesh& out, std::string& error) {
 constexpr double kFloat32Tolerance = 1e-6;
 
 bool float32_suffices(const Mesh& m) {
-  if (m.positions.empty()) return true;
-  Vec3 lo = m.positions[0], hi = lo;
   double worst = 0;
-  for (const Vec3& p : m.positions) {
-    lo = vmin(lo, p);
-    hi = vmax(hi, p);
+  for (const Vec3& p : m.positions)
     for (int k = 0; k < 3; ++k) {
       const float f = float(p[k]);
       if (!std::isfinite(f)) return false;  // beyond float's range
       worst = std::max(worst, std::abs(double(f) - p[k]));
     }
-  }
-  return worst <= kFloat32Tolerance * norm(hi - lo);
+  return worst <= kFloat32Tolerance * bounding_box(m.positions).diagonal();
 }
 
 bool write_mesh(const std::string& path, const Mesh& m, std::string& error, bool double_precision) {

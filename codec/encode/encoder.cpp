@@ -70,23 +70,31 @@ DistanceOptions distance_options(size_t samples, bool hausdorff) {
   return d;
 }
 
-// The input as its own base mesh: the identity parameterization (nothing simplified, so
-// nothing folds) over the same validated mesh, sharing its BVH.
-bool input_as_base(const PreparedInput& in, PreparedInput* out, std::string* error) {
-  ParamOptions po;
-  po.target_base_vertices = int(in.input().positions.size());
-  po.smooth = false;
-  po.diagnostics = false;
+// `in` over another parameterization (built with `po`), sharing its BVH: the same triangles
+// in the same order. False with the parameterization's message.
+bool reparameterized(const PreparedInput& in, const ParamOptions& po, PreparedInput* out, std::string* error) {
   out->name = in.name;
   out->mesh = in.input();
+  out->simplified = true;
+  out->param_options = po;
   std::string perr;
   out->param = build_maps_parameterization(out->mesh, po, perr);
   if (!out->param) {
     *error = perr;
     return false;
   }
-  out->bvh = in.bvh;  // the same triangles in the same order
+  out->bvh = in.bvh;
   return true;
+}
+
+// The input as its own base mesh: the identity parameterization (nothing simplified, so
+// nothing folds) over the same validated mesh.
+bool input_as_base(const PreparedInput& in, PreparedInput* out, std::string* error) {
+  ParamOptions po;
+  po.target_base_vertices = int(in.input().positions.size());
+  po.smooth = false;
+  po.diagnostics = false;
+  return reparameterized(in, po, out, error);
 }
 
 // Whether candidate b serves the controller's goal better than a.
@@ -169,17 +177,12 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   const double base = double(in.param->base().positions.size());
   const double target = std::round(opt.larger_base_factor * base);
   if (target >= 0.25 * double(in.input().positions.size())) return true;  // no pyramid left to speak of
+  ParamOptions po = in.param_options;
+  po.target_base_vertices = int(target);
+  po.verbose = false;
   PreparedInput alt;
-  alt.name = in.name;
-  alt.mesh = in.input();
-  alt.param_options = in.param_options;
-  alt.param_options.target_base_vertices = int(target);
-  alt.param_options.verbose = false;
-  alt.simplified = true;
-  std::string perr;
-  alt.param = build_maps_parameterization(alt.mesh, alt.param_options, perr);
-  if (!alt.param) return true;  // no such base: the chosen file stands
-  alt.bvh = in.bvh;
+  std::string ignored;
+  if (!reparameterized(in, po, &alt, &ignored)) return true;  // no such base: the chosen file stands
   EncodeOptions o = opt;
   o.probe_cache = nullptr;  // the probes are the other base's
   EncodeResult first;
