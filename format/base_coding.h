@@ -61,6 +61,15 @@ struct BasePredictor {
   uint8_t order = kTraversal;
   bool operator==(const BasePredictor&) const = default;
 };
+// The predictors a writer of format `version` may choose from (version 2 has one).
+inline std::vector<BasePredictor> base_predictor_candidates(int version) {
+  if (version < 3) return {BasePredictor{}};
+  std::vector<BasePredictor> out;
+  for (uint8_t order = 0; order < (version >= 5 ? 2 : 1); ++order)
+    for (uint8_t mode : {BasePredictor::kBirthGate, BasePredictor::kMean, BasePredictor::kChosen})
+      for (uint8_t damping : {2, 3, 4}) out.push_back({damping, mode, order});
+  return out;
+}
 inline uint8_t predictor_byte(BasePredictor p) { return uint8_t(p.damping | p.mode << 3 | p.order << 5); }
 // Versions 3 and 4 have no order bit: there bits 3-7 are the mode, so the same bytes are valid.
 inline bool parse_predictor_byte(uint8_t b, BasePredictor* p, int version) {
@@ -412,6 +421,14 @@ void mean_or_chosen(C& c, ChunkModels& M, const std::vector<std::array<int64_t, 
     for (int d = 0; d < 3; ++d) pred[d] = cand[i - 1][d] >> 3;
 }
 
+// Encoder only: a coder may move grid point g before it is coded, given its prediction
+// (codec/remesh/base_grid_choice.h: a cheaper point within the quantization's freedom).
+// The decoder's coders have no `choose`, and nothing changes for them.
+template <class C>
+inline void choose_grid_point(C& c, IntModels& mg, int cls, uint32_t v, const int64_t pred[3], IVec3& g) {
+  if constexpr (requires { c.choose(mg, cls, v, pred, g); }) c.choose(mg, cls, v, pred, g);
+}
+
 // Version 5: positions in an order derived from the connectivity alone, so that a vertex
 // is coded when the most parallelograms predict it (as Draco's max-prediction-degree
 // traversal; the traversal's birth order gives most vertices one). count[v] = how many
@@ -449,6 +466,7 @@ bool code_base_positions_by_degree(C& c, ChunkModels& M, const std::vector<Tri>&
     }
   };
   auto code = [&](uint32_t v, int cls, const int64_t pred[3]) {
+    choose_grid_point(c, mg, cls, v, pred, grid[v]);
     if (!code_grid_point(c, mg, cls, pred, grid[v]) || !c.ok()) return false;
     mark(v);
     return true;
@@ -553,7 +571,9 @@ bool code_base_positions(C& c, ChunkModels& M, const std::vector<Tri>& tris, con
         else if (v > 0) pred[d] = grid[v - 1][d];
       }
     }
-    if (!code_grid_point(c, mg, bv.across ? 3 : bv.seed_corners, pred, grid[v]) || !c.ok()) return false;
+    const int cls = bv.across ? 3 : bv.seed_corners;
+    choose_grid_point(c, mg, cls, v, pred, grid[v]);
+    if (!code_grid_point(c, mg, cls, pred, grid[v]) || !c.ok()) return false;
   }
   return true;
 }

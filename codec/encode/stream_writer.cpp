@@ -97,22 +97,17 @@ coding::BasePredictor cheapest_base_predictor(const coding::ChunkModels& after_c
   size_t best_bytes = SIZE_MAX;
   std::vector<uint8_t> scratch;
   const coding::Parallelograms pg(tris, grid.size());
-  const int orders = version >= 5 ? 2 : 1;
-  for (uint8_t order = 0; order < orders; ++order)
-    for (uint8_t mode : {coding::BasePredictor::kBirthGate, coding::BasePredictor::kMean,
-                         coding::BasePredictor::kChosen})
-      for (uint8_t damping : {2, 3, 4}) {
-        const coding::BasePredictor p{damping, mode, order};
-        auto models = std::make_unique<coding::ChunkModels>(after_connectivity);
-        scratch.clear();
-        RangeEncoder enc(&scratch);
-        ChunkStats cs;
-        EncodingCoder c{enc, &cs, false};
-        std::vector<IVec3> g = grid;
-        coding::code_base_positions(c, *models, tris, births, p, g, &pg);
-        enc.flush();
-        if (scratch.size() < best_bytes) best_bytes = scratch.size(), best = p;
-      }
+  for (const coding::BasePredictor& p : coding::base_predictor_candidates(version)) {
+    auto models = std::make_unique<coding::ChunkModels>(after_connectivity);
+    scratch.clear();
+    RangeEncoder enc(&scratch);
+    ChunkStats cs;
+    EncodingCoder c{enc, &cs, false};
+    std::vector<IVec3> g = grid;
+    coding::code_base_positions(c, *models, tris, births, p, g, &pg);
+    enc.flush();
+    if (scratch.size() < best_bytes) best_bytes = scratch.size(), best = p;
+  }
   return best;
 }
 

@@ -1,12 +1,11 @@
 #include "codec/remesh/remesher.h"
 
-#include "codec/remesh/grid_alignment.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "codec/remesh/base_grid_choice.h"
 #include "codec/remesh/grid_alignment.h"
 #include "codec/remesh/pierce.h"
 #include "codec/remesh/variational_solve.h"
@@ -122,6 +121,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     const Vec3 d = (p - P.base.origin) / P.base.step;
     P.base.grid.push_back({quantize(d.x, 1), quantize(d.y, 1), quantize(d.z, 1)});
   }
+  if (opt.base_only) choose_base_grid(base, opt.format_version, opt.base_freedom, &P.base);
   LevelTopology topo;
   if (!build_base_topology(P.base.triangles, static_cast<uint32_t>(P.base.grid.size()), &topo, error)) return false;
   LevelGeometry geom;

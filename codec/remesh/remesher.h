@@ -12,6 +12,7 @@
 
 #include "codec/geometry/bvh.h"
 #include "codec/param/parameterization.h"
+#include "codec/remesh/base_grid_choice.h"
 #include "format/pyramid.h"
 
 namespace nmsh {
@@ -61,6 +62,7 @@ struct RemeshOptions {
   // stream is the quantized base, in the input's own connectivity), and the base step,
   // up to 3 % coarser, that puts its flat parts on the grid (codec/remesh/grid_alignment.h).
   bool base_only = false;
+  BaseGridFreedom base_freedom;  // base_only: grid points chosen for their bits (base_grid_choice.h)
   int max_quadrature_side = 12;      // quadrature: m x m sub-triangles per triangle,
   int min_quadrature_side = 2;       // m from the input/remesh triangle-count ratio
   int threads = 0;  // 0: every core; the output does not depend on it

@@ -1,0 +1,204 @@
+#include "codec/remesh/base_grid_choice.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+
+#include "common/vec3.h"
+
+namespace nmsh {
+namespace {
+
+// -log2 of a 15-bit probability, tabulated on its top 12 bits.
+struct BitCostTable {
+  std::array<float, 4097> bits;
+  BitCostTable() {
+    for (int i = 0; i <= 4096; ++i) bits[i] = float(-std::log2((std::max(i, 1) - 0.5 + 0.5) / 4096.0));
+  }
+};
+double bit_cost(const BitModel& m, int b) {
+  static const BitCostTable table;
+  const uint32_t p0 = m.p0();
+  return table.bits[(b ? BitModel::kOne - p0 : p0) >> 3];
+}
+
+// Updates the models as the range encoder would, and writes nothing.
+struct ModelCoder {
+  static constexpr bool kEncoding = true;
+  int bit(BitModel& m, int b) {
+    m.update(b);
+    return b;
+  }
+  uint32_t direct(uint32_t v, int) { return v; }
+  void stream(coding::Stream) {}
+  void symbol(int64_t) {}
+  bool ok() const { return true; }
+};
+
+// Counts what a value would cost with the models as they are, and changes nothing.
+struct CostCoder {
+  static constexpr bool kEncoding = true;
+  double bits = 0;
+  int bit(BitModel& m, int b) {
+    bits += bit_cost(m, b);
+    return b;
+  }
+  uint32_t direct(uint32_t v, int n) {
+    bits += n;
+    return v;
+  }
+  void stream(coding::Stream) {}
+  void symbol(int64_t) {}
+  bool ok() const { return true; }
+};
+
+// The model coder that also picks each grid point (format/base_coding.h choose_grid_point).
+// With `free` off it only counts the rounded points' bits, for comparison.
+struct ChoosingCoder : ModelCoder {
+  const std::vector<Vec3>& target;     // exact positions, in grid units
+  const std::vector<uint32_t>& first;  // per vertex: its constraint directions in `normal`
+  const std::vector<Vec3>& normal;
+  double normal_half, tangent_half;
+  bool free = true;
+  double bits = 0;  // of the positions, as the models price each when it is coded
+  // Bits per step^2 of error: at a step s a vertex's three residuals cost 3 log2(1/s) bits
+  // and its error is D ~ s^2, so one unit of D is worth 3 / (2 ln 2 D) bits at the D the
+  // choices reach (their running mean, from rounding's 1/12).
+  double error_sum = 1.0 / 12, error_count = 1;
+  double lambda() const { return 3.0 / (2.0 * std::log(2.0) * (error_sum / error_count)); }
+
+  void choose(coding::IntModels& mg, int cls, uint32_t v, const int64_t pred[3], IVec3& g) {
+    if (!free) {
+      bits += cost(mg, cls, pred, g);
+      error_sum += error(v, g), error_count += 1;
+      return;
+    }
+    const Vec3 t = target[v];
+    const double r = std::max(normal_half, tangent_half);
+    const IVec3 rounded = g;
+    IVec3 best = g;
+    const double lambda = this->lambda();
+    double best_bits = cost(mg, cls, pred, g), best_err = error(v, g), best_score = best_bits + lambda * best_err;
+    int lo[3], hi[3];
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = int(std::ceil(t[d] - r));
+      hi[d] = int(std::floor(t[d] + r));
+    }
+    IVec3 p;
+    for (p[0] = lo[0]; p[0] <= hi[0]; ++p[0])
+      for (p[1] = lo[1]; p[1] <= hi[1]; ++p[1])
+        for (p[2] = lo[2]; p[2] <= hi[2]; ++p[2]) {
+          if (p == rounded) continue;
+          const Vec3 d{p[0] - t.x, p[1] - t.y, p[2] - t.z};
+          if (dot(d, d) > tangent_half * tangent_half) continue;
+          bool inside = true;
+          for (uint32_t i = first[v]; i < first[v + 1] && inside; ++i) inside = std::abs(dot(normal[i], d)) <= normal_half;
+          if (!inside) continue;
+          const double b = cost(mg, cls, pred, p), err = error(v, p), score = b + lambda * err;
+          if (score < best_score - 1e-9 || (score < best_score + 1e-9 && err < best_err))
+            best = p, best_bits = b, best_err = err, best_score = score;
+        }
+    g = best;
+    bits += best_bits;
+    error_sum += best_err, error_count += 1;
+  }
+  static double cost(coding::IntModels& mg, int cls, const int64_t pred[3], IVec3 p) {
+    CostCoder c;
+    coding::code_grid_point(c, mg, cls, pred, p);
+    return c.bits;
+  }
+  double error(uint32_t v, const IVec3& p) const {  // mean squared displacement across the constraints
+    const Vec3 d{p[0] - target[v].x, p[1] - target[v].y, p[2] - target[v].z};
+    double e = 0;
+    for (uint32_t i = first[v]; i < first[v + 1]; ++i) e += dot(normal[i], d) * dot(normal[i], d);
+    return first[v + 1] > first[v] ? e / (first[v + 1] - first[v]) : dot(d, d);
+  }
+};
+
+}  // namespace
+
+void choose_base_grid(const Mesh& base, int format_version,
+                      const BaseGridFreedom& freedom, QuantizedBase* q) {
+  if (freedom.tangent <= 1 || format_version < 2 || !(q->step > 0)) return;
+  const size_t V = q->grid.size();
+  // Per vertex, the directions it may not move along: its faces' normals and, on a
+  // boundary, the rim's outward direction in each boundary face's plane.
+  coding::EdgeMap directed;
+  directed.reserve(3 * base.triangles.size());
+  for (uint32_t f = 0; f < base.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      directed.insert(coding::detail::edge_key(base.triangles[f][k], base.triangles[f][(k + 1) % 3]), f);
+  // Two passes over the faces: count, then fill (flat arrays, no per-vertex vector).
+  std::vector<uint32_t> first(V + 1, 0);
+  std::vector<Vec3> normal;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<uint32_t> fill;
+    if (pass == 1) {
+      for (size_t v = 0; v < V; ++v) first[v + 1] += first[v];
+      normal.resize(first[V]);
+      fill.assign(first.begin(), first.end() - 1);
+    }
+    auto add = [&](uint32_t v, const Vec3& n) {
+      if (pass == 0) ++first[v + 1];
+      else normal[fill[v]++] = n;
+    };
+    for (uint32_t f = 0; f < base.triangles.size(); ++f) {
+      const Tri& t = base.triangles[f];
+      const Vec3 n = normalized_or(
+          cross(base.positions[t[1]] - base.positions[t[0]], base.positions[t[2]] - base.positions[t[0]]), Vec3{0, 0, 0});
+      if (dot(n, n) == 0) continue;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = t[k], b = t[(k + 1) % 3];
+        add(a, n);
+        if (directed.find(coding::detail::edge_key(b, a)) == coding::EdgeMap::kAbsent) {
+          const Vec3 out = normalized_or(cross(base.positions[b] - base.positions[a], n), Vec3{0, 0, 0});
+          add(a, out);
+          add(b, out);
+        }
+      }
+    }
+  }
+  std::vector<Vec3> target(V);
+  for (size_t v = 0; v < V; ++v) target[v] = (base.positions[v] - q->origin) / q->step;
+
+  coding::ChunkModels after_connectivity;
+  ModelCoder mc;
+  std::vector<Tri> tris = q->triangles;
+  std::vector<uint32_t> order;
+  std::vector<coding::VertexBirth> births;
+  if (!coding::code_base_connectivity(mc, after_connectivity, uint32_t(V), tris, &order, &births, format_version))
+    return;
+  const coding::Parallelograms pg(tris, V);
+  // The predictor the writer would take for the rounded grid, then the choice under it;
+  // kept only if its bits and error price below rounding's (the choice is greedy: a moved
+  // vertex changes later predictions, and on CAD faces on grid planes rounding is hard to beat).
+  ChoosingCoder coder{{}, target, first, normal, 0.5 * freedom.normal, 0.5 * freedom.tangent};
+  struct Outcome {
+    double bits = HUGE_VAL, error = 0;  // error: summed over the vertices, in steps^2
+    double lambda = 0;
+  };
+  auto run = [&](coding::BasePredictor p, bool free, std::vector<IVec3>* grid) {
+    auto models = std::make_unique<coding::ChunkModels>(after_connectivity);
+    coder.free = free;
+    coder.bits = 0;
+    coder.error_sum = 1.0 / 12, coder.error_count = 1;
+    *grid = q->grid;
+    Outcome o;
+    if (coding::code_base_positions(coder, *models, tris, births, p, *grid, &pg))
+      o = {coder.bits, coder.error_sum - 1.0 / 12, coder.lambda()};
+    return o;
+  };
+  std::vector<IVec3> grid;
+  coding::BasePredictor best{};
+  Outcome plain;
+  for (const coding::BasePredictor& p : coding::base_predictor_candidates(format_version)) {
+    const Outcome o = run(p, false, &grid);
+    if (o.bits < plain.bits) plain = o, best = p;
+  }
+  // Compared at the choice's own price of error.
+  const Outcome chosen = run(best, true, &grid);
+  if (chosen.bits + chosen.lambda * chosen.error < plain.bits + chosen.lambda * plain.error) q->grid = std::move(grid);
+}
+
+}  // namespace nmsh
