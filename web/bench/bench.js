@@ -41,18 +41,6 @@ function nmshOnce(bytes, piece, api) {
   return { ms, first: levels[0].ms, final: levels.at(-1).ms, triangles: levels.at(-1).triangles, vertices: levels.at(-1).vertices, levels };
 }
 
-// threads: the threaded build (threadedDecoder() first), else the single-threaded one.
-export async function nmsh(url, reps = 7, threads = false) {
-  const api = threads ? threaded : single;
-  if (!threads) await single.initNmsh();
-  const bytes = await bytesOf(url);
-  nmshOnce(bytes, 64, api);  // warm-up (JIT tiers, WASM memory growth)
-  const runs = [];
-  for (let i = 0; i < reps; ++i) runs.push(nmshOnce(bytes, 64, api));
-  runs.sort((a, b) => a.ms - b.ms);
-  return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
-}
-
 let dracoModule = null;
 
 function dracoOnce(draco, bytes) {
@@ -76,23 +64,13 @@ function dracoOnce(draco, bytes) {
   return { ms, first: ms, final: ms, triangles: indices.length / 3, vertices: positions.length / 3 };
 }
 
-export async function draco(url, reps = 7) {
-  if (!dracoModule) {
-    const wasmBinary = await bytesOf('/web/node_modules/draco3d/draco_decoder.wasm');
-    dracoModule = await window.DracoDecoderModule({ wasmBinary });
-  }
-  const bytes = await bytesOf(url);
-  dracoOnce(dracoModule, bytes);
-  const runs = [];
-  for (let i = 0; i < reps; ++i) runs.push(dracoOnce(dracoModule, bytes));
-  runs.sort((a, b) => a.ms - b.ms);
-  return { bytes: bytes.length, best: runs[0], median: runs[runs.length >> 1] };
-}
-
-// The three decoders in turns (single-threaded nmsh, threaded nmsh, draco3d; one decode
-// each per round after a warm-up of each), so that a machine whose load changes by the
-// second slows all three alike: what the ratio needs. Best and median of `reps` each.
-export async function inTurns(nmshUrl, drcUrl, reps = 15) {
+// The three decoders in turns (single-threaded nmsh, threaded nmsh, draco3d), so that a
+// machine whose load changes by the second slows all three alike: what the ratio needs.
+// `warmup` rounds first (untimed: WASM tier-up to optimized code, JIT, memory growth), then
+// `reps` timed rounds; each round decodes each once, in an order that rotates from round to
+// round (no decoder always runs right after another). Returns every timed decode in round
+// order (run.js takes medians, spreads and per-round ratios) and one full level record.
+export async function inTurns(nmshUrl, drcUrl, reps = 31, warmup = 8) {
   await single.initNmsh();
   await threadedDecoder();
   if (!dracoModule) {
@@ -100,17 +78,23 @@ export async function inTurns(nmshUrl, drcUrl, reps = 15) {
     dracoModule = await window.DracoDecoderModule({ wasmBinary });
   }
   const nb = await bytesOf(nmshUrl), db = await bytesOf(drcUrl);
+  const decoders = [
+    ['single', () => nmshOnce(nb, 64, single)],
+    ['threaded', () => nmshOnce(nb, 64, threaded)],
+    ['draco', () => dracoOnce(dracoModule, db)],
+  ];
   const runs = { single: [], threaded: [], draco: [] };
-  nmshOnce(nb, 64, single), nmshOnce(nb, 64, threaded), dracoOnce(dracoModule, db);
-  for (let i = 0; i < reps; ++i) {
-    runs.single.push(nmshOnce(nb, 64, single));
-    runs.threaded.push(nmshOnce(nb, 64, threaded));
-    runs.draco.push(dracoOnce(dracoModule, db));
-  }
+  for (let i = 0; i < warmup + reps; ++i)
+    for (let j = 0; j < decoders.length; ++j) {
+      const [name, once] = decoders[(i + j) % decoders.length];
+      const r = once();
+      if (i >= warmup) runs[name].push(r);
+    }
   const out = {};
   for (const [k, r] of Object.entries(runs)) {
-    r.sort((a, b) => a.ms - b.ms);
-    out[k] = { bytes: k === 'draco' ? db.length : nb.length, best: r[0], median: r[r.length >> 1] };
+    const byTime = [...r].sort((a, b) => a.ms - b.ms);
+    out[k] = { bytes: k === 'draco' ? db.length : nb.length, triangles: r[0].triangles, ms: r.map((x) => x.ms),
+               first: r.map((x) => x.first), median: byTime[byTime.length >> 1] };
   }
   return out;
 }

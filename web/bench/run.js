@@ -9,34 +9,45 @@ import { launch } from '../test/browser.js';
 
 const dir = process.env.NMSH_BENCH_DIR ?? 'build/web-bench';
 const meshes = JSON.parse(readFileSync(`${dir}/streams.json`, 'utf8'));
-const median = (a) => [...a].sort((x, y) => x - y)[a.length >> 1];
+const sorted = (a) => [...a].sort((x, y) => x - y);
+const median = (a) => sorted(a)[a.length >> 1];
+// "[p25–p75, min–max]": the interquartile range and the extremes.
+const spread = (a) => {
+  const s = sorted(a), q = (f) => s[Math.min(s.length - 1, Math.round(f * (s.length - 1)))], f = (x) => x.toFixed(x < 10 ? 2 : 1);
+  return `[IQR ${f(q(0.25))}–${f(q(0.75))}, range ${f(s[0])}–${f(s.at(-1))}]`;
+};
 const b = await launch();
 try {
   const page = await b.newPage();
   await page.goto(`${b.base}/web/bench/bench.html`);
   await page.waitForFunction(() => window.benchReady === true);
   // Both nmsh builds (web/nmsh.js: single-threaded, and threaded with its helper Worker in
-  // this cross-origin isolated page) and draco3d, one decode of each in turn (bench.js
-  // inTurns), best of NMSH_BENCH_REPS (15) each.
-  const reps = Number(process.env.NMSH_BENCH_REPS ?? 15);  // decodes per decoder and mesh (best and median)
+  // this cross-origin isolated page) and draco3d: NMSH_BENCH_WARMUP (8) untimed rounds, then
+  // NMSH_BENCH_REPS (31) timed rounds of one decode each, in rotating order (bench.js
+  // inTurns). Each decoder's figure is its median time; the spread is the interquartile range
+  // of the per-round ratios (nmsh's time over draco3d's time of the same round).
+  const reps = Number(process.env.NMSH_BENCH_REPS ?? 31), warmup = Number(process.env.NMSH_BENCH_WARMUP ?? 8);
   const info = await page.evaluate(() => window.bench.threadedDecoder());
-  console.log(`page: cross-origin isolated ${info.isolated}, threaded decoder ${info.threads} thread(s)`);
-  const total = { nmsh: { tri: 0, ms: 0 }, nmsh1: { tri: 0, ms: 0 }, draco: { tri: 0, ms: 0 } };
+  console.log(`page: cross-origin isolated ${info.isolated}, threaded decoder ${info.threads} thread(s); ` +
+    `${warmup} warm-up rounds, then ${reps} timed rounds per mesh, medians`);
+  const total = { single: { tri: 0, ms: 0 }, threaded: { tri: 0, ms: 0 }, draco: { tri: 0, ms: 0 } };
+  const perRound = { single: [], threaded: [] };  // per-round ratios, both meshes' times summed
   for (const m of meshes) {
-    const all = await page.evaluate((u, v, r) => window.bench.inTurns(u, v, r), `/${dir}/${m.nmsh}`, `/${dir}/${m.drc}`, reps);
-    const n1 = all.single, n = all.threaded, d = all.draco;
-    const dt = d.best.triangles / d.best.ms / 1e3;
-    for (const [label, r] of [['nmsh, 1 thread', n1], [`nmsh, ${info.threads} threads`, n]]) {
-      const t = r.best.triangles / r.best.ms / 1e3;
-      console.log(`${m.name}: ${label}: ${r.bytes} B (${m.nmshPsnr.toFixed(1)} dB), ${r.best.triangles} triangles, ` +
-        `first level ${r.best.first.toFixed(2)} ms, final level ${r.best.final.toFixed(1)} ms (median ${r.median.final.toFixed(1)}), ${t.toFixed(1)} M triangles/s; ratio ${(t / dt).toFixed(1)}`);
-      console.log(`${m.name}: ${label}: levels ${r.best.levels.map((l) => `${l.level}:${l.triangles}@${l.ms.toFixed(1)}ms`).join(' ')}`);
+    const all = await page.evaluate((u, v, r, w) => window.bench.inTurns(u, v, r, w), `/${dir}/${m.nmsh}`, `/${dir}/${m.drc}`, reps, warmup);
+    const d = all.draco, dm = median(d.ms), dt = d.triangles / dm / 1e3;
+    for (const [key, label] of [['single', 'nmsh, 1 thread'], ['threaded', `nmsh, ${info.threads} threads`]]) {
+      const r = all[key], ms = median(r.ms), t = r.triangles / ms / 1e3;
+      const ratios = r.ms.map((x, i) => (r.triangles / x) / (d.triangles / d.ms[i]));
+      console.log(`${m.name}: ${label}: ${r.bytes} B (${m.nmshPsnr.toFixed(1)} dB), ${r.triangles} triangles, ` +
+        `first level ${median(r.first).toFixed(2)} ms, final level ${ms.toFixed(1)} ms ${spread(r.ms)}, ` +
+        `${t.toFixed(1)} M triangles/s; ratio ${(t / dt).toFixed(1)} (per round ${spread(ratios)})`);
+      console.log(`${m.name}: ${label}: levels of the median decode ${r.median.levels.map((l) => `${l.level}:${l.triangles}@${l.ms.toFixed(1)}ms`).join(' ')}`);
+      total[key].tri += r.triangles; total[key].ms += ms;
+      perRound[key].push(r.ms.map((x, i) => ({ n: x, d: d.ms[i], nt: r.triangles, dt: d.triangles })));
     }
-    console.log(`${m.name}: draco3d qp ${m.qp} ${d.bytes} B (${m.dracoPsnr.toFixed(1)} dB), ${d.best.triangles} triangles, ` +
-      `decode ${d.best.ms.toFixed(1)} ms (median ${d.median.ms.toFixed(1)}), ${dt.toFixed(1)} M triangles/s`);
-    total.nmsh.tri += n.best.triangles; total.nmsh.ms += n.best.ms;
-    total.nmsh1.tri += n1.best.triangles; total.nmsh1.ms += n1.best.ms;
-    total.draco.tri += d.best.triangles; total.draco.ms += d.best.ms;
+    console.log(`${m.name}: draco3d qp ${m.qp} ${d.bytes} B (${m.dracoPsnr.toFixed(1)} dB), ${d.triangles} triangles, ` +
+      `decode ${dm.toFixed(1)} ms ${spread(d.ms)}, ${dt.toFixed(1)} M triangles/s`);
+    total.draco.tri += d.triangles; total.draco.ms += dm;
   }
   // The viewer on a stream arriving in 512-byte pieces every 20 ms (decoder loaded first).
   for (const m of meshes) {
@@ -75,10 +86,20 @@ try {
         `${Math.max(...shown).toFixed(1)} ms (decoded after ${ms(decoded)}; on screen after ${ms(shown)} ms)`);
     }
   }
-  const nm = total.nmsh.tri / total.nmsh.ms / 1e3, dm = total.draco.tri / total.draco.ms / 1e3;
-  const n1 = total.nmsh1.tri / total.nmsh1.ms / 1e3;
-  console.log(`single-threaded build: nmsh ${n1.toFixed(1)} M triangles/s, draco3d ${dm.toFixed(1)} M triangles/s (ratio ${(n1 / dm).toFixed(1)})`);
-  console.log(`browser decode: nmsh ${nm.toFixed(1)} M triangles/s, draco3d ${dm.toFixed(1)} M triangles/s (ratio ${(nm / dm).toFixed(1)})`);
+  // Triangles/s over both meshes: their triangles over the sum of their median times. The
+  // per-round figure: the same with round i's times of both meshes (the spread of the ratio).
+  const rate = (k) => total[k].tri / total[k].ms / 1e3;
+  const roundRatios = (k) => perRound[k][0].map((_, i) => {
+    const rs = perRound[k].map((mesh) => mesh[i]);
+    const n = rs.reduce((s, x) => s + x.nt, 0) / rs.reduce((s, x) => s + x.n, 0);
+    const d = rs.reduce((s, x) => s + x.dt, 0) / rs.reduce((s, x) => s + x.d, 0);
+    return n / d;
+  });
+  const dr = rate('draco');
+  console.log(`threaded build (${info.threads} threads): nmsh ${rate('threaded').toFixed(1)} M triangles/s, draco3d ${dr.toFixed(1)} M triangles/s ` +
+    `(ratio ${(rate('threaded') / dr).toFixed(1)}; per round ${spread(roundRatios('threaded'))})`);
+  console.log(`ratio spread (single-threaded build, per round of ${meshes.length} meshes, ${reps} rounds): ${spread(roundRatios('single'))}`);
+  console.log(`browser decode: nmsh ${rate('single').toFixed(1)} M triangles/s, draco3d ${dr.toFixed(1)} M triangles/s (ratio ${(rate('single') / dr).toFixed(1)})`);
 } finally {
   await b.close();
 }
