@@ -185,11 +185,16 @@ class NmshStreamDecoder {
   const std::vector<Vec3>& positions() const;
   const std::vector<Tri>& triangles() const;
   void copy_mesh(Mesh* out) const;
-  // The last level's positions rounded to float (x, y, z per vertex, positions().size()
-  // of them), made while each level is reconstructed, for vertex buffers (WebGL); null
-  // unless enabled by set_float_positions(true) before the first append.
+  // The last level's positions relative to float_origin(), rounded to float (x, y, z per
+  // vertex, positions().size() of them), made while each level is reconstructed, for
+  // vertex buffers (WebGL); null unless enabled by set_float_positions(true) before the
+  // first append. Relative, so that a model far from the origin (1e7 away, where floats
+  // are 1 apart) keeps float precision relative to its own size.
   void set_float_positions(bool enable) { float_positions_ = enable; }
   const float* positions_f32() const;
+  // The centre of the base mesh's bounding box (set with level 0, the same for every
+  // level; zero before): positions_f32() + float_origin() = positions() to float precision.
+  const Vec3& float_origin() const { return float_origin_; }
   // Once Finished: moves the last level's mesh into *out (one copy out of the decoder's
   // arrays, none if positions() made it already; positions() and triangles() are empty
   // afterwards). False, and *out untouched, before Finished.
@@ -220,6 +225,7 @@ class NmshStreamDecoder {
   bool header_read_ = false;
   bool keep_pyramid_ = false;
   bool float_positions_ = false;
+  Vec3 float_origin_;
   int level_ = -1;
   int stop_after_level_ = -1;
   int threads_ = 1;

@@ -210,11 +210,11 @@ Vec3 even_tangent(const Vec3& n) {
   return normalized_or(cross(n, axis), Vec3{1, 0, 0});
 }
 
-void to_float(const Vec3* p, size_t n, float* out) {
+void to_float(const Vec3* p, size_t n, float* out, const Vec3& o) {
   for (size_t i = 0; i < n; ++i) {
-    out[3 * i] = float(p[i].x);
-    out[3 * i + 1] = float(p[i].y);
-    out[3 * i + 2] = float(p[i].z);
+    out[3 * i] = float(p[i].x - o.x);
+    out[3 * i + 1] = float(p[i].y - o.y);
+    out[3 * i + 2] = float(p[i].z - o.z);
   }
 }
 
@@ -246,14 +246,15 @@ bool apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const Odd
 }
 
 bool apply_level(const TopologyView& coarse, const Vec3* P, const Vec3* N, const Vec3* normal, const double* offset,
-                 const Vec3* point, const Vec3* tangent, const CoefficientView& q, Vec3* out, float* out32) {
-  return apply_level_range(coarse, P, N, normal, offset, point, tangent, q, out, out32, 0,
+                 const Vec3* point, const Vec3* tangent, const CoefficientView& q, Vec3* out, float* out32,
+                 const Vec3& origin32) {
+  return apply_level_range(coarse, P, N, normal, offset, point, tangent, q, out, out32, origin32, 0,
                            size_t(coarse.vertex_count) + coarse.edge_count);
 }
 
 bool apply_level_range(const TopologyView& coarse, const Vec3* P, const Vec3* N, const Vec3* normal,
                        const double* offset, const Vec3* point, const Vec3* tangent, const CoefficientView& q,
-                       Vec3* out, float* out32, size_t begin, size_t end) {
+                       Vec3* out, float* out32, const Vec3& o32, size_t begin, size_t end) {
   const uint32_t V = coarse.vertex_count;
   const double s = q.params.step, ts = q.params.tangent_step;
   bool finite = true;
@@ -282,7 +283,7 @@ bool apply_level_range(const TopologyView& coarse, const Vec3* P, const Vec3* N,
       finite &= finite3(out[i]);
     }
   }
-  if (out32) to_float(out + vb, ve - vb, out32 + 3 * size_t(vb));  // for None a copy: the coarse floats would do too
+  if (out32) to_float(out + vb, ve - vb, out32 + 3 * size_t(vb), o32);  // for None a copy: the coarse floats would do too
   const auto* EV = coarse.edge_vertices;
   const uint8_t* non_normal = q.non_normal;
   const uint32_t eb = uint32_t(std::max<size_t>(begin, V) - V), ee = uint32_t(std::max<size_t>(end, V) - V);
@@ -310,9 +311,9 @@ bool apply_level_range(const TopologyView& coarse, const Vec3* P, const Vec3* N,
     finite &= finite3(p);
     if (out32) {
       float* f = out32 + 3 * (size_t(V) + e);
-      f[0] = float(p.x);
-      f[1] = float(p.y);
-      f[2] = float(p.z);
+      f[0] = float(p.x - o32.x);
+      f[1] = float(p.y - o32.y);
+      f[2] = float(p.z - o32.z);
     }
   }
   return finite;

@@ -110,18 +110,18 @@ struct CoefficientView {
 // The same positions (V + E) from the coarse positions and normals, the prediction's
 // normals and offsets (E), and point / tangent (E each, or null: formed here). Returns
 // whether every position is finite.
-// With fine_positions32 non-null, also writes them rounded to float there (3 (V + E)),
-// while each is at hand (the WASM viewer's vertex buffers).
+// With fine_positions32 non-null, also writes them minus origin32, rounded to float, there
+// (3 (V + E)), while each is at hand (the WASM viewer's vertex buffers).
 bool apply_level(const TopologyView& coarse, const Vec3* positions, const Vec3* normals, const Vec3* odd_normal,
                  const double* odd_offset, const Vec3* point, const Vec3* tangent, const CoefficientView& q,
-                 Vec3* fine_positions, float* fine_positions32 = nullptr);
+                 Vec3* fine_positions, float* fine_positions32 = nullptr, const Vec3& origin32 = {});
 
 // The same over the fine vertices [begin, end) only (even vertices first, then the odd
 // vertex V + e of each edge e): the stream decoder's threads each take a range.
 bool apply_level_range(const TopologyView& coarse, const Vec3* positions, const Vec3* normals,
                        const Vec3* odd_normal, const double* odd_offset, const Vec3* point, const Vec3* tangent,
-                       const CoefficientView& q, Vec3* fine_positions, float* fine_positions32, size_t begin,
-                       size_t end);
+                       const CoefficientView& q, Vec3* fine_positions, float* fine_positions32,
+                       const Vec3& origin32, size_t begin, size_t end);
 
 // predict_odd's passes, for a decoder that runs each over ranges on two threads:
 // the unit normal of triangles [begin, end) into FN; the butterfly's corner tables where
@@ -134,8 +134,8 @@ void predict_edges(const TopologyView& topo, const Vec3* positions, OddPredictor
                    const uint32_t* across, const uint8_t* edge_local, Vec3* normal, double* offset, uint32_t* hint,
                    double step, uint32_t begin, uint32_t end);
 
-// x, y, z of n positions rounded to float.
-void to_float(const Vec3* positions, size_t n, float* out);
+// x, y, z of n positions minus origin, rounded to float.
+void to_float(const Vec3* positions, size_t n, float* out, const Vec3& origin);
 
 // Convenience: reconstruct every level of a complete pyramid (levels 0..L).
 bool reconstruct_pyramid(const QuantizedPyramid& p, std::vector<Mesh>* levels, std::string* error);

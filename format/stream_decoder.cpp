@@ -451,8 +451,13 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           std::copy(base_geom.positions.begin(), base_geom.positions.end(),
                     S.positions.resize_for_overwrite(base_geom.positions.size()));
           ++S.generation;
-          if (float_positions_)
-            to_float(S.positions.data(), S.positions.size(), S.positions32.resize_for_overwrite(3 * S.positions.size()));
+          if (float_positions_) {
+            Vec3 lo = S.positions[0], hi = lo;
+            for (const Vec3& p : S.positions) lo = vmin(lo, p), hi = vmax(hi, p);
+            float_origin_ = (lo + hi) * 0.5;
+            to_float(S.positions.data(), S.positions.size(), S.positions32.resize_for_overwrite(3 * S.positions.size()),
+                     float_origin_);
+          }
           std::copy(base_geom.normals.begin(), base_geom.normals.end(), S.normals.resize_for_overwrite(base_geom.normals.size()));
         }
         if (keep_pyramid_) {
@@ -568,7 +573,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           std::atomic<bool> finite{true};
           auto apply = [&](size_t b, size_t e) {
             if (!apply_level_range(coarse, S.positions.data(), N, N + V, offset, nullptr, nullptr, cv,
-                                   S.fine_positions.data(), positions32, b, e))
+                                   S.fine_positions.data(), positions32, float_origin_, b, e))
               finite.store(false, std::memory_order_relaxed);
           };
           split(helper, grain_, size_t(V) + E, apply);

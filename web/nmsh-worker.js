@@ -3,7 +3,7 @@
 //   w.postMessage({ type: 'chunk', bytes, id }, [bytes.buffer]);  // as pieces arrive
 //   w.postMessage({ type: 'end' });                              // after the last piece
 // It answers { type: 'header', header }, { type: 'level', id, level, vertices, triangles,
-// codedBytes, positions: Float32Array, indices: Uint32Array } (buffers transferred, so one
+// codedBytes, origin, positions: Float32Array relative to origin, indices: Uint32Array } (buffers transferred, so one
 // copy out of WASM memory and none across threads; `id` is the chunk that completed the
 // level), then { type: 'done', threads } (the decoder's threads: 2 with the threaded build's helper) or { type: 'error', code, message }. Every reply carries
 // the `id` of the request it answers. { type: 'reset' } starts a new stream; { type: 'init',
@@ -58,7 +58,7 @@ async function handle(msg) {
       for (const l of levels) {
         const positions = l.positionsF32().slice(), indices = l.indices.slice();
         post({ type: 'level', id: msg.id, level: l.level, vertices: l.vertices, triangles: l.triangles,
-               codedBytes: l.codedBytes, positions, indices }, [positions.buffer, indices.buffer]);
+               codedBytes: l.codedBytes, origin: l.origin, positions, indices }, [positions.buffer, indices.buffer]);
       }
       if (error) throw error;
       if (d.finished) post({ type: 'done', id: msg.id, threads: decoderThreads() });

@@ -53,7 +53,18 @@ export interface NmshLevel {
    * append/finish/dispose of the decoder that returned the level. Use copy() to keep it.
    */
   readonly isView: boolean;
-  /** Positions rounded to float32 (for WebGL); a view into WASM memory while isView. */
+  /**
+   * What positionsF32() is relative to: the centre of the base mesh's bounding box (x, y, z,
+   * float64), the same for every level of a stream. Draw with a model translation by it
+   * (three.js: `mesh.position.fromArray(level.origin)`), so that a model far from (0, 0, 0)
+   * keeps float32 precision relative to its own size.
+   */
+  readonly origin: Float64Array;
+  /**
+   * Positions minus `origin`, rounded to float32 (for WebGL); a view into WASM memory while
+   * isView. positionsF32()[i] + origin[i % 3] equals positions[i] to float32 precision of
+   * the model's extent, wherever the model is.
+   */
   positionsF32(): Float32Array;
   /** A copy owning its buffers (survives later appends; transferable to another thread). */
   copy(): NmshLevel;
@@ -110,6 +121,8 @@ export declare class NmshDecoder {
   readonly header: NmshHeader | null;
   /** The last complete level, -1 before the base mesh. */
   readonly level: number;
+  /** NmshLevel.origin once the base mesh is decoded, else null. */
+  readonly origin: Float64Array | null;
   /** True once the End chunk (or stopAfterLevel) was reached. */
   readonly finished: boolean;
   /** Bytes passed to append() so far. */
@@ -135,7 +148,7 @@ export type NmshWorkerRequest =
 export type NmshWorkerReply =
   | { type: 'header'; id?: number; header: NmshHeader }
   | { type: 'level'; id?: number; level: number; vertices: number; triangles: number; codedBytes: number;
-      positions: Float32Array; indices: Uint32Array }
+      origin: Float64Array; positions: Float32Array; indices: Uint32Array }
   | { type: 'ready'; id?: number }
   | { type: 'done'; id?: number; threads: number }
   | { type: 'error'; id?: number; code: NmshErrorCode | 'Error'; message: string };

@@ -137,13 +137,15 @@ function cString(ptr) {
 
 /** One decoded level: the mesh after `level` refinements of the base mesh (level 0). */
 class NmshLevel {
-  constructor(dec, level, codedBytes, positions, indices, isView) {
+  constructor(dec, level, codedBytes, positions, indices, isView, origin) {
     this.level = level;
     this.vertices = positions.length / 3;
     this.triangles = indices.length / 3;
     /** Bytes of the stream that carry levels 0..level: magic, header and their chunks (unknown chunks not counted). */
     this.codedBytes = codedBytes;
     this.isView = isView;
+    /** What positionsF32() is relative to: the base mesh's bounding-box centre (x, y, z), the same for every level. */
+    this.origin = origin;
     this._dec = dec;
     this._positions = positions;
     this._indices = indices;
@@ -165,7 +167,11 @@ class NmshLevel {
   /** Three vertex indices per triangle. */
   get indices() { this._fresh(); return this._indices; }
 
-  /** Positions as float32 (for WebGL): a view into WASM memory when this level is a view. */
+  /**
+   * Positions minus `origin`, as float32 (for WebGL: draw them with a model translation by
+   * `origin`, so a model far from (0, 0, 0) keeps float precision relative to its size); a
+   * view into WASM memory when this level is a view. The same floats as the decoder makes.
+   */
   positionsF32() {
     if (this._f32) return this._f32;
     if (this.isView) {
@@ -173,12 +179,19 @@ class NmshLevel {
       if (!p && this.vertices) throw new NmshError('OutOfMemory', 'cannot allocate the float32 positions');
       return new Float32Array(wasm.memory.buffer, p, this.vertices * 3);
     }
-    return (this._f32 = new Float32Array(this._positions));
+    const p = this._positions, o = this.origin, f = new Float32Array(p.length);
+    for (let i = 0; i < p.length; i += 3) {
+      f[i] = p[i] - o[0];  // a double difference rounded to float, as in the decoder
+      f[i + 1] = p[i + 1] - o[1];
+      f[i + 2] = p[i + 2] - o[2];
+    }
+    return (this._f32 = f);
   }
 
   /** A copy that owns its buffers (survives later appends; transferable to another thread). */
   copy() {
-    return new NmshLevel(null, this.level, this.codedBytes, this.positions.slice(), this.indices.slice(), false);
+    return new NmshLevel(null, this.level, this.codedBytes, this.positions.slice(), this.indices.slice(), false,
+                         this.origin.slice());
   }
 }
 
@@ -199,6 +212,7 @@ export class NmshDecoder {
     this.bytesReceived = 0;
     this.finished = false;
     this._header = null;
+    this._origin = null;
     this._error = null;
     // Chunk frames seen so far (spec "Chunks": type byte, uint32 LE length, payload, CRC-32),
     // tracked only to know whether the decoder could produce another level before the
@@ -261,6 +275,13 @@ export class NmshDecoder {
   /** The last complete level, -1 before the base mesh. */
   get level() { return this._ptr ? wasm.nmsh_level(this._ptr) : -1; }
 
+  /** positionsF32()'s origin (Float64Array x, y, z: the base mesh's bounding-box centre) once level 0 is decoded, else null. */
+  get origin() {
+    if (!this._origin && this._ptr && wasm.nmsh_level(this._ptr) >= 0)
+      this._origin = Float64Array.from([0, 1, 2], (i) => wasm.nmsh_float_origin(this._ptr, i));
+    return this._origin ?? null;
+  }
+
   /** The last complete level as views (valid until the next call on this decoder), or null. */
   current() { return this._ptr && this.level >= 0 ? this._view() : null; }
 
@@ -306,7 +327,7 @@ export class NmshDecoder {
     const buf = wasm.memory.buffer;
     const positions = nv ? new Float64Array(buf, wasm.nmsh_positions(p), 3 * nv) : new Float64Array(0);
     const indices = nt ? new Uint32Array(buf, wasm.nmsh_triangles(p), 3 * nt) : new Uint32Array(0);
-    return new NmshLevel(this, level, this.codedBytesForLevel(level), positions, indices, true);
+    return new NmshLevel(this, level, this.codedBytesForLevel(level), positions, indices, true, this.origin);
   }
 
   _readHeader() {

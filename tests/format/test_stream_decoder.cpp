@@ -463,3 +463,40 @@ TEST_CASE("twoThreadsReportTheSameErrorsAndLevelsOnCorruptedStreams") {
   }
   CHECK(errors > 100);
 }
+
+TEST_CASE("float positions are relative to the base mesh's bounding-box centre, on every level") {
+  // The WASM viewer's vertex buffers: a model 1e7 from the origin (web/test/far/, fandisk
+  // moved by 1e7) keeps float precision relative to its size, as positions() - origin.
+  for (const std::string path : {kGolden + "/torus-vnm-2-v5-chosen.nmsh",
+                                 std::string(NMSH_CORPUS_DIR) + "/../web/test/far/fandisk-1e7.nmsh"}) {
+    CAPTURE(path);
+    const std::vector<uint8_t> b = read_file(path);
+    REQUIRE(!b.empty());
+    NmshStreamDecoder d;
+    d.set_float_positions(true);
+    Vec3 origin;
+    int levels = 0;
+    for (size_t pos = 0; pos < b.size(); pos += 97) {
+      for (NmshResult r = d.append(b.data() + pos, std::min<size_t>(97, b.size() - pos));
+           r.status == NmshStatus::LevelReady || r.status == NmshStatus::HeaderReady; r = d.append(nullptr, 0)) {
+        if (r.status != NmshStatus::LevelReady) continue;
+        const Vec3* p = d.positions_data();
+        if (r.level == 0) {
+          Vec3 lo = p[0], hi = p[0];
+          for (size_t i = 0; i < d.vertex_count(); ++i) lo = vmin(lo, p[i]), hi = vmax(hi, p[i]);
+          origin = (lo + hi) * 0.5;
+        }
+        CHECK(d.float_origin().x == origin.x);
+        CHECK(d.float_origin().y == origin.y);
+        CHECK(d.float_origin().z == origin.z);
+        const float* f = d.positions_f32();
+        size_t bad = 0;
+        for (size_t i = 0; i < d.vertex_count(); ++i)
+          for (int k = 0; k < 3; ++k) bad += f[3 * i + k] != float(p[i][k] - origin[k]);
+        CHECK(bad == 0);
+        ++levels;
+      }
+    }
+    CHECK(levels >= 3);
+  }
+}

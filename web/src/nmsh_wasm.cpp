@@ -101,9 +101,11 @@ NMSH_EXPORT const uint32_t* nmsh_triangles(const WebDecoder* d) {
   static_assert(sizeof(nmsh::Tri) == 3 * sizeof(uint32_t));
   return d->dec.triangle_count() ? d->dec.triangles_data()[0].data() : nullptr;
 }
-// The positions rounded to float (what WebGL takes): the decoder makes them while it
+// The positions minus the origin below, rounded to float (what WebGL takes): the decoder makes them while it
 // reconstructs each level (set_float_positions), so this only hands out the pointer.
+// They are relative to this origin (i = 0..2: x, y, z; the base mesh's bounding-box centre).
 NMSH_EXPORT const float* nmsh_positions_f32(WebDecoder* d) { return d->dec.positions_f32(); }
+NMSH_EXPORT double nmsh_float_origin(const WebDecoder* d, int i) { return d->dec.float_origin()[i]; }
 
 NMSH_EXPORT const char* nmsh_error_detail(const WebDecoder* d) { return d->dec.error_detail().c_str(); }
 NMSH_EXPORT const char* nmsh_error_text(int error) { return nmsh::nmsh_error_message(nmsh::NmshError(error)); }

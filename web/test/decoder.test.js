@@ -64,6 +64,26 @@ test('workerDecodesLikeTheMainThread', async () => {
   assert.equal(r.same, true);
 });
 
+// A model 1e7 from the origin (web/test/far/fandisk-1e7.nmsh: corpus/fandisk.obj moved by
+// 1e7 on each axis, made with build/nmenc; hashes.txt from the native decoder): float64
+// positions bit-identical to native, and positionsF32() + origin within float32 precision
+// of the model's size (2^-24 of its diagonal: float rounding of coordinates relative to a
+// point inside the bounding box), where plain float32 coordinates are off by ~1e-1 of it.
+test('positionsFarFromTheOriginKeepTheirPrecisionRelativeToTheOrigin', async () => {
+  const golden = parseGoldenHashes(readFileSync(new URL('web/test/far/hashes.txt', ROOT), 'utf8')).get('fandisk-1e7.nmsh');
+  const r = await page.evaluate(() => window.checks.farFromTheOrigin('/web/test/far/fandisk-1e7.nmsh'));
+  for (const levels of [r.whole, r.piecewise]) {
+    assert.deepEqual(levels.map(({ level, vertices, triangles, hash }) => ({ level, vertices, triangles, hash })), golden);
+    for (const l of levels) {
+      assert.ok(l.origin.every((x) => Math.abs(x - 1e7) < 100), `level ${l.level}: origin ${l.origin} near the model`);
+      assert.deepEqual(l.origin, levels[0].origin, 'one origin for every level');
+      assert.ok(l.relError <= 2 ** -24, `level ${l.level}: positionsF32() + origin off by ${l.relError} of the diagonal`);
+      assert.ok(l.plainError > 1e-3, `level ${l.level}: plain float32 off by only ${l.plainError} (not a far-off test)`);
+    }
+  }
+  assert.deepEqual(r.piecewise.map((l) => l.isView), r.piecewise.map(() => true), 'piecewise levels are views');
+});
+
 test('decoderWasmAndGlueStayWithin60KBGzipped', (t) => {
   // A page loads one of the two builds: the single-threaded one, or the threaded one with
   // its helper Worker's script.

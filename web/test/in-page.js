@@ -183,7 +183,8 @@ export async function invalidErrors() {
 }
 
 // The worker (nmsh-worker.js) fed a golden stream in 13-byte pieces: its float32
-// positions and indices must equal the main-thread decode's, rounded to float.
+// positions and indices must equal the main-thread decode's minus the origin, rounded to
+// float, and its origins the main thread's.
 export async function workerMatchesMainThread(file) {
   await init();
   const b = await bytesOf(GOLDEN + file);
@@ -202,7 +203,8 @@ export async function workerMatchesMainThread(file) {
   const levels = replies.filter((r) => r.type === 'level');
   const same = levels.length === ref.length && levels.every((l, k) =>
     l.level === k && l.indices.length === ref[k].indices.length && l.indices.every((v, i) => v === ref[k].indices[i]) &&
-    l.positions.length === ref[k].positions.length && l.positions.every((v, i) => v === Math.fround(ref[k].positions[i])));
+    l.origin.every((x, d) => x === ref[k].origin[d]) && l.positions.length === ref[k].positions.length &&
+    l.positions.every((v, i) => v === Math.fround(ref[k].positions[i] - ref[k].origin[i % 3])));
   return { types: replies.map((r) => r.type), levels: levels.length, same };
 }
 
@@ -228,8 +230,43 @@ export async function viewsSurviveLaterLevelsAndMemoryGrowth(url) {
   other.dispose();
   const after = last.positions.buffer.byteLength;
   const f32 = last.positionsF32();
-  const f32ok = f32.length === last.positions.length && f32.every((v, i) => v === Math.fround(last.positions[i]));
+  const o = last.origin;
+  const f32ok = f32.length === last.positions.length && f32.every((v, i) => v === Math.fround(last.positions[i] - o[i % 3])) &&
+    levels.every((l) => l.origin.every((x, d) => x === o[d])) && dec.origin.every((x, d) => x === o[d]);
   const r = { want, whole, isView: levels.map((l) => l.isView), grew: after > before, lastAfterGrowth: levelHash(last), f32ok };
   dec.dispose();
   return r;
+}
+
+// A stream of a model 1e7 away from the origin (web/test/far/): for every level, the level
+// hash (float64 positions, bit-identical to the native decoder's hashes.txt), its origin,
+// and the largest error of positionsF32() + origin against those float64 positions, and of
+// plain float32 positions (what the API handed out before it had an origin), over the
+// level's bounding-box diagonal. Also the views of a piecewise decode (64-byte appends).
+export async function farFromTheOrigin(url) {
+  await init();
+  const b = await bytesOf(url);
+  const out = [];
+  const measure = (l) => {
+    const p = l.positions, f = l.positionsF32(), o = l.origin;
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i < p.length; ++i) { lo[i % 3] = Math.min(lo[i % 3], p[i]); hi[i % 3] = Math.max(hi[i % 3], p[i]); }
+    const diag = Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+    let rel = 0, plain = 0;
+    for (let i = 0; i < p.length; ++i) {
+      rel = Math.max(rel, Math.abs(f[i] + o[i % 3] - p[i]));
+      plain = Math.max(plain, Math.abs(Math.fround(p[i]) - p[i]));
+    }
+    return { level: l.level, vertices: l.vertices, triangles: l.triangles, hash: levelHash(l), origin: Array.from(o),
+             relError: rel / diag, plainError: plain / diag, isView: l.isView };
+  };
+  const whole = new NmshDecoder();
+  for (const l of whole.append(b)) out.push(measure(l));
+  whole.finish();
+  whole.dispose();
+  const pieces = new NmshDecoder(), piecewise = [];
+  for (let pos = 0; pos < b.length; pos += 64) for (const l of pieces.append(b.subarray(pos, pos + 64))) piecewise.push(measure(l));
+  pieces.finish();
+  pieces.dispose();
+  return { whole: out, piecewise };
 }

@@ -65,13 +65,13 @@ test('typesCheckAConsumerAndRejectAWrongUse', { skip: !tsc && 'no tsc (scripts/w
   writeFileSync(join(dir, 'package.json'), JSON.stringify({ type: 'module' }));
   const good = typeCheck('good.ts', `
     import { initNmsh, NmshDecoder, NmshError, type NmshLevel, type NmshWorkerReply } from 'nmsh-decoder';
-    export async function show(res: Response, draw: (p: Float32Array, i: Uint32Array) => void): Promise<number> {
+    export async function show(res: Response, draw: (p: Float32Array, i: Uint32Array, origin: Float64Array) => void): Promise<number> {
       await initNmsh();
       const dec = new NmshDecoder({ maxVertices: 1 << 20, stopAfterLevel: 3 });
       let last: NmshLevel | null = null;
       try {
         for await (const piece of res.body as unknown as AsyncIterable<Uint8Array>)
-          for (const level of dec.append(piece)) { draw(level.positionsF32(), level.indices); last = level.copy(); }
+          for (const level of dec.append(piece)) { draw(level.positionsF32(), level.indices, level.origin); last = level.copy(); }
         dec.finish();
       } catch (e) {
         if (e instanceof NmshError && e.code === 'Truncated') return e.levels.length;
@@ -79,11 +79,12 @@ test('typesCheckAConsumerAndRejectAWrongUse', { skip: !tsc && 'no tsc (scripts/w
       } finally {
         dec.dispose();
       }
-      const header = dec.header;
+      const header = dec.header, origin: Float64Array | null = dec.origin;
+      if (origin) draw(new Float32Array(0), new Uint32Array(0), origin);
       return (last?.triangles ?? 0) + (header ? header.levelCount : 0);
     }
     export function onReply(m: NmshWorkerReply): number {
-      return m.type === 'level' ? m.positions.length + m.indices.length : 0;
+      return m.type === 'level' ? m.positions.length + m.indices.length + m.origin[0] : 0;
     }`);
   assert.equal(good, '', good);
   // Checks the types say something: a misspelt option, a wrong error code and a number as bytes fail.

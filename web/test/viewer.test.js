@@ -55,8 +55,11 @@ test('levelsAreShownWhileTheRestOfTheStreamIsStillArriving', async (t) => {
     t.diagnostic(`level ${l.level}: decoded ${(l.decodedAt - l.arrivedAt).toFixed(1)} ms, on screen ${(l.drawnAt - l.arrivedAt).toFixed(1)} ms after its last byte arrived`);
 });
 
-test('finalLevelScreenshotHasTheMeshSilhouette', async (t) => {
-  await openViewer(SPOT);
+// The viewer's screenshot of src's final level against a software rasterization of the
+// decoded float64 mesh through the viewer's world-to-clip matrix, and the same mesh seen
+// from the side (the mask must depend on the geometry and view).
+async function silhouette(t, src) {
+  await openViewer(src);
   await page.waitForFunction(() => window.nmshViewer.done && window.nmshViewer.levels.at(-1)?.drawnAt != null);
   await page.evaluate(() => new Promise((ok) => requestAnimationFrame(() => requestAnimationFrame(ok))));
   const png = await page.screenshot({ encoding: 'base64' });
@@ -68,7 +71,6 @@ test('finalLevelScreenshotHasTheMeshSilhouette', async (t) => {
     const shot = await screenshotMask(png, BACKGROUND);
     const last = levels.at(-1), mvp = window.nmshViewer.mvp();
     const want = expectedMask(last.positions, last.indices, mvp, shot.width, shot.height);
-    // The same mesh seen from the side instead (the mask must depend on the geometry and view).
     const turned = mvp.slice();
     [turned[0], turned[8]] = [turned[8], turned[0]];
     [turned[1], turned[9]] = [turned[9], turned[1]];
@@ -76,13 +78,20 @@ test('finalLevelScreenshotHasTheMeshSilhouette', async (t) => {
     const other = expectedMask(last.positions, last.indices, turned, shot.width, shot.height);
     const exclude = ['#overlay', '#hint'].map((s) => document.querySelector(s).getBoundingClientRect().toJSON());
     return { match: compareMasks(shot, want, exclude), wrongView: compareMasks(shot, other, exclude) };
-  }, png, SPOT);
+  }, png, src);
   t.diagnostic(`silhouette: ${JSON.stringify(r)}`);
   assert.ok(r.match.shotOn > 0.05 * r.match.cells, 'the screenshot shows a mesh');
   assert.ok(r.match.shotOn < 0.8 * r.match.cells, 'the screenshot is not all mesh');
   assert.ok(r.match.iou > 0.9, `silhouette IoU ${r.match.iou}`);
   assert.ok(r.wrongView.iou < 0.8, 'a different view would not match');
-});
+}
+
+test('finalLevelScreenshotHasTheMeshSilhouette', (t) => silhouette(t, SPOT));
+
+// A model 1e7 from the origin: drawn from float32 positions relative to the level's origin
+// with the origin as model translation (in float64 matrices); absolute float32 coordinates
+// 1 apart would shred the 7.7-unit fandisk.
+test('aModelFarFromTheOriginIsDrawnAsPreciselyAsOneNearIt', (t) => silhouette(t, '/web/test/far/fandisk-1e7.nmsh'));
 
 test('sliderGoesBackToAnyDecodedLevel', async () => {
   await openViewer(SPOT);

@@ -29,9 +29,10 @@ function compile(gl, type, src) {
   return s;
 }
 
-// Column-major 4x4 helpers.
+// Column-major 4x4 helpers, in float64: the model translation (a level's origin, maybe 1e7
+// away) cancels against the camera's in double before the product is rounded to float.
 function mul(a, b) {
-  const r = new Float32Array(16);
+  const r = new Float64Array(16);
   for (let c = 0; c < 4; ++c)
     for (let i = 0; i < 4; ++i) {
       let s = 0;
@@ -41,17 +42,17 @@ function mul(a, b) {
   return r;
 }
 function perspective(fovy, aspect, near, far) {
-  const f = 1 / Math.tan(fovy / 2), r = new Float32Array(16);
+  const f = 1 / Math.tan(fovy / 2), r = new Float64Array(16);
   r[0] = f / aspect; r[5] = f; r[10] = (far + near) / (near - far); r[11] = -1; r[14] = (2 * far * near) / (near - far);
   return r;
 }
 function rotation(yaw, pitch) {
   const cy = Math.cos(yaw), sy = Math.sin(yaw), cp = Math.cos(pitch), sp = Math.sin(pitch);
   // Rx(pitch) * Ry(yaw)
-  return new Float32Array([cy, sp * sy, -cp * sy, 0, 0, cp, sp, 0, sy, -sp * cy, cp * cy, 0, 0, 0, 0, 1]);
+  return Float64Array.of(cy, sp * sy, -cp * sy, 0, 0, cp, sp, 0, sy, -sp * cy, cp * cy, 0, 0, 0, 0, 1);
 }
 function translation(x, y, z) {
-  return new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, x, y, z, 1]);
+  return Float64Array.of(1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, x, y, z, 1);
 }
 
 export function createRenderer(canvas) {
@@ -81,11 +82,12 @@ export function createRenderer(canvas) {
     gl.deleteBuffer(vb);
   }
 
-  let levels = [];   // { vao, buffers, count }
+  let levels = [];   // { vao, buffers, count, origin }
   let current = -1, center = [0, 0, 0], radius = 1, haveCamera = false;
   let yaw = 0, pitch = 0, zoom = 1, pending = null, frame = 0, drewThisFrame = false;
 
-  function fitCamera(positions) {
+  // positions: float32 relative to origin; the camera's centre is in world coordinates.
+  function fitCamera(positions, origin) {
     let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
     for (let i = 0; i < positions.length; i += 3)
       for (let d = 0; d < 3; ++d) {
@@ -93,7 +95,7 @@ export function createRenderer(canvas) {
         if (v < lo[d]) lo[d] = v;
         if (v > hi[d]) hi[d] = v;
       }
-    center = lo.map((l, d) => (l + hi[d]) / 2);
+    center = lo.map((l, d) => origin[d] + (l + hi[d]) / 2);
     radius = Math.max(1e-12, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2);
     // Look along the thinnest extent: the widest silhouette (a side view of an animal).
     const ext = hi.map((h, d) => h - lo[d]);
@@ -103,10 +105,13 @@ export function createRenderer(canvas) {
     haveCamera = true;
   }
 
-  function matrices() {
+  // view: world to camera; mv and mvp: a level's vertices (relative to `origin`) to camera
+  // and clip space; mvp with the default origin 0 maps world coordinates.
+  function matrices(origin = [0, 0, 0]) {
     const w = canvas.clientWidth || canvas.width, h = canvas.clientHeight || canvas.height;
     const fov = (35 * Math.PI) / 180, dist = (radius / Math.sin(fov / 2)) * 1.05 * zoom;
-    const mv = mul(translation(0, 0, -dist), mul(rotation(yaw, pitch), translation(-center[0], -center[1], -center[2])));
+    const toCenter = translation(origin[0] - center[0], origin[1] - center[1], origin[2] - center[2]);
+    const mv = mul(translation(0, 0, -dist), mul(rotation(yaw, pitch), toCenter));
     const proj = perspective(fov, w / h, Math.max(dist - 2 * radius, dist * 1e-3), dist + 2 * radius);
     return { mv, mvp: mul(proj, mv) };
   }
@@ -121,11 +126,11 @@ export function createRenderer(canvas) {
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     const l = levels[current];
     if (l) {
-      const { mv, mvp } = matrices();
+      const { mv, mvp } = matrices(l.origin);
       gl.enable(gl.DEPTH_TEST);
       gl.useProgram(prog);
-      gl.uniformMatrix4fv(uMvp, false, mvp);
-      gl.uniformMatrix4fv(uMv, false, mv);
+      gl.uniformMatrix4fv(uMvp, false, new Float32Array(mvp));
+      gl.uniformMatrix4fv(uMv, false, new Float32Array(mv));
       gl.bindVertexArray(l.vao);
       gl.drawElements(gl.TRIANGLES, l.count, gl.UNSIGNED_INT, 0);
       gl.bindVertexArray(null);
@@ -160,8 +165,9 @@ export function createRenderer(canvas) {
   window.addEventListener('resize', () => redraw());
 
   return {
-    addLevel(positions, indices) {
-      if (!haveCamera) fitCamera(positions);
+    /** positions: float32 relative to origin (NmshLevel.positionsF32() and .origin). */
+    addLevel(positions, indices, origin = [0, 0, 0]) {
+      if (!haveCamera) fitCamera(positions, origin);
       const vao = gl.createVertexArray();
       gl.bindVertexArray(vao);
       const vb = gl.createBuffer(), ib = gl.createBuffer();
@@ -172,7 +178,7 @@ export function createRenderer(canvas) {
       gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, ib);
       gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, indices, gl.STATIC_DRAW);
       gl.bindVertexArray(null);
-      levels.push({ vao, buffers: [vb, ib], count: indices.length });
+      levels.push({ vao, buffers: [vb, ib], count: indices.length, origin: Array.from(origin) });
     },
     /**
      * Shows level i; cb runs at the start of the frame after the one that drew it. The first
@@ -200,7 +206,7 @@ export function createRenderer(canvas) {
       zoom = 1;
       redraw();
     },
-    /** The model-view-projection of the current view (column-major), for tests. */
+    /** The view-projection of the current view (column-major; world coordinates), for tests. */
     mvp: () => Array.from(matrices().mvp),
   };
 }

@@ -83,7 +83,7 @@ function addLevel(l, positions, indices, arrivedAt) {
                   arrivedAt: arrivedAt ?? performance.now(), decodedAt: performance.now(), drawnAt: null,
                   receivedAtDraw: null };
   viewer.levels.push(entry);
-  renderer.addLevel(positions, indices, viewer.header);
+  renderer.addLevel(positions, indices, l.origin);
   slider.max = String(viewer.levels.length - 1);
   slider.disabled = false;
   // Follow the stream unless the user went back to an older level.
