@@ -2,8 +2,10 @@
 // Browser decode benchmark (run by hand: scripts/web.sh --bench). Decodes the horse and
 // igea streams made by make-streams.sh (build/web-bench/) with the nmsh WASM decoder and
 // the same meshes at about the same PSNR with draco3d's WASM decoder, in one headless
-// chromium run (the nmsh decoder both single-threaded and threaded), then loads each .nmsh into the viewer through a throttled server to time
-// "first level on screen after its bytes arrived". Prints the issue's summary line last.
+// chromium run (the nmsh decoder both single-threaded and threaded; medians of interleaved
+// rounds after a warm-up), then loads each .nmsh into the viewer through a throttled server
+// to time "first level on screen after its bytes arrived". Prints the issue's summary line
+// last: the single-threaded build against draco3d (both on one thread).
 import { readFileSync } from 'node:fs';
 import { launch } from '../test/browser.js';
 
@@ -98,6 +100,10 @@ try {
   const dr = rate('draco');
   console.log(`threaded build (${info.threads} threads): nmsh ${rate('threaded').toFixed(1)} M triangles/s, draco3d ${dr.toFixed(1)} M triangles/s ` +
     `(ratio ${(rate('threaded') / dr).toFixed(1)}; per round ${spread(roundRatios('threaded'))})`);
+  // The meshes differ (nmsh's final level is a remesh, draco3d's the input), so also the
+  // time to the whole mesh at equal PSNR, which does not count triangles.
+  console.log(`time to the final level at ~70 dB, both meshes (medians summed): nmsh ${total.single.ms.toFixed(1)} ms, ` +
+    `draco3d ${total.draco.ms.toFixed(1)} ms (draco3d / nmsh ${(total.draco.ms / total.single.ms).toFixed(1)})`);
   console.log(`ratio spread (single-threaded build, per round of ${meshes.length} meshes, ${reps} rounds): ${spread(roundRatios('single'))}`);
   console.log(`browser decode: nmsh ${rate('single').toFixed(1)} M triangles/s, draco3d ${dr.toFixed(1)} M triangles/s (ratio ${(rate('single') / dr).toFixed(1)})`);
 } finally {
