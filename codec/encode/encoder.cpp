@@ -115,10 +115,15 @@ EncodeOptions input_base_options(const EncodeOptions& opt) {
   return o;
 }
 
+// A file of a pyramid at 60-80 dB grows by about this factor per dB (the base-size sweep:
+// rocker-arm, bunny70k and pinion moved 4-9 % per 0.4-0.7 dB): the screenings below compare a
+// candidate at another PSNR through it.
+constexpr double kBytesPerDb = 1.08;
+
 // The input-as-base candidate (EncodeOptions::try_input_base). One encode at the chosen
-// finest step first: it is at least as accurate there (its one level interpolates the
-// input), so if it is not smaller at that step the controller is not run on it, unless the
-// pyramid fell short of the goal. `alt`: the input as base if already built, else null.
+// finest step first: only if its bytes, carried to the chosen file's PSNR at kBytesPerDb,
+// are fewer (or the pyramid fell short of the goal) is the controller run on it.
+// `alt`: the input as base if already built, else null.
 bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
                     PreparedInput* alt, EncodeResult* out, uint64_t* encoded_vertices, std::string* error) {
   if (in.param->base().positions.size() >= in.input().positions.size()) return true;  // already the input
@@ -144,7 +149,12 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   EncodeResult first;
   if (!encode_fixed(*alt, o, 1, out->step, &first, error)) return false;
   *encoded_vertices += first.remesh.levels.back().positions.size();
-  if (opt.target_size == 0 && !short_of_goal && first.bytes.size() >= out->bytes.size()) return true;
+  if (opt.target_size == 0 && !short_of_goal) {
+    // Its grid points are chosen for bits and error (base_grid_choice.h), so at the same
+    // step it is often the more accurate file: compare at the chosen file's PSNR.
+    const double psnr = reference.measure(first.remesh.levels.back()).psnr;
+    if (double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr) >= double(out->bytes.size())) return true;
+  }
   EncodeResult cand;
   if (!run_rate_control(*alt, o, reference, &cand, error)) return false;
   *encoded_vertices += cand.rate.encoded_vertices;
@@ -157,10 +167,6 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   return true;
 }
 
-// A file of a pyramid at 60-80 dB grows by about this factor per dB (the base-size sweep:
-// rocker-arm, bunny70k and pinion moved 4-9 % per 0.4-0.7 dB): the screening below compares a
-// candidate at another PSNR through it.
-constexpr double kBytesPerDb = 1.08;
 
 // The larger-base candidate (EncodeOptions::larger_base_factor). The simplifier stops where
 // its guards do; a base `factor` times larger with one level fewer is often the smaller
