@@ -1,5 +1,6 @@
 #include "codec/encode/encoder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -115,12 +116,18 @@ EncodeOptions input_base_options(const EncodeOptions& opt) {
   return o;
 }
 
+// Coding the input directly costs its connectivity (about 2 bits per vertex) plus its
+// positions: below this many bits per input vertex a pyramid wins without trying it.
+constexpr double kInputBaseMinBits = 4;
+
 // The input-as-base candidate (EncodeOptions::try_input_base). One encode at the chosen
 // finest step first: it is at least as accurate there (its one level interpolates the
 // input), so if it is not smaller at that step the controller is not run on it, unless the
 // pyramid fell short of the goal. `alt`: the input as base if already built, else null.
+// `ready`: the candidate's controller result if already run (the same file it would give here).
 bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
-                    PreparedInput* alt, EncodeResult* out, uint64_t* encoded_vertices, std::string* error) {
+                    PreparedInput* alt, EncodeResult* ready, EncodeResult* out, uint64_t* encoded_vertices,
+                    std::string* error) {
   if (in.param->base().positions.size() >= in.input().positions.size()) return true;  // already the input
   // Coding the input directly costs its connectivity (about 2 bits per vertex) plus its
   // positions (Draco at 54-60 dB on 1.6k-8.6k-vertex meshes: 9-13 bits per vertex): below
@@ -129,7 +136,6 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   // A pyramid short of its goal (out of reach, or -q at its ceiling) is no reference: the
   // candidate may reach the goal, so it is always tried then.
   const bool short_of_goal = !out->rate.reached || out->rate.at_ceiling;
-  constexpr double kInputBaseMinBits = 4;
   if (!short_of_goal && 8.0 * double(out->bytes.size()) < kInputBaseMinBits * double(in.input().positions.size()))
     return true;
   // It has no refinement level: its finest level is the input, which must fit the vertex cap
@@ -146,8 +152,12 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   *encoded_vertices += first.remesh.levels.back().positions.size();
   if (opt.target_size == 0 && !short_of_goal && first.bytes.size() >= out->bytes.size()) return true;
   EncodeResult cand;
-  if (!run_rate_control(*alt, o, reference, &cand, error)) return false;
-  *encoded_vertices += cand.rate.encoded_vertices;
+  if (ready) {
+    cand = std::move(*ready);
+  } else {
+    if (!run_rate_control(*alt, o, reference, &cand, error)) return false;
+    *encoded_vertices += cand.rate.encoded_vertices;
+  }
   if (opt.verbose)
     std::fprintf(stderr, "nmenc: rate: input as base: %zu bytes, %.2f dB (pyramid: %zu bytes, %.2f dB)\n",
                  cand.bytes.size(), cand.rate.psnr, out->bytes.size(), out->rate.psnr);
@@ -182,7 +192,9 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   po.verbose = false;
   PreparedInput alt;
   std::string ignored;
+  const auto t0 = std::chrono::steady_clock::now();
   if (!reparameterized(in, po, &alt, &ignored)) return true;  // no such base: the chosen file stands
+  const double param_seconds = seconds_since(t0);
   EncodeOptions o = opt;
   o.probe_cache = nullptr;  // the probes are the other base's
   EncodeResult first;
@@ -191,12 +203,17 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   const double psnr = reference.measure(first.remesh.levels.back()).psnr;
   const double carried = double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr);
   if (opt.verbose)
-    std::fprintf(stderr, "nmenc: rate: base of %.0f vertices, %zu levels at the same step: %zu bytes, %.2f dB (%s)\n",
-                 target, L - 1, first.bytes.size(), psnr, carried < double(out->bytes.size()) ? "trying it" : "not tried");
+    std::fprintf(stderr,
+                 "nmenc: rate: base of %.0f vertices (%.2f s), %zu levels at the same step: %zu bytes, %.2f dB (%.2f s, %s)\n",
+                 target, param_seconds, L - 1, first.bytes.size(), psnr, seconds_since(t0) - param_seconds,
+                 carried < double(out->bytes.size()) ? "trying it" : "not tried");
   if (!(carried < double(out->bytes.size()))) return true;
   EncodeResult cand;
-  if (!run_rate_control(alt, o, reference, &cand, error, limit)) return false;
+  // The chosen file is the rival when only bytes can decide between them (better_for_goal).
+  const double rival = opt.rival_pruning && out->rate.reached && !out->rate.at_ceiling ? double(out->bytes.size()) : 0;
+  if (!run_rate_control(alt, o, reference, &cand, error, limit, rival)) return false;
   *encoded_vertices += cand.rate.encoded_vertices;
+  if (cand.rate.rival_won) return true;  // the model says it ends larger: the chosen file stands
   if (opt.verbose)
     std::fprintf(stderr, "nmenc: rate: larger base: %zu bytes, %.2f dB (base of %zu: %zu bytes, %.2f dB)\n",
                  cand.bytes.size(), cand.rate.psnr, size_t(base), out->bytes.size(), out->rate.psnr);
@@ -274,11 +291,31 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
       out->input_base = true;
       work += out->rate.encoded_vertices;
     } else {
-      if (!run_rate_control(in, opt, *reference, out, error, limit)) return false;
+      // The input as base first where it is built (small inputs): its file is the rival the
+      // pyramid's search stops at. Only bytes may decide between them (it reaches the goal,
+      // not at a ceiling), and a pyramid of more than kInputBaseMinBits per input vertex is
+      // one try_input_base compares with it.
+      EncodeResult first;
+      double rival = 0;
+      if (built && opt.rival_pruning) {
+        if (!run_rate_control(alt, input_base_options(opt), *reference, &first, error)) return false;
+        work += first.rate.encoded_vertices;
+        if (first.rate.reached && !first.rate.at_ceiling)
+          rival = std::max(double(first.bytes.size()), kInputBaseMinBits / 8 * double(in.input().positions.size()));
+      }
+      if (!run_rate_control(in, opt, *reference, out, error, limit, rival)) return false;
       work += out->rate.encoded_vertices;
-      if (opt.try_input_base && opt.remesh.levels == 0 &&
-          !try_input_base(in, opt, *reference, built ? &alt : nullptr, out, &work, error))
+      if (out->rate.rival_won) {
+        if (opt.verbose)
+          std::fprintf(stderr, "nmenc: rate: input as base: %zu bytes, %.2f dB (the pyramid's search stopped)\n",
+                       first.bytes.size(), first.rate.psnr);
+        *out = std::move(first);
+        out->input_base = true;
+      } else if (opt.try_input_base && opt.remesh.levels == 0 &&
+                 !try_input_base(in, opt, *reference, built ? &alt : nullptr,
+                                 built && opt.rival_pruning ? &first : nullptr, out, &work, error)) {
         return false;
+      }
       // After the input as base: where that wins (spot) a pyramid is not worth a second base.
       if (!try_larger_base(in, opt, *reference, limit, out, &work, error)) return false;
     }

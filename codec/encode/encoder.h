@@ -41,6 +41,11 @@ struct EncodeOptions {
   // With try_input_base on a small input: no pyramid larger than the input as base can
   // beat is tried (encoder.cpp, input_base_bound). Off: the whole search (tests compare).
   bool input_base_bound = true;
+  // Candidates that cannot win stop early (rate_control.h, kRivalBytesPerDb): where the
+  // input as base is built for the bound above, its controller runs first and the
+  // pyramid's search stops once the model says it ends larger; the larger-base search
+  // stops likewise against the pyramid's file. Off: each candidate's whole search (tests compare).
+  bool rival_pruning = true;
   // Controlled encodes with an automatic level count and base size also try a base this many
   // times larger, one level fewer, and keep the smaller file for the goal (encoder.cpp,
   // try_larger_base): the simplifier stops where its guards do, and a coarser base is not

@@ -54,8 +54,9 @@ using ResultPtr = std::shared_ptr<EncodeResult>;
 
 class Controller {
  public:
-  Controller(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& ref, uint64_t rival_limit)
-      : in_(in), opt_(opt), ref_(ref), diag_(ref.diagonal()), rival_limit_(rival_limit) {}
+  Controller(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& ref, uint64_t rival_limit,
+             double rival_bytes)
+      : in_(in), opt_(opt), ref_(ref), diag_(ref.diagonal()), rival_limit_(rival_limit), rival_bytes_(rival_bytes) {}
 
   bool run(EncodeResult* out, std::string* error);
 
@@ -65,6 +66,7 @@ class Controller {
   const DistanceReference& ref_;
   const double diag_;
   const uint64_t rival_limit_;  // finest vertices beyond which a rival file wins (0: none)
+  const double rival_bytes_;    // a rival file's bytes the search stops at (0: none)
   RateReport rep_;
   int min_levels_ = 1, max_levels_ = 1;
   std::map<int, double> ceiling_;  // PSNR of a probe at L levels
@@ -137,6 +139,7 @@ class Controller {
   int choose_levels(double psnr);
   int best_ceiling_level();
   void search_psnr(int L, double aim, double lo, double hi);
+  double least_choosable_bytes(const std::vector<std::pair<double, double>>& pts, double aim) const;
   bool search_size(int L, uint64_t budget);
   bool psnr_goal(std::string* error);
   bool size_goal(std::string* error);
@@ -297,6 +300,7 @@ void Controller::search_psnr(int L, double aim, double lo, double hi) {
   const double s_min = step_of_nominal(kProbeNominal, diag_), s_max = step_of_nominal(kCoarsestNominal, diag_);
   double A = kPriorA;
   std::vector<std::pair<double, double>> pts;  // (log10 step, PSNR)
+  std::vector<std::pair<double, double>> tried;  // (PSNR, bytes) of this search's trials, with a rival
   auto model_step = [&](double psnr) {
     const double mse_t = mse_of(psnr);
     const double mse_q = std::max(mse_t - mse_c, 0.1 * mse_t);
@@ -328,6 +332,17 @@ void Controller::search_psnr(int L, double aim, double lo, double hi) {
     const double p = r->psnr;
     pts.push_back({std::log10(r->step), p});
     if (p >= lo && p <= hi) break;
+    if (rival_bytes_ > 0) {
+      tried.push_back({p, double(r->bytes.size())});
+      const double least = least_choosable_bytes(tried, aim);
+      if (least > rival_bytes_) {
+        rep_.rival_won = true;
+        if (opt_.verbose)
+          std::fprintf(stderr, "nmenc: rate: %d levels: no file below %.0f bytes left (model), the rival has %.0f: stopped\n",
+                       L, least, rival_bytes_);
+        break;
+      }
+    }
     // Recalibrate the quantizer model on the trial nearest the aim.
     const auto* near = &pts.front();
     for (const auto& q : pts)
@@ -336,6 +351,27 @@ void Controller::search_psnr(int L, double aim, double lo, double hi) {
     const double pq = psnr_of(std::max(mse - mse_c, 0.1 * mse));
     A = pq - kModelSlope * (nominal_of_step(std::pow(10.0, near->first), diag_) - 64);
   }
+}
+
+// The fewest bytes of any file the PSNR search at one level count can still choose, by the
+// monotone model (rate_control.h, kRivalBytesPerDb), given its trials so far (PSNR, bytes).
+// The choice is the kept best (best_) or a later trial at this level count with a PSNR of
+// at least p_min: for a target PSNR the target; for -q the aim less the best distance so
+// far (only a trial nearer the aim replaces the best, and one that lands is nearer still).
+// A trial at or below p_min bounds such a file's bytes by its own, one above it by its own
+// shrunk kRivalBytesPerDb per dB down to p_min.
+double Controller::least_choosable_bytes(const std::vector<std::pair<double, double>>& pts, double aim) const {
+  double p_min;
+  if (rep_.goal == RateGoal::Psnr) {
+    p_min = rep_.target;
+  } else {
+    if (!best_) return 0;
+    p_min = aim - std::fabs(best_t_.psnr - aim);
+  }
+  double later = 0;
+  for (const auto& t : pts)
+    later = std::max(later, t.first <= p_min ? t.second : t.second * std::pow(kRivalBytesPerDb, p_min - t.first));
+  return best_ ? std::min(later, double(best_t_.bytes)) : later;
 }
 
 // Trials at L until the file is within [0.95, 1] x budget; then measures the largest
@@ -457,7 +493,7 @@ bool Controller::psnr_goal(std::string* error) {
     return L;
   };
   const int skipped = est_level_;
-  if (!finish(skipped ? skipped : choose(), P) && skipped) {
+  if (!finish(skipped ? skipped : choose(), P) && skipped && !rep_.rival_won) {
     // The estimate was wrong (no trial landed, or the remesh failed): probe, decide as usual.
     if (opt_.verbose) std::fprintf(stderr, "nmenc: rate: %d levels: no trial landed, probing\n", skipped);
     est_level_ = 0;
@@ -577,8 +613,8 @@ bool Controller::run(EncodeResult* out, std::string* error) {
 }  // namespace
 
 bool run_rate_control(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
-                      EncodeResult* out, std::string* error, uint64_t rival_vertex_limit) {
-  Controller c(in, opt, reference, rival_vertex_limit);
+                      EncodeResult* out, std::string* error, uint64_t rival_vertex_limit, double rival_bytes) {
+  Controller c(in, opt, reference, rival_vertex_limit, opt.target_size == 0 ? rival_bytes : 0);
   return c.run(out, error);
 }
 

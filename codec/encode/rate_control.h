@@ -64,6 +64,15 @@ constexpr uint64_t kMinVertexCap = uint64_t(1) << 19;
 // as its own base) of B bytes, level counts whose finest level has more than 8 B / this
 // vertices cannot give a smaller file and are not tried (encoder.cpp, input_base_bound).
 constexpr double kMinPyramidBitsPerVertex = 0.05;
+// A rival file of R bytes (rival_bytes: the input as its own base, or the pyramid a
+// larger-base candidate competes with) stops the PSNR search at a level count once the
+// controller's own monotone model says every file it can still choose there is larger:
+// at one level count a finer step gives a higher PSNR and a larger file (search_psnr's
+// bracketing rests on it), so a trial at or below the lowest PSNR the choice can have
+// bounds the bytes from below; a trial above it bounds them after shrinking by at most
+// this factor per dB. The trials' steepest: 1.25 per dB (cow, 5 levels, 76.5 -> 76.1 dB),
+// elk 1.15, knot1 1.19; the step model's own about 1.13 (kModelSlope, bytes ~ step^-0.8).
+constexpr double kRivalBytesPerDb = 1.5;
 
 // Nominal PSNR of quality q (0..100): 40 + 0.6 q dB.
 double nominal_psnr(double quality);
@@ -101,6 +110,7 @@ struct RateReport {
   int level_cap = 0;        // most levels under the vertex cap (and the rival limit)
   uint64_t vertex_cap = 0;
   uint64_t rival_vertex_limit = 0;  // finest vertices no level count exceeds (0: none), from a rival file
+  bool rival_won = false;   // the search stopped: by the model no file it could choose beats rival_bytes
   int levels = 0;           // chosen
   double step = 0;
   double psnr = -1;
@@ -115,9 +125,12 @@ uint64_t finest_vertices(uint64_t base_vertices, uint64_t base_edges, uint64_t b
 // Runs the controller for opt's goal (target_psnr > 0, target_size > 0, else quality).
 // opt.remesh.levels > 0 fixes the level count. rival_vertex_limit > 0 (automatic levels):
 // no level count whose finest level has more vertices is tried, as it cannot beat a rival
-// file (see kMinPyramidBitsPerVertex); at least one level must fit it. False only on a
-// failed encode.
+// file (see kMinPyramidBitsPerVertex); at least one level must fit it. rival_bytes > 0 (PSNR
+// and quality goals): the search stops once no file it could choose is smaller than this
+// (kRivalBytesPerDb), with out->rate.rival_won set (out then holds the best file so far, not
+// the search's choice). False only on a failed encode.
 bool run_rate_control(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
-                      EncodeResult* out, std::string* error, uint64_t rival_vertex_limit = 0);
+                      EncodeResult* out, std::string* error, uint64_t rival_vertex_limit = 0,
+                      double rival_bytes = 0);
 
 }  // namespace nmsh

@@ -1,0 +1,66 @@
+// Rival pruning (EncodeOptions::rival_pruning, rate_control.h kRivalBytesPerDb): where the
+// input as base is built for the rival bound (small inputs), its controller runs first and
+// the pyramid's search stops once the monotone model says it ends larger. The chosen file
+// must be the one the whole search chooses.
+#include <doctest/doctest.h>
+
+#include "codec/encode/encoder.h"
+#include "codec/geometry/distance.h"
+#include "encode_helpers.h"
+
+using namespace nmsh;
+using nmsh::test::encode;
+using nmsh::test::prepare;
+
+TEST_CASE("elephant-with-holes: the pyramid's search stops, and the file is the whole search's") {
+  // 2,775 vertices at the default quality: the input as base gives ~6.4 KB, the pyramid's
+  // first 4-level trial ~13.8 KB at 0.8 dB above the window, which the model cannot bring
+  // below the rival.
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/elephant-with-holes.off");
+  EncodeOptions with, without;
+  without.rival_pruning = false;
+  const EncodeResult a = encode(in, with), b = encode(in, without);
+  CHECK(a.input_base);
+  CHECK(b.input_base);
+  CHECK(a.bytes == b.bytes);
+  CAPTURE(a.encoded_vertices);
+  CAPTURE(b.encoded_vertices);
+  CHECK(a.encoded_vertices < b.encoded_vertices);
+}
+
+TEST_CASE("spot at -q 20: the pyramid wins, and pruning changes nothing") {
+  // The input as base (~2.2 KB) is the rival; the 3-level pyramid of ~570 bytes is below it,
+  // so no trial stops the search.
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
+  EncodeOptions with, without;
+  with.quality = without.quality = 20;
+  without.rival_pruning = false;
+  const EncodeResult a = encode(in, with), b = encode(in, without);
+  CHECK_FALSE(a.input_base);
+  CHECK_FALSE(a.rate.rival_won);
+  CHECK(a.bytes == b.bytes);
+  CHECK(a.rate.levels == b.rate.levels);
+  CHECK(a.rate.trials.size() == b.rate.trials.size());
+}
+
+TEST_CASE("the search stops only where the model bounds every choice above the rival") {
+  // The pyramid's search alone, then with a rival of the size it chose: the model's bound
+  // never exceeds the file it ends with, so that rival does not stop it; a rival of one
+  // byte stops it at its first trial outside the window.
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/elephant-with-holes.off");
+  EncodeOptions opt;
+  DistanceOptions d;
+  d.samples = opt.distance_samples;
+  d.vertex_max = false;
+  const DistanceReference ref(in.input(), in.bvh, d);
+  EncodeResult full, same, tiny;
+  std::string err;
+  REQUIRE(run_rate_control(in, opt, ref, &full, &err));
+  CHECK_FALSE(full.rate.rival_won);
+  REQUIRE(run_rate_control(in, opt, ref, &same, &err, 0, double(full.bytes.size())));
+  CHECK_FALSE(same.rate.rival_won);
+  CHECK(same.bytes == full.bytes);
+  REQUIRE(run_rate_control(in, opt, ref, &tiny, &err, 0, 1.0));
+  CHECK(tiny.rate.rival_won);
+  CHECK(tiny.rate.trials.size() < full.rate.trials.size());
+}
