@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
 
   PreparedInput in;
   std::string err;
+  record_for_larger_base(opt, &popt);
   if (!prepare_input(input, popt, &in, &err)) fail(err);
   for (const std::string& r : in.report.repairs)
     if (!quiet) std::fprintf(stderr, "nmenc: repaired: %s\n", r.c_str());

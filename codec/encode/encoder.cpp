@@ -8,6 +8,7 @@
 
 #include "codec/geometry/distance.h"
 #include "codec/mesh/topology.h"
+#include "codec/param/maps_simplify.h"
 
 namespace nmsh {
 
@@ -238,7 +239,7 @@ constexpr double kInputBaseFloorBits = 3;
 // for the bound to be below the automatic cap, so it is not worth its encode); `alt`
 // receives the input as base when it was built.
 uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, double diag, PreparedInput* alt,
-                          bool* built, uint64_t* encoded_vertices, std::string* error) {
+                          bool* built, uint64_t* nominal_bytes, uint64_t* encoded_vertices, std::string* error) {
   *built = false;
   if (!opt.try_input_base || !opt.input_base_bound || opt.remesh.levels > 0 || opt.max_vertices > 0 ||
       opt.target_size > 0)
@@ -256,6 +257,7 @@ uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, dou
   const double step = std::sqrt(12.0) * diag * std::pow(10.0, -P / 20.0);  // nominal P
   if (!encode_fixed(*alt, input_base_options(opt), 1, step, &est, error)) return UINT64_MAX;
   *encoded_vertices += V;
+  *nominal_bytes = est.bytes.size();
   const double limit = 8.0 * double(est.bytes.size()) / kMinPyramidBitsPerVertex;
   if (opt.verbose)
     std::fprintf(stderr,
@@ -266,8 +268,18 @@ uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, dou
 
 }  // namespace
 
+void record_for_larger_base(const EncodeOptions& opt, PrepareOptions* popt) {
+  if (opt.larger_base_factor > 1 && popt->param.target_base_vertices == 0 && opt.remesh.levels == 0 &&
+      !opt.explicit_steps && (!opt.fixed_quality || opt.target_psnr > 0 || opt.target_size > 0))
+    popt->param.checkpoints = std::make_shared<SimplifyCheckpoints>();
+}
+
 bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult* out, std::string* error) {
   const auto t0 = std::chrono::steady_clock::now();
+  // Of the simplification's states only the one the larger base resumes from is worth its
+  // memory through the search (the options are shared: the states are not const).
+  if (SimplifyCheckpoints* cp = in.param_options.checkpoints.get())
+    cp->keep_for(size_t(std::round(opt.larger_base_factor * double(in.param->base().positions.size()))));
   const double diag = bounding_box(in.input().positions).diagonal();
   // The input side of every measurement (samples; the BVH is the remesher's) is prepared once.
   std::unique_ptr<DistanceReference> reference;
@@ -279,7 +291,8 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
     PreparedInput alt;
     bool built = false;
     uint64_t work = 0;
-    const uint64_t limit = input_base_bound(in, opt, diag, &alt, &built, &work, error);
+    uint64_t nominal = 0;
+    const uint64_t limit = input_base_bound(in, opt, diag, &alt, &built, &nominal, &work, error);
     if (limit == UINT64_MAX) return false;
     const Mesh& base = in.param->base();
     EdgeTable edges;
@@ -291,31 +304,37 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
       out->input_base = true;
       work += out->rate.encoded_vertices;
     } else {
-      // The input as base first where it is built (small inputs): its file is the rival the
-      // pyramid's search stops at. Only bytes may decide between them (it reaches the goal,
-      // not at a ceiling), and a pyramid of more than kInputBaseMinBits per input vertex is
-      // one try_input_base compares with it.
-      EncodeResult first;
-      double rival = 0;
-      if (built && opt.rival_pruning) {
-        if (!run_rate_control(alt, input_base_options(opt), *reference, &first, error)) return false;
-        work += first.rate.encoded_vertices;
-        if (first.rate.reached && !first.rate.at_ceiling)
-          rival = std::max(double(first.bytes.size()), kInputBaseMinBits / 8 * double(in.input().positions.size()));
-      }
+      // Where the input as base is built (small inputs), its file at the nominal step is the
+      // rival the pyramid's search stops at: it is above the file its controller chooses (a
+      // finer step than it lands on; perf5's measurements, and checked below), and a pyramid
+      // of more than kInputBaseMinBits per input vertex is one try_input_base compares it with.
+      const double V = double(in.input().positions.size());
+      const double rival = built && opt.rival_pruning ? std::max(double(nominal), kInputBaseMinBits / 8 * V) : 0;
       if (!run_rate_control(in, opt, *reference, out, error, limit, rival)) return false;
       work += out->rate.encoded_vertices;
+      EncodeResult cand;
+      bool have_cand = false;
       if (out->rate.rival_won) {
-        if (opt.verbose)
-          std::fprintf(stderr, "nmenc: rate: input as base: %zu bytes, %.2f dB (the pyramid's search stopped)\n",
-                       first.bytes.size(), first.rate.psnr);
-        *out = std::move(first);
-        out->input_base = true;
-      } else if (opt.try_input_base && opt.remesh.levels == 0 &&
-                 !try_input_base(in, opt, *reference, built ? &alt : nullptr,
-                                 built && opt.rival_pruning ? &first : nullptr, out, &work, error)) {
-        return false;
+        // The input as base wins if it reaches the goal off its ceiling (then only bytes
+        // decide, better_for_goal) below the pyramid's least bytes; else (not met so far)
+        // the pyramid's whole search runs after all and the candidates compare as usual.
+        if (!run_rate_control(alt, input_base_options(opt), *reference, &cand, error)) return false;
+        work += cand.rate.encoded_vertices;
+        have_cand = true;
+        if (cand.rate.reached && !cand.rate.at_ceiling && double(cand.bytes.size()) < out->rate.rival_bound) {
+          if (opt.verbose)
+            std::fprintf(stderr, "nmenc: rate: input as base: %zu bytes, %.2f dB (the pyramid's search stopped)\n",
+                         cand.bytes.size(), cand.rate.psnr);
+          *out = std::move(cand);
+          out->input_base = true;
+        } else {
+          if (!run_rate_control(in, opt, *reference, out, error, limit)) return false;
+          work += out->rate.encoded_vertices;
+        }
       }
+      if (!out->input_base && opt.try_input_base && opt.remesh.levels == 0 &&
+          !try_input_base(in, opt, *reference, built ? &alt : nullptr, have_cand ? &cand : nullptr, out, &work, error))
+        return false;
       // After the input as base: where that wins (spot) a pyramid is not worth a second base.
       if (!try_larger_base(in, opt, *reference, limit, out, &work, error)) return false;
     }

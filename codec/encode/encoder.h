@@ -42,9 +42,9 @@ struct EncodeOptions {
   // beat is tried (encoder.cpp, input_base_bound). Off: the whole search (tests compare).
   bool input_base_bound = true;
   // Candidates that cannot win stop early (rate_control.h, kRivalBytesPerDb): where the
-  // input as base is built for the bound above, its controller runs first and the
-  // pyramid's search stops once the model says it ends larger; the larger-base search
-  // stops likewise against the pyramid's file. Off: each candidate's whole search (tests compare).
+  // input as base is built for the bound above, the pyramid's search stops once the model
+  // says it ends larger than that file; the larger-base search stops likewise against the
+  // pyramid's file. Off: each candidate's whole search (tests compare).
   bool rival_pruning = true;
   // Controlled encodes with an automatic level count and base size also try a base this many
   // times larger, one level fewer, and keep the smaller file for the goal (encoder.cpp,
@@ -86,6 +86,11 @@ double step_for_quality(double quality, double diag);
 // coarse_step_ratio); opt's goal fields are ignored.
 bool encode_fixed(const PreparedInput& in, const EncodeOptions& opt, int levels, double step, EncodeResult* out,
                   std::string* error);
+
+// Sets popt to keep the simplification's round-start states when opt may try the larger
+// base (EncodeOptions::larger_base_factor): its simplification then resumes from them
+// instead of starting over (maps_simplify.h, SimplifyCheckpoints; the same base).
+void record_for_larger_base(const EncodeOptions& opt, PrepareOptions* popt);
 
 // The whole encode: the controller's choice for opt's goal (or the fixed mapping / explicit
 // steps), then per-level figures. A goal out of reach is not an error: out->rate.reached

@@ -337,6 +337,7 @@ void Controller::search_psnr(int L, double aim, double lo, double hi) {
       const double least = least_choosable_bytes(tried, aim);
       if (least > rival_bytes_) {
         rep_.rival_won = true;
+        rep_.rival_bound = least;
         if (opt_.verbose)
           std::fprintf(stderr, "nmenc: rate: %d levels: no file below %.0f bytes left (model), the rival has %.0f: stopped\n",
                        L, least, rival_bytes_);

@@ -110,7 +110,8 @@ struct RateReport {
   int level_cap = 0;        // most levels under the vertex cap (and the rival limit)
   uint64_t vertex_cap = 0;
   uint64_t rival_vertex_limit = 0;  // finest vertices no level count exceeds (0: none), from a rival file
-  bool rival_won = false;   // the search stopped: by the model no file it could choose beats rival_bytes
+  bool rival_won = false;   // the search stopped: by the model no file it could choose beats rival_bytes ...
+  double rival_bound = 0;   // ... as none has fewer bytes than this
   int levels = 0;           // chosen
   double step = 0;
   double psnr = -1;

@@ -417,6 +417,7 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
   so.feature_angle_deg = opt.feature_angle_deg;
   so.max_area_ratio = opt.max_base_area_ratio;
   so.verbose = opt.verbose;
+  so.checkpoints = opt.checkpoints.get();  // only the first attempt's (no kept vertices) records or resumes
   // The simplifier's guards are local; on some inputs a fold survives them. Then the
   // vertices of every folded (or chartless) input triangle and a ring around them stay in
   // the base, and the mesh is simplified again (after four retries with twice the rings each time). Every

@@ -103,6 +103,8 @@ class Simplifier {
   // One round: priorities, then independent prefixes of the priority order.
   size_t simplify_round(size_t target);
   size_t next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next);
+  void save(SimplifyCheckpoints::State& st) const;
+  void restore(const SimplifyCheckpoints::State& st);
   bool claimed(uint32_t w) const;
   double priority_parts(uint32_t u, double* area, double* curv) const;
   size_t degree(uint32_t x) const;
@@ -1003,6 +1005,58 @@ size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& or
   return n;
 }
 
+void Simplifier::save(SimplifyCheckpoints::State& st) const {
+  st.alive = alive_count_;
+  st.round = round_;
+  st.faces = faces_.size();
+  st.face_ids.clear();
+  st.face_tris.clear();
+  st.pts_start.assign(1, 0);
+  st.pts.clear();
+  for (uint32_t f = 0; f < faces_.size(); ++f)
+    if (face_alive_[f]) {
+      st.face_ids.push_back(f);
+      st.face_tris.push_back(faces_[f]);
+      st.pts.insert(st.pts.end(), face_pts_[f].begin(), face_pts_[f].end());
+      st.pts_start.push_back(uint32_t(st.pts.size()));
+    }
+  st.vf_start.assign(1, 0);
+  st.vf.clear();
+  for (const auto& fs : vf_) {
+    st.vf.insert(st.vf.end(), fs.begin(), fs.end());
+    st.vf_start.push_back(uint32_t(st.vf.size()));
+  }
+  st.pt_face = pt_face_;
+  st.stamp = stamp_;
+  st.pt_bary = pt_bary_;
+  st.vertex_alive = vertex_alive_;
+  st.settled = settled_;
+  st.features = features_;
+}
+
+// Dead faces keep no corners (nothing reads them: every face reached through vf_ or a
+// carried point is alive) and no points.
+void Simplifier::restore(const SimplifyCheckpoints::State& st) {
+  alive_count_ = st.alive;
+  round_ = st.round;
+  faces_.assign(st.faces, Tri{0, 0, 0});
+  face_alive_.assign(st.faces, 0);
+  face_pts_.assign(st.faces, {});
+  for (size_t i = 0; i < st.face_ids.size(); ++i) {
+    const uint32_t f = st.face_ids[i];
+    faces_[f] = st.face_tris[i];
+    face_alive_[f] = 1;
+    face_pts_[f].assign(st.pts.begin() + st.pts_start[i], st.pts.begin() + st.pts_start[i + 1]);
+  }
+  for (size_t w = 0; w < vf_.size(); ++w) vf_[w].assign(st.vf.begin() + st.vf_start[w], st.vf.begin() + st.vf_start[w + 1]);
+  pt_face_ = st.pt_face;
+  stamp_ = st.stamp;
+  pt_bary_ = st.pt_bary;
+  vertex_alive_ = st.vertex_alive;
+  settled_ = st.settled;
+  features_ = st.features;
+}
+
 bool Simplifier::run(SimplifyResult& out, std::string& error) {
   const size_t nv = in_.positions.size(), nt = in_.triangles.size();
   if (nv == 0 || nt == 0) {
@@ -1071,7 +1125,33 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
   area_.assign(nv, 0);
   curv_.assign(nv, 0);
   claim_.assign(nv, 0);
-  for (round_ = 0; alive_count_ > target; ++round_) {
+  SimplifyCheckpoints* cp = opt_.keep.empty() ? opt_.checkpoints : nullptr;
+  const bool record = cp && target == 0;
+  if (record) {
+    cp->states.clear();
+    cp->vertices = nv;
+    cp->triangles = nt;
+    cp->options = opt_;
+    cp->options.checkpoints = nullptr;
+  }
+  round_ = 0;
+  if (cp && target > 0 && cp->vertices == nv && cp->triangles == nt && cp->options.same_rounds(opt_)) {
+    const SimplifyCheckpoints::State* from = nullptr;
+    for (const auto& st : cp->states)
+      if (st.alive >= target) from = &st;
+    if (from) {
+      restore(*from);
+      out.resumed_round = int(round_);
+      if (opt_.verbose) std::fprintf(stderr, "maps: resuming at round %u, %zu vertices left\n", round_, alive_count_);
+    }
+  }
+  for (; alive_count_ > target; ++round_) {
+    if (record && alive_count_ <= nv / 4 &&
+        (cp->states.empty() || double(alive_count_) * SimplifyCheckpoints::kRungRatio <= double(cp->states.back().alive))) {
+      if (cp->states.size() == SimplifyCheckpoints::kRungs) cp->states.erase(cp->states.begin());
+      cp->states.emplace_back();
+      save(cp->states.back());
+    }
     batches_ = batched_ = 0;
     const size_t removed = simplify_round(target);
     if (opt_.verbose)
@@ -1120,6 +1200,29 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
 }
 
 }  // namespace
+
+void SimplifyCheckpoints::keep_for(size_t target) {
+  size_t keep = states.size();
+  for (size_t i = 0; i < states.size(); ++i)
+    if (states[i].alive >= target) keep = i;
+  if (keep == states.size()) {
+    states.clear();
+    return;
+  }
+  State st = std::move(states[keep]);
+  states.clear();
+  states.push_back(std::move(st));
+}
+
+size_t SimplifyCheckpoints::bytes() const {
+  size_t b = 0;
+  for (const State& st : states)
+    b += 4 * (st.face_ids.size() + st.pts_start.size() + st.pts.size() + st.vf_start.size() + st.vf.size() +
+              st.pt_face.size() + st.stamp.size()) +
+         12 * st.face_tris.size() + 24 * st.pt_bary.size() + st.vertex_alive.size() + st.settled.size() +
+         16 * st.features.size();
+  return b;
+}
 
 bool maps_simplify(const Mesh& input, const SimplifyOptions& opt, SimplifyResult& out, std::string& error) {
   Simplifier s(input, opt);

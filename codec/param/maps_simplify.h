@@ -9,12 +9,15 @@
 // points stay on base edges. Feature corners and endpoints are never removed.
 #pragma once
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "codec/param/parameterization.h"
 #include "common/mesh.h"
 
 namespace nmsh {
+
+struct SimplifyCheckpoints;
 
 struct SimplifyOptions {
   int target_vertices = 0;               // 0: stop where the guards stop
@@ -36,6 +39,51 @@ struct SimplifyOptions {
   // same for any count.
   int threads = 0;
   bool verbose = false;
+  // Not owned. With no target and no kept vertices: filled with round-start states (cleared
+  // first). With a target and no kept vertices: the last state of the same input and
+  // rounds options with at least target_vertices left is resumed from (the same result).
+  SimplifyCheckpoints* checkpoints = nullptr;
+  // The options the rounds depend on (all but the target, threads, verbosity, checkpoints).
+  bool same_rounds(const SimplifyOptions& o) const {
+    return feature_angle_deg == o.feature_angle_deg && min_feature_chain == o.min_feature_chain &&
+           max_valence == o.max_valence && max_normal_change_deg == o.max_normal_change_deg &&
+           min_triangle_quality == o.min_triangle_quality && min_constraint_angle_deg == o.min_constraint_angle_deg &&
+           max_surface_deviation_deg == o.max_surface_deviation_deg && max_area_ratio == o.max_area_ratio &&
+           keep == o.keep;
+  }
+};
+
+// Round-start states of an automatic simplification, from which a later one with a target
+// base size resumes instead of starting over (SimplifyOptions::checkpoints). A run with
+// target T goes through the same rounds as the automatic one while more than T vertices
+// are left, so resuming at the last round start with at least T vertices gives exactly
+// the result of running from scratch. A state is a ladder rung: taken at a round start
+// with at most a quarter of the input's vertices left, and at most 1/kRungRatio of the
+// previous rung's; the last kRungs are kept (each about 40 bytes per input vertex).
+struct SimplifyCheckpoints {
+  static constexpr double kRungRatio = 1.5;
+  static constexpr size_t kRungs = 4;
+  struct State {
+    size_t alive = 0;
+    uint32_t round = 0;
+    size_t faces = 0;                              // face slots (alive or not) so far
+    std::vector<uint32_t> face_ids;                // alive faces, ascending ...
+    std::vector<Tri> face_tris;                    // ... their corners ...
+    std::vector<uint32_t> pts_start, pts;          // ... and the points they carry
+    std::vector<uint32_t> vf_start, vf;            // vertex -> alive faces, in order
+    std::vector<uint32_t> pt_face, stamp;
+    std::vector<std::array<double, 3>> pt_bary;
+    std::vector<uint8_t> vertex_alive, settled;
+    // A copy keeps the set's buckets and node order, so later inserts, erases and the
+    // extraction's iteration go as in the run it was taken from.
+    std::unordered_set<uint64_t> features;
+  };
+  size_t vertices = 0, triangles = 0;  // of the input recorded ...
+  SimplifyOptions options;             // ... and its options
+  std::vector<State> states;           // alive counts decreasing
+  // Drops every state but the one a run with this target resumes from (all if none fits).
+  void keep_for(size_t target);
+  size_t bytes() const;
 };
 
 struct SimplifyResult {
@@ -46,6 +94,7 @@ struct SimplifyResult {
   std::vector<std::array<uint32_t, 2>> base_feature_edges;  // base vertex pairs
   size_t feature_edges = 0;           // input feature edges kept after the chain filter
   int rounds = 0;
+  int resumed_round = -1;             // the checkpoint's round it resumed at; -1: from scratch
 };
 
 // Simplify a validated manifold mesh. False with a one-line `error` only when the input

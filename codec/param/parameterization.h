@@ -39,6 +39,8 @@ struct Chart {
   std::vector<std::array<Vec2, 3>> uv;    // planar corners of each face, same order
 };
 
+struct SimplifyCheckpoints;
+
 struct ParamOptions {
   int target_base_vertices = 0;   // 0: automatic (stop where the guards stop)
   bool smooth = true;             // relax the parameterization after simplification
@@ -62,6 +64,10 @@ struct ParamOptions {
   // smoothing and the stretch before it. The stretch after is always measured (the stretch
   // retry uses it); nmenc turns the rest off (4-5 % of igea's parameterization).
   bool diagnostics = true;
+  // Optional, shared by copies of these options: an automatic base records its
+  // simplification's round-start states here, a target size resumes from them
+  // (maps_simplify.h, SimplifyCheckpoints): the encoder's second base size.
+  std::shared_ptr<SimplifyCheckpoints> checkpoints;
 };
 
 struct ParamStats {

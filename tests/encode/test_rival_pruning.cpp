@@ -1,7 +1,7 @@
 // Rival pruning (EncodeOptions::rival_pruning, rate_control.h kRivalBytesPerDb): where the
-// input as base is built for the rival bound (small inputs), its controller runs first and
-// the pyramid's search stops once the monotone model says it ends larger. The chosen file
-// must be the one the whole search chooses.
+// input as base is built for the rival bound (small inputs), the pyramid's search stops
+// once the monotone model says it ends larger than that file; the input-as-base controller
+// then runs. The chosen file must be the one the whole search chooses.
 #include <doctest/doctest.h>
 
 #include "codec/encode/encoder.h"
