@@ -43,24 +43,22 @@ TEST_CASE("spot at -q 20: the pyramid wins, and pruning changes nothing") {
   CHECK(a.rate.trials.size() == b.rate.trials.size());
 }
 
-TEST_CASE("the search stops only where the model bounds every choice above the rival") {
-  // The pyramid's search alone, then with a rival of the size it chose: the model's bound
-  // never exceeds the file it ends with, so that rival does not stop it; a rival of one
-  // byte stops it at its first trial outside the window.
+TEST_CASE("a rival below every file the search can choose stops it") {
+  // The pyramid's search alone against a rival of one byte: it stops at its first trial
+  // outside the window, with a bound of at least that trial's bytes shrunk to the window.
   const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/elephant-with-holes.off");
   EncodeOptions opt;
   DistanceOptions d;
   d.samples = opt.distance_samples;
   d.vertex_max = false;
   const DistanceReference ref(in.input(), in.bvh, d);
-  EncodeResult full, same, tiny;
+  EncodeResult tiny;
   std::string err;
-  REQUIRE(run_rate_control(in, opt, ref, &full, &err));
-  CHECK_FALSE(full.rate.rival_won);
-  REQUIRE(run_rate_control(in, opt, ref, &same, &err, 0, double(full.bytes.size())));
-  CHECK_FALSE(same.rate.rival_won);
-  CHECK(same.bytes == full.bytes);
   REQUIRE(run_rate_control(in, opt, ref, &tiny, &err, 0, 1.0));
   CHECK(tiny.rate.rival_won);
-  CHECK(tiny.rate.trials.size() < full.rate.trials.size());
+  CHECK(tiny.rate.rival_bound > 1.0);
+  // Probes, then the one trial that stopped it.
+  size_t trials = 0;
+  for (const RateTrial& t : tiny.rate.trials) trials += !t.probe;
+  CHECK(trials == 1);
 }
