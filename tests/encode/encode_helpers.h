@@ -6,6 +6,7 @@
 #include <string>
 
 #include "codec/encode/encoder.h"
+#include "codec/param/maps_simplify.h"
 
 namespace nmsh::test {
 
@@ -21,6 +22,22 @@ inline EncodeResult encode(const PreparedInput& in, const EncodeOptions& opt) {
   std::string err;
   REQUIRE_MESSAGE(encode_mesh(in, opt, &r, &err), err);
   return r;
+}
+
+// Two simplifications gave the same base, map and feature edges (the thread count, a
+// resumed run).
+inline void check_same(const SimplifyResult& a, const SimplifyResult& b) {
+  CHECK(a.base.positions == b.base.positions);
+  CHECK(a.base.triangles == b.base.triangles);
+  CHECK(a.origin == b.origin);
+  CHECK(a.constrained == b.constrained);
+  CHECK(a.base_feature_edges == b.base_feature_edges);
+  CHECK(a.feature_edges == b.feature_edges);
+  CHECK(a.rounds == b.rounds);
+  REQUIRE(a.params.size() == b.params.size());
+  size_t differ = 0;
+  for (size_t i = 0; i < a.params.size(); ++i) differ += a.params[i].face != b.params[i].face || a.params[i].b != b.params[i].b;
+  CHECK(differ == 0);
 }
 
 }  // namespace nmsh::test

@@ -56,4 +56,12 @@ TEST_CASE("the bound changes nothing where the pyramid wins") {
   CHECK_FALSE(a.input_base);
   CHECK(a.bytes == b.bytes);
   CHECK(a.rate.levels == b.rate.levels);
+  // The input as base at the nominal step is also the rival the search stops at
+  // (EncodeOptions::rival_pruning): the pyramid is below it, so no trial stops it.
+  EncodeOptions unpruned = with;
+  unpruned.rival_pruning = false;
+  const EncodeResult c = encode(in, unpruned);
+  CHECK_FALSE(a.rate.rival_won);
+  CHECK(c.bytes == a.bytes);
+  CHECK(c.rate.trials.size() == a.rate.trials.size());
 }

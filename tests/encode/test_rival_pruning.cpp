@@ -28,21 +28,6 @@ TEST_CASE("elephant-with-holes: the pyramid's search stops, and the file is the 
   CHECK(a.encoded_vertices < b.encoded_vertices);
 }
 
-TEST_CASE("spot at -q 20: the pyramid wins, and pruning changes nothing") {
-  // The input as base (~2.2 KB) is the rival; the 3-level pyramid of ~570 bytes is below it,
-  // so no trial stops the search.
-  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
-  EncodeOptions with, without;
-  with.quality = without.quality = 20;
-  without.rival_pruning = false;
-  const EncodeResult a = encode(in, with), b = encode(in, without);
-  CHECK_FALSE(a.input_base);
-  CHECK_FALSE(a.rate.rival_won);
-  CHECK(a.bytes == b.bytes);
-  CHECK(a.rate.levels == b.rate.levels);
-  CHECK(a.rate.trials.size() == b.rate.trials.size());
-}
-
 TEST_CASE("a rival below every file the search can choose stops it") {
   // The pyramid's search alone against a rival of one byte: it stops at its first trial
   // outside the window, with a bound of at least that trial's bytes shrunk to the window.

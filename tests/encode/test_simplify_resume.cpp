@@ -11,26 +11,9 @@
 #include "encode_helpers.h"
 
 using namespace nmsh;
+using nmsh::test::check_same;
 using nmsh::test::encode;
 using nmsh::test::prepare;
-
-namespace {
-
-void check_same(const SimplifyResult& a, const SimplifyResult& b) {
-  CHECK(a.base.positions == b.base.positions);
-  CHECK(a.base.triangles == b.base.triangles);
-  CHECK(a.origin == b.origin);
-  CHECK(a.constrained == b.constrained);
-  CHECK(a.base_feature_edges == b.base_feature_edges);
-  CHECK(a.feature_edges == b.feature_edges);
-  CHECK(a.rounds == b.rounds);
-  REQUIRE(a.params.size() == b.params.size());
-  size_t differ = 0;
-  for (size_t i = 0; i < a.params.size(); ++i) differ += a.params[i].face != b.params[i].face || a.params[i].b != b.params[i].b;
-  CHECK(differ == 0);
-}
-
-}  // namespace
 
 TEST_CASE("a simplification resumed from a checkpoint is the one run from scratch") {
   // Feature lines (fandisk: the feature set's order reaches the base's feature edges), a

@@ -10,8 +10,10 @@
 #include "codec/geometry/distance.h"
 #include "codec/param/maps_simplify.h"
 #include "common/parallel.h"
+#include "encode_helpers.h"
 
 using namespace nmsh;
+using nmsh::test::check_same;
 
 namespace {
 
@@ -50,19 +52,6 @@ const PreparedInput& prepared(const std::string& file, int thread_limit) {
     it = cache.emplace(std::make_pair(file, thread_limit), std::move(in)).first;
   }
   return it->second;
-}
-
-void check_same(const SimplifyResult& a, const SimplifyResult& b) {
-  CHECK(a.base.positions == b.base.positions);
-  CHECK(a.base.triangles == b.base.triangles);
-  CHECK(a.origin == b.origin);
-  CHECK(a.constrained == b.constrained);
-  CHECK(a.base_feature_edges == b.base_feature_edges);
-  CHECK(a.rounds == b.rounds);
-  REQUIRE(a.params.size() == b.params.size());
-  size_t differ = 0;
-  for (size_t i = 0; i < a.params.size(); ++i) differ += a.params[i].face != b.params[i].face || a.params[i].b != b.params[i].b;
-  CHECK(differ == 0);
 }
 
 }  // namespace
