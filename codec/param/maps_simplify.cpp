@@ -1009,10 +1009,20 @@ void Simplifier::save(SimplifyCheckpoints::State& st) const {
   st.alive = alive_count_;
   st.round = round_;
   st.faces = faces_.size();
+  // Exact sizes: a state lives through the rest of the simplification, growth slack would
+  // be held with it.
+  size_t nf = 0, np = 0, nvf = 0;
+  for (uint32_t f = 0; f < faces_.size(); ++f)
+    if (face_alive_[f]) ++nf, np += face_pts_[f].size();
+  for (const auto& fs : vf_) nvf += fs.size();
   st.face_ids.clear();
+  st.face_ids.reserve(nf);
   st.face_tris.clear();
+  st.face_tris.reserve(nf);
   st.pts_start.assign(1, 0);
+  st.pts_start.reserve(nf + 1);
   st.pts.clear();
+  st.pts.reserve(np);
   for (uint32_t f = 0; f < faces_.size(); ++f)
     if (face_alive_[f]) {
       st.face_ids.push_back(f);
@@ -1021,7 +1031,9 @@ void Simplifier::save(SimplifyCheckpoints::State& st) const {
       st.pts_start.push_back(uint32_t(st.pts.size()));
     }
   st.vf_start.assign(1, 0);
+  st.vf_start.reserve(vf_.size() + 1);
   st.vf.clear();
+  st.vf.reserve(nvf);
   for (const auto& fs : vf_) {
     st.vf.insert(st.vf.end(), fs.begin(), fs.end());
     st.vf_start.push_back(uint32_t(st.vf.size()));
