@@ -270,8 +270,10 @@ uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, dou
 
 void record_for_larger_base(const EncodeOptions& opt, PrepareOptions* popt) {
   if (opt.larger_base_factor > 1 && popt->param.target_base_vertices == 0 && opt.remesh.levels == 0 &&
-      !opt.explicit_steps && (!opt.fixed_quality || opt.target_psnr > 0 || opt.target_size > 0))
+      !opt.explicit_steps && (!opt.fixed_quality || opt.target_psnr > 0 || opt.target_size > 0)) {
     popt->param.checkpoints = std::make_shared<SimplifyCheckpoints>();
+    popt->param.checkpoints->min_target_ratio = opt.larger_base_factor;
+  }
 }
 
 bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult* out, std::string* error) {

@@ -1172,6 +1172,13 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
     if (removed == 0) break;
   }
   out.rounds = int(round_);
+  if (record && cp->min_target_ratio > 0) {
+    const double least = cp->min_target_ratio * double(alive_count_);
+    size_t keep = 0;
+    while (keep < cp->states.size() && double(cp->states[keep].alive) >= least) ++keep;
+    cp->states.erase(cp->states.begin() + keep, cp->states.end());
+    if (cp->states.size() > 2) cp->states.erase(cp->states.begin(), cp->states.end() - 2);
+  }
 
   // Extract the base mesh.
   std::vector<uint32_t> base_index(nv, kNone);

@@ -78,6 +78,10 @@ struct SimplifyCheckpoints {
     // extraction's iteration go as in the run it was taken from.
     std::unordered_set<uint64_t> features;
   };
+  // > 0: targets to come are at least this many times the automatic base, so when the
+  // automatic run ends only the last two states with that many vertices are kept (a base
+  // that keeps vertices for folds is larger still; a state too small is never resumed).
+  double min_target_ratio = 0;
   size_t vertices = 0, triangles = 0;  // of the input recorded ...
   SimplifyOptions options;             // ... and its options
   std::vector<State> states;           // alive counts decreasing

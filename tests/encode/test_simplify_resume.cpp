@@ -63,10 +63,12 @@ TEST_CASE("fandisk: the larger base's file is the same with the simplification's
   record_for_larger_base(opt, &with);
   REQUIRE(with.param.checkpoints);
   const PreparedInput a = prepare(path, with), b = prepare(path);
+  // The automatic run kept at most two states with 2.5x its base or more ...
   REQUIRE(!a.param_options.checkpoints->states.empty());
+  CHECK(a.param_options.checkpoints->states.size() <= 2);
   const EncodeResult ra = encode(a, opt), rb = encode(b, opt);
   CHECK(ra.larger_base);
   CHECK(ra.bytes == rb.bytes);
-  // Only the state the larger base resumes from is kept through the search.
+  // ... and of them only the one the larger base resumes from is kept through the search.
   CHECK(a.param_options.checkpoints->states.size() == 1);
 }
