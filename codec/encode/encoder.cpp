@@ -1,5 +1,6 @@
 #include "codec/encode/encoder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +8,7 @@
 
 #include "codec/geometry/distance.h"
 #include "codec/mesh/topology.h"
+#include "codec/param/maps_simplify.h"
 
 namespace nmsh {
 
@@ -97,6 +99,11 @@ bool input_as_base(const PreparedInput& in, PreparedInput* out, std::string* err
   return reparameterized(in, po, out, error);
 }
 
+// A file of a pyramid at 60-80 dB grows by about this factor per dB (the base-size sweep:
+// rocker-arm, bunny70k and pinion moved 4-9 % per 0.4-0.7 dB): the screenings below compare a
+// candidate at another PSNR through it.
+constexpr double kBytesPerDb = 1.08;
+
 // Whether candidate b serves the controller's goal better than a.
 bool better_for_goal(const EncodeOptions& opt, const EncodeResult& a, const EncodeResult& b) {
   if (a.rate.reached != b.rate.reached) return b.rate.reached;
@@ -115,17 +122,19 @@ EncodeOptions input_base_options(const EncodeOptions& opt) {
   return o;
 }
 
-// A file of a pyramid at 60-80 dB grows by about this factor per dB (the base-size sweep:
-// rocker-arm, bunny70k and pinion moved 4-9 % per 0.4-0.7 dB): the screenings below compare a
-// candidate at another PSNR through it.
-constexpr double kBytesPerDb = 1.08;
+
+// Coding the input directly costs its connectivity (about 2 bits per vertex) plus its
+// positions: below this many bits per input vertex a pyramid wins without trying it.
+constexpr double kInputBaseMinBits = 4;
 
 // The input-as-base candidate (EncodeOptions::try_input_base). One encode at the chosen
 // finest step first: only if its bytes, carried to the chosen file's PSNR at kBytesPerDb,
 // are fewer (or the pyramid fell short of the goal) is the controller run on it.
-// `alt`: the input as base if already built, else null.
+// `alt`: the input as base if already built, else null. `ready`: the candidate's
+// controller result if already run (the same file it would give here).
 bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
-                    PreparedInput* alt, EncodeResult* out, uint64_t* encoded_vertices, std::string* error) {
+                    PreparedInput* alt, EncodeResult* ready, EncodeResult* out, uint64_t* encoded_vertices,
+                    std::string* error) {
   if (in.param->base().positions.size() >= in.input().positions.size()) return true;  // already the input
   // Coding the input directly costs its connectivity (about 2 bits per vertex) plus its
   // positions (Draco at 54-60 dB on 1.6k-8.6k-vertex meshes: 9-13 bits per vertex): below
@@ -134,7 +143,6 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   // A pyramid short of its goal (out of reach, or -q at its ceiling) is no reference: the
   // candidate may reach the goal, so it is always tried then.
   const bool short_of_goal = !out->rate.reached || out->rate.at_ceiling;
-  constexpr double kInputBaseMinBits = 4;
   if (!short_of_goal && 8.0 * double(out->bytes.size()) < kInputBaseMinBits * double(in.input().positions.size()))
     return true;
   // It has no refinement level: its finest level is the input, which must fit the vertex cap
@@ -156,8 +164,12 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
     if (double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr) >= double(out->bytes.size())) return true;
   }
   EncodeResult cand;
-  if (!run_rate_control(*alt, o, reference, &cand, error)) return false;
-  *encoded_vertices += cand.rate.encoded_vertices;
+  if (ready) {
+    cand = std::move(*ready);
+  } else {
+    if (!run_rate_control(*alt, o, reference, &cand, error)) return false;
+    *encoded_vertices += cand.rate.encoded_vertices;
+  }
   if (opt.verbose)
     std::fprintf(stderr, "nmenc: rate: input as base: %zu bytes, %.2f dB (pyramid: %zu bytes, %.2f dB)\n",
                  cand.bytes.size(), cand.rate.psnr, out->bytes.size(), out->rate.psnr);
@@ -188,7 +200,9 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   po.verbose = false;
   PreparedInput alt;
   std::string ignored;
+  const auto t0 = std::chrono::steady_clock::now();
   if (!reparameterized(in, po, &alt, &ignored)) return true;  // no such base: the chosen file stands
+  const double param_seconds = seconds_since(t0);
   EncodeOptions o = opt;
   o.probe_cache = nullptr;  // the probes are the other base's
   EncodeResult first;
@@ -197,12 +211,17 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   const double psnr = reference.measure(first.remesh.levels.back()).psnr;
   const double carried = double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr);
   if (opt.verbose)
-    std::fprintf(stderr, "nmenc: rate: base of %.0f vertices, %zu levels at the same step: %zu bytes, %.2f dB (%s)\n",
-                 target, L - 1, first.bytes.size(), psnr, carried < double(out->bytes.size()) ? "trying it" : "not tried");
+    std::fprintf(stderr,
+                 "nmenc: rate: base of %.0f vertices (%.2f s), %zu levels at the same step: %zu bytes, %.2f dB (%.2f s, %s)\n",
+                 target, param_seconds, L - 1, first.bytes.size(), psnr, seconds_since(t0) - param_seconds,
+                 carried < double(out->bytes.size()) ? "trying it" : "not tried");
   if (!(carried < double(out->bytes.size()))) return true;
   EncodeResult cand;
-  if (!run_rate_control(alt, o, reference, &cand, error, limit)) return false;
+  // The chosen file is the rival when only bytes can decide between them (better_for_goal).
+  const double rival = opt.rival_pruning && out->rate.reached && !out->rate.at_ceiling ? double(out->bytes.size()) : 0;
+  if (!run_rate_control(alt, o, reference, &cand, error, limit, rival)) return false;
   *encoded_vertices += cand.rate.encoded_vertices;
+  if (cand.rate.rival_won) return true;  // the model says it ends larger: the chosen file stands
   if (opt.verbose)
     std::fprintf(stderr, "nmenc: rate: larger base: %zu bytes, %.2f dB (base of %zu: %zu bytes, %.2f dB)\n",
                  cand.bytes.size(), cand.rate.psnr, size_t(base), out->bytes.size(), out->rate.psnr);
@@ -227,7 +246,7 @@ constexpr double kInputBaseFloorBits = 3;
 // for the bound to be below the automatic cap, so it is not worth its encode); `alt`
 // receives the input as base when it was built.
 uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, double diag, PreparedInput* alt,
-                          bool* built, uint64_t* encoded_vertices, std::string* error) {
+                          bool* built, uint64_t* nominal_bytes, uint64_t* encoded_vertices, std::string* error) {
   *built = false;
   if (!opt.try_input_base || !opt.input_base_bound || opt.remesh.levels > 0 || opt.max_vertices > 0 ||
       opt.target_size > 0)
@@ -245,6 +264,7 @@ uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, dou
   const double step = std::sqrt(12.0) * diag * std::pow(10.0, -P / 20.0);  // nominal P
   if (!encode_fixed(*alt, input_base_options(opt), 1, step, &est, error)) return UINT64_MAX;
   *encoded_vertices += V;
+  *nominal_bytes = est.bytes.size();
   const double limit = 8.0 * double(est.bytes.size()) / kMinPyramidBitsPerVertex;
   if (opt.verbose)
     std::fprintf(stderr,
@@ -255,8 +275,20 @@ uint64_t input_base_bound(const PreparedInput& in, const EncodeOptions& opt, dou
 
 }  // namespace
 
+void record_for_larger_base(const EncodeOptions& opt, PrepareOptions* popt) {
+  if (opt.larger_base_factor > 1 && popt->param.target_base_vertices == 0 && opt.remesh.levels == 0 &&
+      !opt.explicit_steps && (!opt.fixed_quality || opt.target_psnr > 0 || opt.target_size > 0)) {
+    popt->param.checkpoints = std::make_shared<SimplifyCheckpoints>();
+    popt->param.checkpoints->min_target_ratio = opt.larger_base_factor;
+  }
+}
+
 bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult* out, std::string* error) {
   const auto t0 = std::chrono::steady_clock::now();
+  // Of the simplification's states only the one the larger base resumes from is worth its
+  // memory through the search (the options are shared: the states are not const).
+  if (SimplifyCheckpoints* cp = in.param_options.checkpoints.get())
+    cp->keep_for(size_t(std::round(opt.larger_base_factor * double(in.param->base().positions.size()))));
   const double diag = bounding_box(in.input().positions).diagonal();
   // The input side of every measurement (samples; the BVH is the remesher's) is prepared once.
   std::unique_ptr<DistanceReference> reference;
@@ -268,7 +300,8 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
     PreparedInput alt;
     bool built = false;
     uint64_t work = 0;
-    const uint64_t limit = input_base_bound(in, opt, diag, &alt, &built, &work, error);
+    uint64_t nominal = 0;
+    const uint64_t limit = input_base_bound(in, opt, diag, &alt, &built, &nominal, &work, error);
     if (limit == UINT64_MAX) return false;
     const Mesh& base = in.param->base();
     EdgeTable edges;
@@ -280,10 +313,36 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
       out->input_base = true;
       work += out->rate.encoded_vertices;
     } else {
-      if (!run_rate_control(in, opt, *reference, out, error, limit)) return false;
+      // Where the input as base is built (small inputs), its file at the nominal step is the
+      // rival the pyramid's search stops at: it is above the file its controller chooses (a
+      // finer step than it lands on; perf5's measurements, and checked below), and a pyramid
+      // of more than kInputBaseMinBits per input vertex is one try_input_base compares it with.
+      const double V = double(in.input().positions.size());
+      const double rival = built && opt.rival_pruning ? std::max(double(nominal), kInputBaseMinBits / 8 * V) : 0;
+      if (!run_rate_control(in, opt, *reference, out, error, limit, rival)) return false;
       work += out->rate.encoded_vertices;
-      if (opt.try_input_base && opt.remesh.levels == 0 &&
-          !try_input_base(in, opt, *reference, built ? &alt : nullptr, out, &work, error))
+      EncodeResult cand;
+      bool have_cand = false;
+      if (out->rate.rival_won) {
+        // The input as base wins if it reaches the goal off its ceiling (then only bytes
+        // decide, better_for_goal) below the pyramid's least bytes; else (not met so far)
+        // the pyramid's whole search runs after all and the candidates compare as usual.
+        if (!run_rate_control(alt, input_base_options(opt), *reference, &cand, error)) return false;
+        work += cand.rate.encoded_vertices;
+        have_cand = true;
+        if (cand.rate.reached && !cand.rate.at_ceiling && double(cand.bytes.size()) < out->rate.rival_bound) {
+          if (opt.verbose)
+            std::fprintf(stderr, "nmenc: rate: input as base: %zu bytes, %.2f dB (the pyramid's search stopped)\n",
+                         cand.bytes.size(), cand.rate.psnr);
+          *out = std::move(cand);
+          out->input_base = true;
+        } else {
+          if (!run_rate_control(in, opt, *reference, out, error, limit)) return false;
+          work += out->rate.encoded_vertices;
+        }
+      }
+      if (!out->input_base && opt.try_input_base && opt.remesh.levels == 0 &&
+          !try_input_base(in, opt, *reference, built ? &alt : nullptr, have_cand ? &cand : nullptr, out, &work, error))
         return false;
       // After the input as base: where that wins (spot) a pyramid is not worth a second base.
       if (!try_larger_base(in, opt, *reference, limit, out, &work, error)) return false;
