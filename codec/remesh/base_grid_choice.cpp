@@ -14,7 +14,7 @@ namespace {
 struct BitCostTable {
   std::array<float, 4097> bits;
   BitCostTable() {
-    for (int i = 0; i <= 4096; ++i) bits[i] = float(-std::log2((std::max(i, 1) - 0.5 + 0.5) / 4096.0));
+    for (int i = 0; i <= 4096; ++i) bits[i] = float(-std::log2(std::max(i, 1) / 4096.0));
   }
 };
 double bit_cost(const BitModel& m, int b) {
