@@ -479,6 +479,7 @@ void run_nmsh(const Config& c, const std::string& path, const Mesh& input, const
   PreparedInput in;
   std::string err;
   PrepareOptions popt;
+  record_for_larger_base(EncodeOptions{}, &popt);  // as nmenc: the second base resumes the simplification
   if (!prepare_input(path, popt, &in, &err)) {
     ms->error = err;
     error_row("prepare", err);
