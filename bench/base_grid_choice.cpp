@@ -8,6 +8,7 @@
 //       build/libnmsh_param.a build/libnmsh_geometry.a build/libnmsh_mesh.a build/libnmsh_decoder.a \
 //       build/libnmsh_common.a -ltbb -o /tmp/base_grid_choice
 //   /tmp/base_grid_choice [--normal A] [--tangent B] MESH...
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,15 +29,15 @@ using namespace nmsh;
 namespace {
 
 struct Point {
-  double bytes, psnr;
+  double bytes, psnr, hausdorff;
 };
 
-// Bytes at `psnr` on a curve sorted by step (PSNR rising as the step falls), log-linear.
-double bytes_at(const std::vector<Point>& c, double psnr) {
+// `field` at `psnr` on a curve sorted by step (PSNR rising as the step falls), log-linear.
+double at_psnr(const std::vector<Point>& c, double psnr, double Point::*field) {
   for (size_t i = 1; i < c.size(); ++i)
     if ((c[i - 1].psnr - psnr) * (c[i].psnr - psnr) <= 0 && c[i].psnr != c[i - 1].psnr) {
       const double t = (psnr - c[i - 1].psnr) / (c[i].psnr - c[i - 1].psnr);
-      return std::exp(std::log(c[i - 1].bytes) + t * (std::log(c[i].bytes) - std::log(c[i - 1].bytes)));
+      return std::exp(std::log(c[i - 1].*field) + t * (std::log(c[i].*field) - std::log(c[i - 1].*field)));
     }
   return NAN;
 }
@@ -52,8 +53,8 @@ int main(int argc, char** argv) {
     else meshes.push_back(argv[i]);
   }
   std::printf("freedom: normal %.2f, tangent %.2f steps\n", freedom.normal, freedom.tangent);
-  std::printf("%-28s %7s | chosen / rounded bytes at %s\n", "mesh", "V", "70, 76, 82 dB");
-  std::vector<double> all[3];
+  std::printf("%-28s %7s | chosen / rounded bytes at %s | Hausdorff, same\n", "mesh", "V", "70, 76, 82 dB");
+  std::vector<double> all[6];
   for (const std::string& path : meshes) {
     Mesh in;
     std::string err;
@@ -96,23 +97,28 @@ int main(int argc, char** argv) {
         Mesh out{{}, P.base.triangles};
         for (const IVec3& g : P.base.grid)
           out.positions.push_back(P.base.origin + Vec3{double(g[0]), double(g[1]), double(g[2])} * P.base.step);
-        curve[chosen].push_back({double(bytes.size()), ref.measure(out).psnr});
+        const DistanceReport d = ref.measure(out);
+        curve[chosen].push_back({double(bytes.size()), d.psnr, d.hausdorff});
       }
     }
     std::printf("%-28s %7zu |", path.substr(path.find_last_of('/') + 1).c_str(), m.positions.size());
     int k = 0;
-    for (double target : {70.0, 76.0, 82.0}) {
-      const double r = bytes_at(curve[1], target) / bytes_at(curve[0], target);
-      std::printf(" %6.3f", r);
-      if (std::isfinite(r)) all[k].push_back(r);
-      ++k;
+    for (double Point::*field : {&Point::bytes, &Point::hausdorff}) {
+      for (double target : {70.0, 76.0, 82.0}) {
+        const double r = at_psnr(curve[1], target, field) / at_psnr(curve[0], target, field);
+        std::printf(" %6.3f", r);
+        if (std::isfinite(r)) all[k].push_back(r);
+        ++k;
+      }
+      if (k == 3) std::printf(" |");
     }
     std::printf("\n");
   }
   std::printf("%-36s |", "median");
-  for (auto& v : all) {
+  for (int k = 0; k < 6; ++k) {
+    std::vector<double>& v = all[k];
     std::sort(v.begin(), v.end());
-    std::printf(" %6.3f", v.empty() ? NAN : v[v.size() / 2]);
+    std::printf(" %6.3f%s", v.empty() ? NAN : v[v.size() / 2], k == 2 ? " |" : "");
   }
   std::printf("\n");
 }

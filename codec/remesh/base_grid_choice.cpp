@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 
+#include "codec/geometry/bvh.h"
 #include "common/vec3.h"
 
 namespace nmsh {
@@ -59,6 +60,8 @@ struct ChoosingCoder : ModelCoder {
   const std::vector<Vec3>& target;     // exact positions, in grid units
   const std::vector<uint32_t>& first;  // per vertex: its constraint directions in `normal`
   const std::vector<Vec3>& normal;
+  const std::vector<uint32_t>& fan_first;  // per vertex: its faces' other corners in `fan`,
+  const std::vector<std::array<uint32_t, 2>>& fan;  // counter-clockwise after it
   double normal_half, tangent_half;
   bool free = true;
   double bits = 0;  // of the positions, as the models price each when it is coded
@@ -66,12 +69,14 @@ struct ChoosingCoder : ModelCoder {
   // and its error is D ~ s^2, so one unit of D is worth 3 / (2 ln 2 D) bits at the D the
   // choices reach (their running mean, from rounding's 1/12).
   double error_sum = 1.0 / 12, error_count = 1;
+  std::vector<Vec3> placed;  // per vertex: its chosen point once coded, else its exact one
   double lambda() const { return 3.0 / (2.0 * std::log(2.0) * (error_sum / error_count)); }
 
   void choose(coding::IntModels& mg, int cls, uint32_t v, const int64_t pred[3], IVec3& g) {
     if (!free) {
       bits += cost(mg, cls, pred, g);
       error_sum += error(v, g), error_count += 1;
+      place(v, g);
       return;
     }
     const Vec3 t = target[v];
@@ -79,7 +84,9 @@ struct ChoosingCoder : ModelCoder {
     const IVec3 rounded = g;
     IVec3 best = g;
     const double lambda = this->lambda();
-    double best_bits = cost(mg, cls, pred, g), best_err = error(v, g), best_score = best_bits + lambda * best_err;
+    double best_bits = HUGE_VAL, best_err = HUGE_VAL, best_score = HUGE_VAL;
+    double nearest = HUGE_VAL;  // the point nearest the surface, if none is within the bounds
+    IVec3 nearest_point = g;
     int lo[3], hi[3];
     for (int d = 0; d < 3; ++d) {
       lo[d] = int(std::ceil(t[d] - r));
@@ -89,30 +96,61 @@ struct ChoosingCoder : ModelCoder {
     for (p[0] = lo[0]; p[0] <= hi[0]; ++p[0])
       for (p[1] = lo[1]; p[1] <= hi[1]; ++p[1])
         for (p[2] = lo[2]; p[2] <= hi[2]; ++p[2]) {
-          if (p == rounded) continue;
-          const Vec3 d{p[0] - t.x, p[1] - t.y, p[2] - t.z};
-          if (dot(d, d) > tangent_half * tangent_half) continue;
-          bool inside = true;
-          for (uint32_t i = first[v]; i < first[v + 1] && inside; ++i) inside = std::abs(dot(normal[i], d)) <= normal_half;
-          if (!inside) continue;
-          const double b = cost(mg, cls, pred, p), err = error(v, p), score = b + lambda * err;
+          const Vec3 d = point(p) - t;
+          if (dot(d, d) > tangent_half * tangent_half && p != rounded) continue;
+          double err;
+          const double dist = distance(v, p, &err);
+          if (dist < nearest) nearest = dist, nearest_point = p;
+          if (dist > normal_half) continue;
+          const double b = cost(mg, cls, pred, p), score = b + lambda * err;
           if (score < best_score - 1e-9 || (score < best_score + 1e-9 && err < best_err))
             best = p, best_bits = b, best_err = err, best_score = score;
         }
+    if (best_score == HUGE_VAL) best = nearest_point, best_bits = cost(mg, cls, pred, best), best_err = error(v, best);
     g = best;
     bits += best_bits;
     error_sum += best_err, error_count += 1;
+    place(v, g);
   }
+  static Vec3 point(const IVec3& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
+  void place(uint32_t v, const IVec3& g) { placed[v] = point(g); }
   static double cost(coding::IntModels& mg, int cls, const int64_t pred[3], IVec3 p) {
     CostCoder c;
     coding::code_grid_point(c, mg, cls, pred, p);
     return c.bits;
   }
-  double error(uint32_t v, const IVec3& p) const {  // mean squared displacement across the constraints
-    const Vec3 d{p[0] - target[v].x, p[1] - target[v].y, p[2] - target[v].z};
-    double e = 0;
-    for (uint32_t i = first[v]; i < first[v + 1]; ++i) e += dot(normal[i], d) * dot(normal[i], d);
-    return first[v + 1] > first[v] ? e / (first[v + 1] - first[v]) : dot(d, d);
+  // Both sides of the error, each within the normal freedom: the point across the input's
+  // faces (and rims), and the input vertex across the faces the point makes with its
+  // neighbours as placed so far; and the distance of each to the other's fan, which is
+  // what the Hausdorff distance sees at a vertex. A point slid along the surface keeps the
+  // plane distances small, but where the surface bends (a tip, a ridge) it can leave the
+  // input vertex off every face of its new fan. err: the mean of the plane distances' squares.
+  // The largest of those distances (steps); err: the mean of the plane distances' squares.
+  double distance(uint32_t v, const IVec3& g, double* err) const {
+    const Vec3 T = target[v], P = point(g), d = P - T;
+    double e = 0, worst = 0, in2 = HUGE_VAL, out2 = HUGE_VAL;
+    for (uint32_t i = first[v]; i < first[v + 1]; ++i) {
+      const double x = dot(normal[i], d);
+      worst = std::max(worst, std::abs(x));
+      e += x * x;
+    }
+    for (uint32_t i = fan_first[v]; i < fan_first[v + 1]; ++i) {
+      const Vec3 &A = placed[fan[i][0]], &B = placed[fan[i][1]];
+      const double x = dot(normalized_or(cross(A - P, B - P), Vec3{0, 0, 0}), d);
+      worst = std::max(worst, std::abs(x));
+      e += x * x;
+      in2 = std::min(in2, closest_point_on_triangle(T, P, A, B).dist2);
+      out2 = std::min(out2, closest_point_on_triangle(P, T, target[fan[i][0]], target[fan[i][1]]).dist2);
+    }
+    if (fan_first[v + 1] > fan_first[v]) worst = std::max(worst, std::sqrt(std::max(in2, out2)));
+    const uint32_t count = first[v + 1] - first[v] + fan_first[v + 1] - fan_first[v];
+    *err = count ? e / count : dot(d, d);
+    return worst;
+  }
+  double error(uint32_t v, const IVec3& g) const {
+    double err;
+    distance(v, g, &err);
+    return err;
   }
 };
 
@@ -161,6 +199,16 @@ void choose_base_grid(const Mesh& base, int format_version,
   }
   std::vector<Vec3> target(V);
   for (size_t v = 0; v < V; ++v) target[v] = (base.positions[v] - q->origin) / q->step;
+  std::vector<uint32_t> fan_first(V + 1, 0);
+  for (const Tri& t : base.triangles)
+    for (int k = 0; k < 3; ++k) ++fan_first[t[k] + 1];
+  for (size_t v = 0; v < V; ++v) fan_first[v + 1] += fan_first[v];
+  std::vector<std::array<uint32_t, 2>> fan(fan_first[V]);
+  {
+    std::vector<uint32_t> fill(fan_first.begin(), fan_first.end() - 1);
+    for (const Tri& t : base.triangles)
+      for (int k = 0; k < 3; ++k) fan[fill[t[k]]++] = {t[(k + 1) % 3], t[(k + 2) % 3]};
+  }
 
   coding::ChunkModels after_connectivity;
   ModelCoder mc;
@@ -173,20 +221,20 @@ void choose_base_grid(const Mesh& base, int format_version,
   // The predictor the writer would take for the rounded grid, then the choice under it;
   // kept only if its bits and error price below rounding's (the choice is greedy: a moved
   // vertex changes later predictions, and on CAD faces on grid planes rounding is hard to beat).
-  ChoosingCoder coder{{}, target, first, normal, 0.5 * freedom.normal, 0.5 * freedom.tangent};
+  ChoosingCoder coder{{}, target, first, normal, fan_first, fan, 0.5 * freedom.normal, 0.5 * freedom.tangent};
   struct Outcome {
     double bits = HUGE_VAL, error = 0;  // error: summed over the vertices, in steps^2
-    double lambda = 0;
   };
   auto run = [&](coding::BasePredictor p, bool free, std::vector<IVec3>* grid) {
     auto models = std::make_unique<coding::ChunkModels>(after_connectivity);
     coder.free = free;
     coder.bits = 0;
     coder.error_sum = 1.0 / 12, coder.error_count = 1;
+    coder.placed = target;
     *grid = q->grid;
     Outcome o;
     if (coding::code_base_positions(coder, *models, tris, births, p, *grid, &pg))
-      o = {coder.bits, coder.error_sum - 1.0 / 12, coder.lambda()};
+      o = {coder.bits, coder.error_sum - 1.0 / 12};
     return o;
   };
   std::vector<IVec3> grid;
@@ -196,9 +244,11 @@ void choose_base_grid(const Mesh& base, int format_version,
     const Outcome o = run(p, false, &grid);
     if (o.bits < plain.bits) plain = o, best = p;
   }
-  // Compared at the choice's own price of error.
+  // Compared at equal error under the same model (bits = c - 3/2 V log2 D): the vertex
+  // choices' linear price of error, exact for small changes, overvalues a large one.
   const Outcome chosen = run(best, true, &grid);
-  if (chosen.bits + chosen.lambda * chosen.error < plain.bits + chosen.lambda * plain.error) q->grid = std::move(grid);
+  auto at_equal_error = [&](const Outcome& o) { return o.bits + 1.5 * double(V) * std::log2(std::max(o.error, 1e-12) / double(V)); };
+  if (at_equal_error(chosen) < at_equal_error(plain)) q->grid = std::move(grid);
 }
 
 }  // namespace nmsh
