@@ -220,6 +220,10 @@ struct MeshSummary {
   BdRate bd_qp8;                      // vs the reference cl at qp >= 8 only (the settings)
   double kg_bpv[4] = {NAN, NAN, NAN, NAN};  // nmsh bits/vertex at the K&G anchor PSNRs
   double ratio[3] = {NAN, NAN, NAN};  // nmsh / Draco(ref cl) bytes at kEqualPsnr
+  // nmsh's Hausdorff distance over Draco's at the same PSNR, for nmenc's file nearest each
+  // kEqualPsnr (within kHausdorffWindowDb; Draco's interpolated on its qp curve).
+  double hausdorff_ratio[3] = {NAN, NAN, NAN};
+  double hausdorff_psnr[3] = {NAN, NAN, NAN};
   double nmsh_psnr_lo = NAN, nmsh_psnr_hi = NAN, draco_psnr_lo = NAN, draco_psnr_hi = NAN;
   int targets = 0, targets_reached = 0;  // --target-psnr sweep
   // The oracle: lower envelope of the level x quality grid (codec nmsh).
@@ -616,6 +620,23 @@ std::vector<RdPoint> curve(const std::vector<Row>& rows, const std::string& mesh
   return c;
 }
 
+// Draco's Hausdorff distance at `psnr`, log-linear between the qp settings around it.
+double hausdorff_at_psnr(const std::vector<Row>& rows, const std::string& mesh, const std::string& codec, double psnr) {
+  std::vector<std::pair<double, double>> c;  // (PSNR, Hausdorff %)
+  for (const Row& r : rows)
+    if (r.mesh == mesh && r.codec == codec && r.ok() && std::isfinite(r.psnr) && r.hausdorff_pct > 0)
+      c.push_back({r.psnr, r.hausdorff_pct});
+  std::sort(c.begin(), c.end());
+  for (size_t i = 1; i < c.size(); ++i)
+    if (c[i - 1].first <= psnr && psnr <= c[i].first && c[i].first > c[i - 1].first) {
+      const double t = (psnr - c[i - 1].first) / (c[i].first - c[i - 1].first);
+      return std::exp((1 - t) * std::log(c[i - 1].second) + t * std::log(c[i].second));
+    }
+  return NAN;
+}
+
+constexpr double kHausdorffWindowDb = 2;
+
 const Row* nearest_psnr(const std::vector<Row>& rows, const std::string& mesh, const std::string& codec) {
   const Row* best = nullptr;
   for (const Row& r : rows)
@@ -651,6 +672,18 @@ void summarize(const Config& c, const std::vector<Row>& rows, MeshSummary* ms) {
   const auto en = rd_envelope(n), ed = rd_envelope(d);
   if (!en.empty()) ms->nmsh_psnr_lo = en.front().psnr, ms->nmsh_psnr_hi = en.back().psnr;
   if (!ed.empty()) ms->draco_psnr_lo = ed.front().psnr, ms->draco_psnr_hi = ed.back().psnr;
+  for (int k = 0; k < 3; ++k) {
+    const Row* best = nullptr;
+    for (const Row& r : rows)
+      if (r.mesh == ms->mesh && r.codec == "nmsh-auto" && r.ok() && std::isfinite(r.psnr) &&
+          std::fabs(r.psnr - kEqualPsnr[k]) <= kHausdorffWindowDb &&
+          (!best || std::fabs(r.psnr - kEqualPsnr[k]) < std::fabs(best->psnr - kEqualPsnr[k])))
+        best = &r;
+    if (best) {
+      ms->hausdorff_psnr[k] = best->psnr;
+      ms->hausdorff_ratio[k] = best->hausdorff_pct / hausdorff_at_psnr(rows, ms->mesh, ref, best->psnr);
+    }
+  }
   ms->nmsh_speed = nearest_psnr(rows, ms->mesh, "nmsh-auto");
   ms->draco_speed = nearest_psnr(rows, ms->mesh, ref);
 }
@@ -728,6 +761,7 @@ std::string summary_json(const Config& c, const MeshSummary& m) {
   if (c.draco_levels.size() > 1)
     o.num("bd_rate_vs_" + codec_name(c.draco_levels[1]) + "_pct", m.bd_cl2.ok ? m.bd_cl2.percent : NAN);
   for (int k = 0; k < 3; ++k) o.num("size_ratio_at_" + num(kEqualPsnr[k]) + "db", m.ratio[k]);
+  for (int k = 0; k < 3; ++k) o.num("hausdorff_ratio_at_" + num(kEqualPsnr[k]) + "db", m.hausdorff_ratio[k]);
   o.num("nmsh_psnr_lo", m.nmsh_psnr_lo).num("nmsh_psnr_hi", m.nmsh_psnr_hi);
   o.integer("targets", m.targets).integer("targets_reached", m.targets_reached);
   o.num("oracle_bd_rate_pct", m.bd_oracle.ok ? m.bd_oracle.percent : NAN);
@@ -743,7 +777,7 @@ std::string pct(double x) { return std::isfinite(x) ? fixed(x, 1) + " %" : "n/a"
 std::string ratio_str(double x) { return std::isfinite(x) ? fixed(100 * x, 1) + " %" : "n/a"; }
 
 struct Tables {
-  std::string rd_md, speed_md, rd_txt, speed_txt, kg_md;
+  std::string rd_md, speed_md, rd_txt, speed_txt, kg_md, max_md;
 };
 
 Tables make_tables(const Config& c, const std::vector<MeshSummary>& ms) {
@@ -807,6 +841,21 @@ Tables make_tables(const Config& c, const std::vector<MeshSummary>& ms) {
              ratio_str(median(rs[2])) + count(rs[2], n) + " | | | " + pct(median(bdo)) + count(bdo, n) + " | " +
              ratio_str(median(ro[0])) + " | " + ratio_str(median(ro[1])) + " | " + ratio_str(median(ro[2])) + " | |\n";
   if (!refused.empty()) t.rd_md += "\nRefused by nmsh (Draco still measured; no nmsh figures):\n\n" + refused;
+
+  t.max_md = "| mesh | @60 dB | @70 dB | @80 dB |\n|---|---:|---:|---:|\n";
+  std::vector<double> hr[3];
+  auto times = [](double x) { return std::isfinite(x) ? fixed(x, 2) + "x" : std::string("n/a"); };
+  for (const MeshSummary& m : ms) {
+    if (!m.error.empty()) continue;
+    t.max_md += "| " + m.mesh;
+    for (int k = 0; k < 3; ++k) {
+      t.max_md += " | " + times(m.hausdorff_ratio[k]) +
+                  (std::isfinite(m.hausdorff_ratio[k]) ? " (" + fixed(m.hausdorff_psnr[k], 1) + " dB)" : "");
+      if (std::isfinite(m.hausdorff_ratio[k])) hr[k].push_back(m.hausdorff_ratio[k]);
+    }
+    t.max_md += " |\n";
+  }
+  t.max_md += "| **median** | " + times(median(hr[0])) + " | **" + times(median(hr[1])) + "** | " + times(median(hr[2])) + " |\n";
   std::snprintf(line, sizeof line, "%-22s %8s %9s %7s %7s %7s %7s  %-11s | %9s %7s %7s %7s\n", "median", "",
                 pct(median(bds)).c_str(), ratio_str(median(rs[0])).c_str(), ratio_str(median(rs[1])).c_str(),
                 ratio_str(median(rs[2])).c_str(), "", "", pct(median(bdo)).c_str(), ratio_str(median(ro[0])).c_str(),
@@ -1095,7 +1144,11 @@ int main(int argc, char** argv) {
                                       : "\n## What -q delivers\n\nPSNR of nmenc -q Q (this benchmark's distance) "
                                         "against the nominal 40 + 0.6 Q dB; (ceiling C): the controller reported "
                                         "that the mesh does not reach the nominal PSNR and wrote its ceiling file.\n\n" +
-                                            q_table(c, rows, summaries)) + "\n## Speed at the settings nearest " + num(kSpeedPsnr) +
+                                            q_table(c, rows, summaries)) +
+                   "\n## Maximum error\n\nnmsh's Hausdorff distance over Draco -cl " + std::to_string(c.draco_levels[0]) +
+                   "'s at the same PSNR: nmenc's file nearest each PSNR (within " + num(kHausdorffWindowDb) +
+                   " dB; its PSNR in brackets), Draco's interpolated on its qp curve.\n\n" + t.max_md +
+                   "\n## Speed at the settings nearest " + num(kSpeedPsnr) +
                    " dB\n\nnmsh encode = the whole nmenc --target-psnr run: parameterization + every rate-control trial (remesh, quantize, entropy coding, distance); \"param s\" is the parameterization's share. Median of " +
                    std::to_string(c.runs) + " runs; decode to an indexed mesh in memory.\n\n" + t.speed_md +
                    "\n## nmsh against the Khodakovsky & Guskov 2002 anchors\n\nnmsh bits/vertex needed for each anchor PSNR "

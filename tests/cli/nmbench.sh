@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # nmbench CLI: a tiny run on corpus/fandisk.obj (one nmenc --target-psnr point, one -q point,
-# 2 oracle-grid qualities, 2 Draco settings) writes every output with the documented columns,
+# 2 oracle-grid qualities, 3 Draco settings) writes every output with the documented columns,
 # one row per setting; errors are one line.
 # usage: nmbench.sh BUILD_DIR SOURCE_DIR
 set -u
@@ -9,8 +9,8 @@ src=$2
 source "$(dirname "$0")/lib/common.sh"
 cli_setup nmbench fandisk.obj
 
-# 1. Smoke run: 2 qualities x 1 level count, Draco qp 8 and 11 at cl 10.
-if "$tool" "$mesh" --quick --targets 62 --q-sweep 40 --rates 30,60 --draco-qp 8,11 --samples 20000 --out "$tmp/out" \
+# 1. Smoke run: 2 qualities x 1 level count, Draco qp 7, 8 and 11 at cl 10.
+if "$tool" "$mesh" --quick --targets 61 --q-sweep 40 --rates 30,60 --draco-qp 7,8,11 --samples 20000 --out "$tmp/out" \
     >"$tmp/stdout" 2>"$tmp/stderr"; then
   for f in results.csv results.json summary.csv summary.json summary.md fandisk.svg; do
     [ -s "$tmp/out/$f" ] || fail "missing output $f"
@@ -25,15 +25,15 @@ want = ["mesh", "codec", "setting", "input_vertices", "input_triangles", "levels
 got = list(rows[0].keys())
 assert got == want, "columns %s" % got
 codecs = sorted(r["codec"] for r in rows)
-assert codecs == ["draco-cl10", "draco-cl10", "nmsh", "nmsh", "nmsh-auto", "nmsh-param", "nmsh-q"], codecs
+assert codecs == ["draco-cl10", "draco-cl10", "draco-cl10", "nmsh", "nmsh", "nmsh-auto", "nmsh-param", "nmsh-q"], codecs
 auto = [r for r in rows if r["codec"] == "nmsh-auto"][0]
-assert auto["setting"].startswith("target 62 dB: L") and "trials" in auto["setting"], auto
-assert auto["error"] or float(auto["psnr_db"]) > 61.5, auto  # reached (measured with other samples), or said why not
+assert auto["setting"].startswith("target 61 dB: L") and "trials" in auto["setting"], auto
+assert auto["error"] or float(auto["psnr_db"]) > 60.5, auto  # reached (measured with other samples), or said why not
 param = [r for r in rows if r["codec"] == "nmsh-param"][0]
 assert float(param["encode_s"]) > 0 and int(param["out_vertices"]) > 3 and int(param["levels"]) >= 1, param
 rows = [r for r in rows if r["codec"] != "nmsh-param"]
 assert sorted(r["quality"] for r in rows if r["codec"] == "nmsh") == ["30", "60"]
-assert sorted(r["setting"] for r in rows if r["codec"].startswith("draco")) == ["qp11 cl10", "qp8 cl10"]
+assert sorted(r["setting"] for r in rows if r["codec"].startswith("draco")) == ["qp11 cl10", "qp7 cl10", "qp8 cl10"]
 for r in rows:
     assert r["mesh"] == "fandisk" and r["input_vertices"] == "6475" and r["input_triangles"] == "12946", r
     if r["codec"].startswith("nmsh") and r["error"]:
@@ -57,6 +57,18 @@ assert len(s) == 1 and s[0]["mesh"] == "fandisk"
 for k in ("bd_rate_pct", "size_ratio_at_60db", "size_ratio_at_70db", "size_ratio_at_80db", "param_s",
           "oracle_bd_rate_pct", "oracle_size_ratio_at_70db", "targets", "targets_reached"):
     assert k in s[0], k
+# Maximum error: nmenc's file within 2 dB of 60 dB, its Hausdorff distance over Draco's
+# interpolated (log-linear) at its PSNR between the qp settings around it.
+assert not auto["error"] and abs(float(auto["psnr_db"]) - 60) <= 2, auto
+p = float(auto["psnr_db"])
+c = sorted((float(r["psnr_db"]), float(r["hausdorff_pct_diag"])) for r in dr.values())
+(p0, h0), (p1, h1) = [(a, b) for a, b in zip(c, c[1:]) if a[0] <= p <= b[0]][0]
+t = (p - p0) / (p1 - p0)
+want = float(auto["hausdorff_pct_diag"]) / math.exp((1 - t) * math.log(h0) + t * math.log(h1))
+got = s[0]["hausdorff_ratio_at_60db"]
+assert abs(got - want) <= 1e-6 * want, (got, want)
+assert s[0]["hausdorff_ratio_at_70db"] is None  # no file near 70 dB
+assert "## Maximum error" in open(os.path.join(d, "summary.md")).read()
 svg = open(os.path.join(d, "fandisk.svg")).read()
 assert svg.startswith("<?xml") and svg.rstrip().endswith("</svg>") and "Draco -cl 10" in svg and "K&amp;G" in svg
 PY
