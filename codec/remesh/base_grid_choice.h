@@ -21,8 +21,8 @@ namespace nmsh {
 
 struct BaseGridFreedom {
   // Every distance above <= normal / 2 steps: 1 is rounding's bound on each coordinate
-  // (2, across the faces alone, coded 0.5 % smaller files with 1.1-1.7x the Hausdorff
-  // distance at equal PSNR: bench/base_grid_choice.cpp).
+  // (the first version, 2 and across the faces alone, coded files 0-0.6 % smaller with
+  // 1.25-1.37x this one's Hausdorff distance at equal PSNR: bench/base_grid_choice.cpp).
   double normal = 1.0;
   double tangent = 3.0;  // |displacement| <= tangent / 2 steps; <= 1: plain rounding
 };
