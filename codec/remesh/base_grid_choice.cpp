@@ -69,7 +69,7 @@ struct ChoosingCoder : ModelCoder {
   // and its error is D ~ s^2, so one unit of D is worth 3 / (2 ln 2 D) bits at the D the
   // choices reach (their running mean, from rounding's 1/12).
   double error_sum = 1.0 / 12, error_count = 1;
-  std::vector<Vec3> placed;  // per vertex: its chosen point once coded, else its exact one
+  std::vector<Vec3> placed = {};  // per vertex: its chosen point once coded, else its exact one
   double lambda() const { return 3.0 / (2.0 * std::log(2.0) * (error_sum / error_count)); }
 
   void choose(coding::IntModels& mg, int cls, uint32_t v, const int64_t pred[3], IVec3& g) {
@@ -85,28 +85,37 @@ struct ChoosingCoder : ModelCoder {
     IVec3 best = g;
     const double lambda = this->lambda();
     double best_bits = HUGE_VAL, best_err = HUGE_VAL, best_score = HUGE_VAL;
-    double nearest = HUGE_VAL;  // the point nearest the surface, if none is within the bounds
-    IVec3 nearest_point = g;
     int lo[3], hi[3];
     for (int d = 0; d < 3; ++d) {
       lo[d] = int(std::ceil(t[d] - r));
       hi[d] = int(std::floor(t[d] + r));
     }
-    IVec3 p;
-    for (p[0] = lo[0]; p[0] <= hi[0]; ++p[0])
-      for (p[1] = lo[1]; p[1] <= hi[1]; ++p[1])
-        for (p[2] = lo[2]; p[2] <= hi[2]; ++p[2]) {
-          const Vec3 d = point(p) - t;
-          if (dot(d, d) > tangent_half * tangent_half && p != rounded) continue;
-          double err;
-          const double dist = distance(v, p, &err);
-          if (dist < nearest) nearest = dist, nearest_point = p;
-          if (dist > normal_half) continue;
-          const double b = cost(mg, cls, pred, p), score = b + lambda * err;
-          if (score < best_score - 1e-9 || (score < best_score + 1e-9 && err < best_err))
-            best = p, best_bits = b, best_err = err, best_score = score;
-        }
-    if (best_score == HUGE_VAL) best = nearest_point, best_bits = cost(mg, cls, pred, best), best_err = error(v, best);
+    auto for_each_candidate = [&](auto&& f) {
+      IVec3 p;
+      for (p[0] = lo[0]; p[0] <= hi[0]; ++p[0])
+        for (p[1] = lo[1]; p[1] <= hi[1]; ++p[1])
+          for (p[2] = lo[2]; p[2] <= hi[2]; ++p[2]) {
+            const Vec3 d = point(p) - t;
+            if (dot(d, d) <= tangent_half * tangent_half || p == rounded) f(p);
+          }
+    };
+    // The fan distances (closest points) only for a point that would be taken.
+    for_each_candidate([&](const IVec3& p) {
+      double err;
+      if (plane_distance(v, p, &err) > normal_half) return;
+      const double b = cost(mg, cls, pred, p), score = b + lambda * err;
+      if ((score < best_score - 1e-9 || (score < best_score + 1e-9 && err < best_err)) && fan_distance(v, p) <= normal_half)
+        best = p, best_bits = b, best_err = err, best_score = score;
+    });
+    if (best_score == HUGE_VAL) {  // none within the bounds: the point nearest the surface
+      double nearest = HUGE_VAL;
+      for_each_candidate([&](const IVec3& p) {
+        double err;
+        const double dist = std::max(plane_distance(v, p, &err), fan_distance(v, p));
+        if (dist < nearest) nearest = dist, best = p;
+      });
+      best_bits = cost(mg, cls, pred, best), best_err = error(v, best);
+    }
     g = best;
     bits += best_bits;
     error_sum += best_err, error_count += 1;
@@ -125,31 +134,38 @@ struct ChoosingCoder : ModelCoder {
   // what the Hausdorff distance sees at a vertex. A point slid along the surface keeps the
   // plane distances small, but where the surface bends (a tip, a ridge) it can leave the
   // input vertex off every face of its new fan. err: the mean of the plane distances' squares.
-  // The largest of those distances (steps); err: the mean of the plane distances' squares.
-  double distance(uint32_t v, const IVec3& g, double* err) const {
-    const Vec3 T = target[v], P = point(g), d = P - T;
-    double e = 0, worst = 0, in2 = HUGE_VAL, out2 = HUGE_VAL;
+  // The largest plane distance (steps); err: the mean of the plane distances' squares.
+  double plane_distance(uint32_t v, const IVec3& g, double* err) const {
+    const Vec3 P = point(g), d = P - target[v];
+    double e = 0, worst = 0;
     for (uint32_t i = first[v]; i < first[v + 1]; ++i) {
       const double x = dot(normal[i], d);
       worst = std::max(worst, std::abs(x));
       e += x * x;
     }
     for (uint32_t i = fan_first[v]; i < fan_first[v + 1]; ++i) {
-      const Vec3 &A = placed[fan[i][0]], &B = placed[fan[i][1]];
-      const double x = dot(normalized_or(cross(A - P, B - P), Vec3{0, 0, 0}), d);
+      const double x = dot(normalized_or(cross(placed[fan[i][0]] - P, placed[fan[i][1]] - P), Vec3{0, 0, 0}), d);
       worst = std::max(worst, std::abs(x));
       e += x * x;
-      in2 = std::min(in2, closest_point_on_triangle(T, P, A, B).dist2);
-      out2 = std::min(out2, closest_point_on_triangle(P, T, target[fan[i][0]], target[fan[i][1]]).dist2);
     }
-    if (fan_first[v + 1] > fan_first[v]) worst = std::max(worst, std::sqrt(std::max(in2, out2)));
     const uint32_t count = first[v + 1] - first[v] + fan_first[v + 1] - fan_first[v];
     *err = count ? e / count : dot(d, d);
     return worst;
   }
+  // The larger of the two fan distances (steps; 0 without faces).
+  double fan_distance(uint32_t v, const IVec3& g) const {
+    if (fan_first[v + 1] == fan_first[v]) return 0;
+    const Vec3 T = target[v], P = point(g);
+    double in2 = HUGE_VAL, out2 = HUGE_VAL;
+    for (uint32_t i = fan_first[v]; i < fan_first[v + 1]; ++i) {
+      in2 = std::min(in2, closest_point_on_triangle(T, P, placed[fan[i][0]], placed[fan[i][1]]).dist2);
+      out2 = std::min(out2, closest_point_on_triangle(P, T, target[fan[i][0]], target[fan[i][1]]).dist2);
+    }
+    return std::sqrt(std::max(in2, out2));
+  }
   double error(uint32_t v, const IVec3& g) const {
     double err;
-    distance(v, g, &err);
+    plane_distance(v, g, &err);
     return err;
   }
 };
@@ -219,8 +235,8 @@ void choose_base_grid(const Mesh& base, int format_version,
     return;
   const coding::Parallelograms pg(tris, V);
   // The predictor the writer would take for the rounded grid, then the choice under it;
-  // kept only if its bits and error price below rounding's (the choice is greedy: a moved
-  // vertex changes later predictions, and on CAD faces on grid planes rounding is hard to beat).
+  // kept only if it is cheaper at equal error (the choice is greedy: a moved vertex changes
+  // later predictions, and on CAD faces on grid planes rounding is hard to beat).
   ChoosingCoder coder{{}, target, first, normal, fan_first, fan, 0.5 * freedom.normal, 0.5 * freedom.tangent};
   struct Outcome {
     double bits = HUGE_VAL, error = 0;  // error: summed over the vertices, in steps^2
