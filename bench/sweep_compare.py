@@ -17,6 +17,8 @@ meshes (Debian libcgal-demo's data/meshes/*.off).
 """
 import argparse, json, os, subprocess, sys, tempfile
 
+BYTES_PER_DB = 1.08  # a pyramid's file per dB at 60-80 dB (codec/encode/encoder.cpp, kBytesPerDb)
+
 
 def vertex_count(path):
     """Vertices from an OFF/PLY header or OBJ v lines (None if unknown)."""
@@ -37,6 +39,27 @@ def vertex_count(path):
         return int(words[0])
     except (IndexError, ValueError):
         return None
+
+
+def equal_psnr_change(ref, new):
+    """Per cent bytes of the new file against the reference's rate-distortion curve at the
+    new file's PSNR. Same candidate (base, input as base) and level count: the curve through
+    both runs' other measured trials there (log bytes linear in PSNR between the two nearest
+    points); otherwise the reference's file carried at BYTES_PER_DB."""
+    import math
+    same = all(ref.get(k) == new.get(k) for k in ("input_base", "larger_base", "levels"))
+    pn = new["psnr"]
+    pts = sorted({(p, math.log(b)) for L, p, b in ref.get("trials", []) + new.get("trials", [])
+                  if same and L == ref.get("levels") and not (p == pn and b == new["bytes"])})
+    if len(pts) >= 2:
+        below = [q for q in pts if q[0] <= pn]
+        above = [q for q in pts if q[0] > pn]
+        a, b = (below[-1], above[0]) if below and above else (pts[:2] if not below else pts[-2:])
+        if a[0] != b[0]:
+            lb = a[1] + (b[1] - a[1]) * (pn - a[0]) / (b[0] - a[0])
+            return 100 * (new["bytes"] / math.exp(lb) - 1)
+    carried = ref["bytes"] * BYTES_PER_DB ** (pn - ref["psnr"])
+    return 100 * (new["bytes"] / carried - 1)
 
 
 def main():
@@ -65,7 +88,10 @@ def main():
         if p.returncode == 0:
             rc = json.load(open(os.path.join(work, tag + ".json"))).get("rate_control", {})
             r.update(input_base=rc.get("input_base"), limit=rc.get("rival_vertex_limit", 0),
-                     work=rc.get("encoded_vertices"))
+                     work=rc.get("encoded_vertices"), psnr=rc.get("psnr"), levels=rc.get("levels"),
+                     larger_base=rc.get("larger_base"),
+                     trials=[(t["levels"], t["psnr"], t["bytes"]) for t in rc.get("trials", [])
+                             if not t.get("probe") and "psnr" in t])
         return r
 
     rows = []
@@ -90,7 +116,11 @@ def main():
     diff = [r for r in rows if r["ref"]["bytes"] != r["new"]["bytes"] or r["ref"]["rc"] != r["new"]["rc"]]
     print(f"{len(rows)} meshes, {len(diff)} with different bytes or exit status")
     for r in diff:
-        print(f"  {r['mesh']}: {r['ref']['bytes']} -> {r['new']['bytes']} bytes (exit {r['ref']['rc']} -> {r['new']['rc']})")
+        line = f"  {r['mesh']}: {r['ref']['bytes']} -> {r['new']['bytes']} bytes (exit {r['ref']['rc']} -> {r['new']['rc']})"
+        pr, pn = r["ref"].get("psnr"), r["new"].get("psnr")
+        if pr is not None and pn is not None and r["ref"]["bytes"] > 0 and r["new"]["bytes"] > 0:
+            line += f", {pr:.2f} -> {pn:.2f} dB; at equal PSNR {equal_psnr_change(r['ref'], r['new']):+.2f} % bytes"
+        print(line)
     for label, keep in (("all", lambda r: True), ("input as base", lambda r: r["new"].get("input_base") is True),
                         ("pyramid", lambda r: r["new"].get("input_base") is False)):
         g = [r for r in rows if keep(r)]

@@ -154,20 +154,23 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
     alt = &built;
   }
   const EncodeOptions o = input_base_options(opt);
-  EncodeResult first;
+  RateSeed seed;  // the screening's encode: a trial of the candidate's controller
+  seed.levels = 1;
+  seed.result = std::make_shared<EncodeResult>();
+  EncodeResult& first = *seed.result;
   if (!encode_fixed(*alt, o, 1, out->step, &first, error)) return false;
   *encoded_vertices += first.remesh.levels.back().positions.size();
   if (opt.target_size == 0 && !short_of_goal) {
     // Its grid points are chosen for bits and error (base_grid_choice.h), so at the same
     // step it is often the more accurate file: compare at the chosen file's PSNR.
-    const double psnr = reference.measure(first.remesh.levels.back()).psnr;
+    const double psnr = first.psnr = reference.measure(first.remesh.levels.back()).psnr;
     if (double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr) >= double(out->bytes.size())) return true;
   }
   EncodeResult cand;
   if (ready) {
     cand = std::move(*ready);
   } else {
-    if (!run_rate_control(*alt, o, reference, &cand, error)) return false;
+    if (!run_rate_control(*alt, o, reference, &cand, error, 0, 0, &seed)) return false;
     *encoded_vertices += cand.rate.encoded_vertices;
   }
   if (opt.verbose)
@@ -205,10 +208,13 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   const double param_seconds = seconds_since(t0);
   EncodeOptions o = opt;
   o.probe_cache = nullptr;  // the probes are the other base's
-  EncodeResult first;
+  RateSeed seed;  // the screening's encode: a trial of the candidate's controller
+  seed.levels = int(L) - 1;
+  seed.result = std::make_shared<EncodeResult>();
+  EncodeResult& first = *seed.result;
   if (!encode_fixed(alt, o, int(L) - 1, out->step, &first, error)) return false;
   *encoded_vertices += first.remesh.levels.back().positions.size();
-  const double psnr = reference.measure(first.remesh.levels.back()).psnr;
+  const double psnr = first.psnr = reference.measure(first.remesh.levels.back()).psnr;
   const double carried = double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr);
   if (opt.verbose)
     std::fprintf(stderr,
@@ -219,7 +225,7 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   EncodeResult cand;
   // The chosen file is the rival when only bytes can decide between them (better_for_goal).
   const double rival = opt.rival_pruning && out->rate.reached && !out->rate.at_ceiling ? double(out->bytes.size()) : 0;
-  if (!run_rate_control(alt, o, reference, &cand, error, limit, rival)) return false;
+  if (!run_rate_control(alt, o, reference, &cand, error, limit, rival, &seed)) return false;
   *encoded_vertices += cand.rate.encoded_vertices;
   if (cand.rate.rival_won) return true;  // the model says it ends larger: the chosen file stands
   if (opt.verbose)

@@ -55,8 +55,9 @@ using ResultPtr = std::shared_ptr<EncodeResult>;
 class Controller {
  public:
   Controller(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& ref, uint64_t rival_limit,
-             double rival_bytes)
-      : in_(in), opt_(opt), ref_(ref), diag_(ref.diagonal()), rival_limit_(rival_limit), rival_bytes_(rival_bytes) {}
+             double rival_bytes, const RateSeed* seed)
+      : in_(in), opt_(opt), ref_(ref), diag_(ref.diagonal()), rival_limit_(rival_limit), rival_bytes_(rival_bytes),
+        seed_(seed && seed->result && seed->result->psnr >= 0 ? seed : nullptr) {}
 
   bool run(EncodeResult* out, std::string* error);
 
@@ -67,6 +68,7 @@ class Controller {
   const double diag_;
   const uint64_t rival_limit_;  // finest vertices beyond which a rival file wins (0: none)
   const double rival_bytes_;    // a rival file's bytes the search stops at (0: none)
+  const RateSeed* seed_;        // a trial the caller encoded (null: none), taken once
   RateReport rep_;
   int min_levels_ = 1, max_levels_ = 1;
   std::map<int, double> ceiling_;  // PSNR of a probe at L levels
@@ -134,6 +136,7 @@ class Controller {
   bool limits(std::string* error);
   int start_level() const;
   ResultPtr trial(int L, double step, bool probe, bool measure);
+  bool take_seed(int L, double lo, double hi);
   void offer(const RateTrial& t, const ResultPtr& r);
   bool probe(int L);
   int choose_levels(double psnr);
@@ -257,6 +260,32 @@ void Controller::offer(const RateTrial& t, const ResultPtr& r) {
   }
 }
 
+// The caller's encode (RateSeed) when it is at L levels and lands in [lo, hi] (quality goals):
+// recorded and offered as trial() records its own encodes, but not encoded again
+// (RateTrial::cached) nor counted as work. Looked at once; one that does not land leaves the
+// search as it was.
+bool Controller::take_seed(int L, double lo, double hi) {
+  // A target PSNR asks for the smallest file reaching it, and its search aims near the
+  // bottom of its window; a seed anywhere in it would give larger files on average.
+  if (!seed_ || seed_->levels != L || !opt_.reuse_screening || rep_.goal != RateGoal::Quality) return false;
+  const ResultPtr r = seed_->result;
+  seed_ = nullptr;
+  if (!(r->psnr >= lo && r->psnr <= hi)) return false;
+  RateTrial t;
+  t.levels = L;
+  t.step = r->step;
+  t.bytes = r->bytes.size();
+  t.psnr = r->psnr;
+  t.cached = true;
+  rep_.trials.push_back(t);
+  if (opt_.verbose)
+    std::fprintf(stderr, "nmenc: rate: trial %zu (the screening's encode): %d levels, step %.3g (nominal %.1f dB): %llu bytes, %.2f dB\n",
+                 rep_.trials.size(), L, t.step, nominal_of_step(t.step, diag_), static_cast<unsigned long long>(t.bytes),
+                 t.psnr);
+  offer(t, r);
+  return true;
+}
+
 bool Controller::probe(int L) {
   if (ceiling_.count(L)) return true;
   RateProbeCache* cache = opt_.probe_cache;
@@ -296,6 +325,7 @@ int Controller::best_ceiling_level() {
 
 // Trials at L until one lands in [lo, hi] (aiming at `aim`) or the budget is spent.
 void Controller::search_psnr(int L, double aim, double lo, double hi) {
+  if (take_seed(L, lo, hi)) return;  // the caller's encode lands: nothing to search
   const double mse_c = model_ceiling(L) >= 0 ? mse_of(model_ceiling(L)) : 0;
   const double s_min = step_of_nominal(kProbeNominal, diag_), s_max = step_of_nominal(kCoarsestNominal, diag_);
   double A = kPriorA;
@@ -614,8 +644,10 @@ bool Controller::run(EncodeResult* out, std::string* error) {
 }  // namespace
 
 bool run_rate_control(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
-                      EncodeResult* out, std::string* error, uint64_t rival_vertex_limit, double rival_bytes) {
-  Controller c(in, opt, reference, rival_vertex_limit, opt.target_size == 0 ? rival_bytes : 0);
+                      EncodeResult* out, std::string* error, uint64_t rival_vertex_limit, double rival_bytes,
+                      const RateSeed* seed) {
+  Controller c(in, opt, reference, rival_vertex_limit, opt.target_size == 0 ? rival_bytes : 0,
+               opt.target_size == 0 ? seed : nullptr);
   return c.run(out, error);
 }
 

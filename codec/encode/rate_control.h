@@ -83,7 +83,19 @@ struct RateTrial {
   uint64_t bytes = 0;
   double psnr = -1;       // finest level vs the input; -1: not measured (size trials)
   bool probe = false;     // a ceiling probe
-  bool cached = false;    // a probe taken from a RateProbeCache, not encoded again
+  bool cached = false;    // not encoded again: a probe from a RateProbeCache, or the caller's RateSeed
+};
+
+// A file the caller already encoded (and measured) with the controller's own options, at
+// `levels` levels: the larger-base and input-as-base screenings encode one at the chosen
+// pyramid's step before they run the controller. Quality goals (-q): when the PSNR search
+// runs at that level count and the file lands in its window, it is the search's choice and
+// nothing more is encoded there; a file outside the window is not used, so the search is the
+// one it would be without it (EncodeOptions::reuse_screening). A target PSNR's search is
+// unchanged: it asks for the smallest file reaching the target, and aims low in its window.
+struct RateSeed {
+  int levels = 0;
+  std::shared_ptr<EncodeResult> result;  // psnr measured
 };
 
 // Ceiling probes of one prepared input, kept across controller runs: a sweep of targets
@@ -129,9 +141,10 @@ uint64_t finest_vertices(uint64_t base_vertices, uint64_t base_edges, uint64_t b
 // file (see kMinPyramidBitsPerVertex); at least one level must fit it. rival_bytes > 0 (PSNR
 // and quality goals): the search stops once no file it could choose is smaller than this
 // (kRivalBytesPerDb), with out->rate.rival_won set (out then holds the best file so far, not
-// the search's choice). False only on a failed encode.
+// the search's choice). seed (quality goals): a trial already encoded (RateSeed).
+// False only on a failed encode.
 bool run_rate_control(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
                       EncodeResult* out, std::string* error, uint64_t rival_vertex_limit = 0,
-                      double rival_bytes = 0);
+                      double rival_bytes = 0, const RateSeed* seed = nullptr);
 
 }  // namespace nmsh

@@ -1,0 +1,151 @@
+// The screenings' encode as the candidate's first trial (rate_control.h RateSeed,
+// EncodeOptions::reuse_screening): the PSNR search at the seed's level count takes it as a
+// trial instead of encoding a first guess of its own, and stops there when it lands.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "codec/encode/encoder.h"
+#include "codec/geometry/distance.h"
+#include "common/parallel.h"
+#include "encode_helpers.h"
+
+using namespace nmsh;
+using nmsh::test::encode;
+using nmsh::test::prepare;
+
+namespace {
+
+struct Fixture {
+  PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj");
+  EncodeOptions opt;
+  std::unique_ptr<DistanceReference> ref;
+  EncodeResult plain;  // the controller's own search
+  Fixture() {
+    opt.try_input_base = false;
+    opt.remesh.levels = 4;  // one level count: a probe and the search
+    DistanceOptions d;
+    d.samples = opt.distance_samples;
+    d.vertex_max = false;
+    ref = std::make_unique<DistanceReference>(in.input(), in.bvh, d);
+    plain = control(opt);
+  }
+  EncodeResult control(const EncodeOptions& o, const RateSeed* seed = nullptr) {
+    EncodeResult r;
+    std::string err;
+    REQUIRE_MESSAGE(run_rate_control(in, o, *ref, &r, &err, 0, 0, seed), err);
+    return r;
+  }
+  // An encode at L levels and this step, measured as the controller measures its trials.
+  RateSeed seed(int L, double step) {
+    RateSeed s;
+    s.levels = L;
+    s.result = std::make_shared<EncodeResult>();
+    std::string err;
+    REQUIRE_MESSAGE(encode_fixed(in, opt, L, step, s.result.get(), &err), err);
+    s.result->psnr = ref->measure(s.result->remesh.levels.back()).psnr;
+    return s;
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+size_t own_encodes(const EncodeResult& r) {
+  size_t n = 0;
+  for (const RateTrial& t : r.rate.trials) n += !t.cached;
+  return n;
+}
+
+size_t probes(const EncodeResult& r) {
+  size_t n = 0;
+  for (const RateTrial& t : r.rate.trials) n += t.probe;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("a seed in the window is the search's choice, and nothing more is encoded") {
+  Fixture& f = fixture();
+  const EncodeResult& plain = f.plain;
+  REQUIRE(plain.rate.reached);
+  REQUIRE(own_encodes(plain) > probes(plain));  // the search encoded at least one trial of its own
+  const double aim = plain.rate.aimed_psnr;
+  // A step 1 % finer than the one chosen: another file, inside the +-0.5 dB window.
+  RateSeed s = f.seed(plain.rate.levels, plain.step * 0.99);
+  const std::vector<uint8_t> seed_bytes = s.result->bytes;
+  REQUIRE(std::fabs(s.result->psnr - aim) <= kQualityTolerance);
+  REQUIRE(seed_bytes != plain.bytes);
+  const EncodeResult seeded = f.control(f.opt, &s);
+  CHECK(seeded.bytes == seed_bytes);
+  CHECK(seeded.rate.reached);
+  CHECK(seeded.rate.levels == plain.rate.levels);
+  CHECK(own_encodes(seeded) == probes(seeded));  // the probes only
+  CHECK(seeded.rate.encoded_vertices < plain.rate.encoded_vertices);
+  CHECK(seeded.rate.trials.back().cached);
+  // The option off: the seed is ignored, the search is the plain one.
+  EncodeOptions off = f.opt;
+  off.reuse_screening = false;
+  RateSeed again = f.seed(plain.rate.levels, plain.step * 0.99);
+  const EncodeResult ignored = f.control(off, &again);
+  CHECK(ignored.bytes == plain.bytes);
+  CHECK(ignored.rate.trials.size() == plain.rate.trials.size());
+}
+
+TEST_CASE("a seed outside the window, or with a target PSNR, leaves the search as it was") {
+  Fixture& f = fixture();
+  const EncodeResult& plain = f.plain;
+  REQUIRE(plain.rate.reached);
+  // Eight times the chosen step: far below the window.
+  RateSeed s = f.seed(plain.rate.levels, plain.step * 8);
+  REQUIRE(s.result->psnr < plain.rate.aimed_psnr - kQualityTolerance);
+  const EncodeResult seeded = f.control(f.opt, &s);
+  CHECK(seeded.bytes == plain.bytes);
+  CHECK(seeded.rate.trials.size() == plain.rate.trials.size());
+  // A target PSNR: a seed just above it is in its window, and still not taken.
+  EncodeOptions psnr = f.opt;
+  psnr.target_psnr = plain.rate.psnr - 0.1;
+  const EncodeResult target = f.control(psnr);
+  RateSeed at = f.seed(plain.rate.levels, plain.step);
+  REQUIRE(at.result->psnr >= psnr.target_psnr);
+  REQUIRE(at.result->psnr <= psnr.target_psnr + kPsnrOvershoot);
+  const EncodeResult target_seeded = f.control(psnr, &at);
+  CHECK(target_seeded.bytes == target.bytes);
+  CHECK(target_seeded.rate.trials.size() == target.rate.trials.size());
+}
+
+TEST_CASE("a seed at a level count the controller does not choose changes nothing") {
+  Fixture& f = fixture();
+  const EncodeResult& plain = f.plain;
+  REQUIRE(plain.rate.levels > 1);
+  RateSeed s = f.seed(plain.rate.levels - 1, plain.step);
+  const EncodeResult seeded = f.control(f.opt, &s);
+  CHECK(seeded.bytes == plain.bytes);
+  CHECK(seeded.rate.trials.size() == plain.rate.trials.size());
+}
+
+
+TEST_CASE("fandisk -q 70: the larger base's screening encode is its file, for any thread count") {
+  // At -q 70 (82 dB) the larger base (103 vertices) screens at 4 levels and the pyramid's
+  // step, lands at 82.26 dB, and its controller chooses 4 levels: the screening's file is
+  // the search's choice and the search encodes only its probe there.
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj");
+  EncodeOptions with, without;
+  with.quality = without.quality = 70;
+  without.reuse_screening = false;
+  const EncodeResult a = encode(in, with), b = encode(in, without);
+  REQUIRE(a.larger_base);
+  REQUIRE(b.larger_base);
+  CHECK(a.rate.reached);
+  CHECK(std::fabs(a.rate.psnr - a.rate.aimed_psnr) <= kQualityTolerance);
+  CHECK(a.rate.trials.back().cached);
+  CHECK(a.rate.trials.back().bytes == a.bytes.size());
+  CHECK(own_encodes(a) == probes(a));
+  CAPTURE(a.encoded_vertices);
+  CAPTURE(b.encoded_vertices);
+  CHECK(a.encoded_vertices < b.encoded_vertices);
+  const ThreadLimit one(1);
+  CHECK(encode(in, with).bytes == a.bytes);
+}
