@@ -46,10 +46,10 @@ struct EncodeOptions {
   // says it ends larger than that file; the larger-base search stops likewise against the
   // pyramid's file. Off: each candidate's whole search (tests compare).
   bool rival_pruning = true;
-  // The larger-base and input-as-base screenings' encode at the chosen step is the first
-  // trial of the candidate's PSNR search at that level count (rate_control.h, RateSeed)
-  // rather than a guess of its own: where it lands the search encodes nothing more.
-  // Off: the search's own first trial (tests compare).
+  // -q: the larger-base and input-as-base screenings' encode at the chosen step is the
+  // candidate's choice when it lands in the window of its PSNR search at that level count
+  // (rate_control.h, RateSeed): the search encodes nothing more there. Off: the search's own
+  // trials (tests compare).
   bool reuse_screening = true;
   // Controlled encodes with an automatic level count and base size also try a base this many
   // times larger, one level fewer, and keep the smaller file for the goal (encoder.cpp,
