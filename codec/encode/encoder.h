@@ -46,6 +46,11 @@ struct EncodeOptions {
   // says it ends larger than that file; the larger-base search stops likewise against the
   // pyramid's file. Off: each candidate's whole search (tests compare).
   bool rival_pruning = true;
+  // -q: the larger-base and input-as-base screenings' encode at the chosen step is the
+  // candidate's choice when it lands in the window of its PSNR search at that level count
+  // (rate_control.h, RateSeed): the search encodes nothing more there. Off: the search's own
+  // trials (tests compare).
+  bool reuse_screening = true;
   // Controlled encodes with an automatic level count and base size also try a base this many
   // times larger, one level fewer, and keep the smaller file for the goal (encoder.cpp,
   // try_larger_base): the simplifier stops where its guards do, and a coarser base is not
