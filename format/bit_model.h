@@ -48,23 +48,26 @@ struct BitModel {
   // P(bit = 0) * 2^15, in [1, 2^15 - 1].
   uint32_t p0() const { return (uint32_t(fast) + slow) >> 1; }
 
+  // A branch on the bit rather than both candidates and a select: at the rates a viewer
+  // streams (about 70 dB) nearly every decision is the likely one, so the branch predicts
+  // and half the arithmetic is skipped (WASM decode 5-10 % faster on horse and igea at
+  // 70 dB, unchanged on horse at 85 dB: web/README.md).
   NMSH_HOT_INLINE void update(int bit) {
     static constexpr std::array<uint8_t, 256> kShifts = detail::make_bit_model_shifts(kFastShift, kSlowShift);
     const uint32_t shifts = kShifts[count];
-    fast = step(fast, bit, shifts & 15);
-    slow = step(slow, bit, shifts >> 4);
+    if (bit) {
+      fast = down(fast, shifts & 15);
+      slow = down(slow, shifts >> 4);
+    } else {
+      fast = up(fast, shifts & 15);
+      slow = up(slow, shifts >> 4);
+    }
     count = uint8_t(count + (count < 255));
   }
 
  private:
-  // Both candidates, then a select: the decoded bit is hard to predict, a branch on it
-  // costs more than the second shift.
-  static uint16_t step(uint16_t p, int bit, uint32_t shift) {
-    const uint16_t down = static_cast<uint16_t>(p - (p >> shift));
-    const uint16_t up = static_cast<uint16_t>(p + ((kOne - p) >> shift));
-    return bit ? down : up;
-  }
-
+  static uint16_t down(uint16_t p, uint32_t shift) { return static_cast<uint16_t>(p - (p >> shift)); }
+  static uint16_t up(uint16_t p, uint32_t shift) { return static_cast<uint16_t>(p + ((kOne - p) >> shift)); }
 };
 
 }  // namespace nmsh
