@@ -5,9 +5,6 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 
 #include <algorithm>
 #include <cfloat>
-#if defined(__wasm_simd128__)
-#include <wasm_simd128.h>
-#endif
 
 #include "format/bit_model.h"  // NMSH_HOT_INLINE
 #include "format/coefficient_coding.h"  // offset_hint
@@ -115,52 +112,6 @@ Vec3 edge_tangent(const Vec3& d, const Vec3& n) {
 }
 }  // namespace
 
-#if defined(__wasm_simd128__)
-// Two edges (or triangles) per step in the two lanes of WebAssembly's f64x2: every lane
-// runs exactly the scalar code's operations in its order (IEEE add, mul, div and sqrt
-// are correctly rounded in either form), so the results are bit-identical, and the
-// square roots and divisions, which bound these loops, take half the instructions.
-namespace {
-struct Lanes3 {
-  v128_t x, y, z;
-};
-NMSH_HOT_INLINE v128_t splat(double v) { return wasm_f64x2_splat(v); }
-NMSH_HOT_INLINE Lanes3 lanes(const Vec3& a, const Vec3& b) {
-  return {wasm_f64x2_make(a.x, b.x), wasm_f64x2_make(a.y, b.y), wasm_f64x2_make(a.z, b.z)};
-}
-NMSH_HOT_INLINE Lanes3 operator+(const Lanes3& a, const Lanes3& b) {
-  return {wasm_f64x2_add(a.x, b.x), wasm_f64x2_add(a.y, b.y), wasm_f64x2_add(a.z, b.z)};
-}
-NMSH_HOT_INLINE Lanes3 operator-(const Lanes3& a, const Lanes3& b) {
-  return {wasm_f64x2_sub(a.x, b.x), wasm_f64x2_sub(a.y, b.y), wasm_f64x2_sub(a.z, b.z)};
-}
-NMSH_HOT_INLINE Lanes3 operator*(const Lanes3& a, double s) {
-  const v128_t k = splat(s);
-  return {wasm_f64x2_mul(a.x, k), wasm_f64x2_mul(a.y, k), wasm_f64x2_mul(a.z, k)};
-}
-NMSH_HOT_INLINE v128_t dot(const Lanes3& a, const Lanes3& b) {
-  return wasm_f64x2_add(wasm_f64x2_add(wasm_f64x2_mul(a.x, b.x), wasm_f64x2_mul(a.y, b.y)), wasm_f64x2_mul(a.z, b.z));
-}
-NMSH_HOT_INLINE Lanes3 cross(const Lanes3& a, const Lanes3& b) {
-  return {wasm_f64x2_sub(wasm_f64x2_mul(a.y, b.z), wasm_f64x2_mul(a.z, b.y)),
-          wasm_f64x2_sub(wasm_f64x2_mul(a.z, b.x), wasm_f64x2_mul(a.x, b.z)),
-          wasm_f64x2_sub(wasm_f64x2_mul(a.x, b.y), wasm_f64x2_mul(a.y, b.x))};
-}
-// unit_or, lane by lane.
-NMSH_HOT_INLINE Lanes3 unit_or(const Lanes3& a, const Vec3& fallback) {
-  const v128_t len = wasm_f64x2_sqrt(dot(a, a));
-  const v128_t ok = wasm_v128_and(wasm_f64x2_gt(len, splat(1e-300)), wasm_f64x2_le(len, splat(DBL_MAX)));
-  return {wasm_v128_bitselect(wasm_f64x2_div(a.x, len), splat(fallback.x), ok),
-          wasm_v128_bitselect(wasm_f64x2_div(a.y, len), splat(fallback.y), ok),
-          wasm_v128_bitselect(wasm_f64x2_div(a.z, len), splat(fallback.z), ok)};
-}
-NMSH_HOT_INLINE void store(const Lanes3& v, Vec3* a, Vec3* b) {
-  *a = {wasm_f64x2_extract_lane(v.x, 0), wasm_f64x2_extract_lane(v.y, 0), wasm_f64x2_extract_lane(v.z, 0)};
-  *b = {wasm_f64x2_extract_lane(v.x, 1), wasm_f64x2_extract_lane(v.y, 1), wasm_f64x2_extract_lane(v.z, 1)};
-}
-}  // namespace
-#endif
-
 void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, OddPredictor predictor,
                  OddPrediction* pred, bool frames, const double* hint_step) {
   const uint32_t E = topo.edge_count();
@@ -189,15 +140,7 @@ void predict_odd(const LevelTopology& topo, const std::vector<Vec3>& positions, 
 void face_normals(const TopologyView& topo, const Vec3* P, Vec3* FN, size_t begin, size_t end) {
   const Tri* T = topo.triangles;
   const Vec3 zero{0, 0, 0};
-  size_t t = begin;
-#if defined(__wasm_simd128__)
-  for (; t + 1 < end; t += 2) {
-    const Lanes3 p0 = lanes(P[T[t][0]], P[T[t + 1][0]]);
-    const Lanes3 n = unit_or(cross(lanes(P[T[t][1]], P[T[t + 1][1]]) - p0, lanes(P[T[t][2]], P[T[t + 1][2]]) - p0), zero);
-    store(n, &FN[t], &FN[t + 1]);
-  }
-#endif
-  for (; t < end; ++t) FN[t] = unit_or(cross(P[T[t][1]] - P[T[t][0]], P[T[t][2]] - P[T[t][0]]), zero);
+  for (size_t t = begin; t < end; ++t) FN[t] = unit_or(cross(P[T[t][1]] - P[T[t][0]], P[T[t][2]] - P[T[t][0]]), zero);
 }
 
 void predict_edges(const TopologyView& topo, const Vec3* P, OddPredictor predictor, const Vec3* FN,
@@ -214,66 +157,20 @@ void predict_edges(const TopologyView& topo, const Vec3* P, OddPredictor predict
   if (predictor == OddPredictor::Butterfly) {
     const uint32_t* T = topo.triangle_count ? topo.triangles[0].data() : nullptr;
     const uint8_t* local = edge_local;
-    auto one = [&](uint32_t e) NMSH_HOT_INLINE_LAMBDA {
+    for (uint32_t e = begin; e < end; ++e) {
       const uint32_t f0 = EF[e][0], f1 = EF[e][1];
       if (f1 == kNoFace) {  // boundary: the one triangle's normal (n0 + 0), no correction
         normal[e] = unit_or(FN[f0] + zero, kZAxis);
         offset[e] = 0.0;
         if (hint) hint[e] = 0;  // offset_hint(0, step)
-        return;
+        continue;
       }
       const Vec3 n = unit_or(FN[f0] + FN[f1], kZAxis);
       normal[e] = n;
       const double o = butterfly_offset(T, across, P, f0, f1, local[e], n);
       offset[e] = o;
       if (hint) hint[e] = coding::offset_hint(o, step);
-    };
-    uint32_t e = begin;
-#if defined(__wasm_simd128__)
-    // Pairs of interior edges whose stencils are complete (nearly all) in the two lanes;
-    // the others one by one.
-    static constexpr uint8_t kOpp[3] = {2, 0, 1}, kOther[3][2] = {{1, 2}, {0, 2}, {0, 1}};
-    for (; e + 1 < end; e += 2) {
-      const uint32_t fa0 = EF[e][0], fa1 = EF[e][1], fb0 = EF[e + 1][0], fb1 = EF[e + 1][1];
-      if ((fa1 == kNoFace) | (fb1 == kNoFace)) {
-        one(e);
-        one(e + 1);
-        continue;
-      }
-      const uint32_t la = local[e], lb = local[e + 1];
-      const uint32_t* a0 = across + 3 * size_t(fa0);
-      const uint32_t* a1 = across + 3 * size_t(fa1);
-      const uint32_t* b0 = across + 3 * size_t(fb0);
-      const uint32_t* b1 = across + 3 * size_t(fb1);
-      const uint32_t ka0 = la & 3, ka1 = la >> 2, kb0 = lb & 3, kb1 = lb >> 2;
-      const uint32_t wa0 = a0[kOther[ka0][0]], wa1 = a0[kOther[ka0][1]], wa2 = a1[kOther[ka1][0]],
-                     wa3 = a1[kOther[ka1][1]];
-      const uint32_t wb0 = b0[kOther[kb0][0]], wb1 = b0[kOther[kb0][1]], wb2 = b1[kOther[kb1][0]],
-                     wb3 = b1[kOther[kb1][1]];
-      if ((wa0 == kNoFace) | (wa1 == kNoFace) | (wa2 == kNoFace) | (wa3 == kNoFace) | (wb0 == kNoFace) |
-          (wb1 == kNoFace) | (wb2 == kNoFace) | (wb3 == kNoFace)) {
-        one(e);
-        one(e + 1);
-        continue;
-      }
-      const Lanes3 n = unit_or(lanes(FN[fa0], FN[fb0]) + lanes(FN[fa1], FN[fb1]), kZAxis);
-      store(n, &normal[e], &normal[e + 1]);
-      const uint32_t ca = T[3 * size_t(fa0) + kOpp[ka0]], da = T[3 * size_t(fa1) + kOpp[ka1]];
-      const uint32_t cb = T[3 * size_t(fb0) + kOpp[kb0]], db = T[3 * size_t(fb1) + kOpp[kb1]];
-      const Lanes3 v = (lanes(P[ca], P[cb]) + lanes(P[da], P[db])) * 0.125 -
-                       (lanes(P[wa0], P[wb0]) + lanes(P[wa1], P[wb1]) + lanes(P[wa2], P[wb2]) + lanes(P[wa3], P[wb3])) *
-                           0.0625;
-      const v128_t o = dot(v, n);
-      wasm_v128_store(offset + e, o);
-      if (hint) {  // coding::offset_hint, lane by lane
-        const v128_t x = wasm_f64x2_div(wasm_f64x2_mul(splat(4.0), wasm_f64x2_abs(o)), splat(step));
-        const double xa = wasm_f64x2_extract_lane(x, 0), xb = wasm_f64x2_extract_lane(x, 1);
-        hint[e] = xa < 65535.0 ? uint32_t(xa) : 65535u;
-        hint[e + 1] = xb < 65535.0 ? uint32_t(xb) : 65535u;
-      }
     }
-#endif
-    for (; e < end; ++e) one(e);
   } else {
     for (uint32_t e = begin; e < end; ++e) {
       const uint32_t f0 = EF[e][0], f1 = EF[e][1];
@@ -326,64 +223,6 @@ namespace {
 // branches, so the check rides along the loops that write the positions.
 NMSH_HOT_INLINE bool finite3(const Vec3& p) {
   return (std::fabs(p.x) <= DBL_MAX) & (std::fabs(p.y) <= DBL_MAX) & (std::fabs(p.z) <= DBL_MAX);
-}
-}  // namespace
-
-namespace {
-// apply_level_range's arguments for its odd-vertex loop.
-struct OddApply {
-  const TopologyView& coarse;
-  const Vec3 *P, *normal;
-  const double* offset;
-  const Vec3 *point, *tangent;
-  const CoefficientView& q;
-  Vec3* out;
-  float* out32;
-  const Vec3& o32;
-};
-
-// An odd vertex with a vector coefficient (rare: out of the loop's way).
-NMSH_OUT_OF_LINE Vec3 odd_vector_position(const OddApply& a, uint32_t e, const Vec3& p, const Vec3& n) {
-  const auto* EV = a.coarse.edge_vertices;
-  const double s = a.q.params.step, ts = a.q.params.tangent_step;
-  const IVec3& c = a.q.odd_vector[e];
-  const Vec3 t = a.tangent ? a.tangent[e] : edge_tangent(a.P[EV[e][1]] - a.P[EV[e][0]], n);
-  const Vec3 u = cross(n, t);
-  const double dn = a.offset[e] + static_cast<double>(c[0]) * s;
-  const double dt = static_cast<double>(c[1]) * ts;
-  const double du = static_cast<double>(c[2]) * ts;
-  return p + n * dn + t * dt + u * du;
-}
-
-// Odd vertices V + e, e in [eb, ee); kPoint: midpoints from a.point; kOut32: floats too.
-template <bool kPoint, bool kOut32>
-bool apply_odd(const OddApply& a, uint32_t eb, uint32_t ee) {
-  const uint32_t V = a.coarse.vertex_count;
-  const auto* EV = a.coarse.edge_vertices;
-  const uint8_t* non_normal = a.q.non_normal;
-  const double s = a.q.params.step;
-  bool finite = true;
-  for (uint32_t e = eb; e < ee; ++e) {
-    const Vec3& n = a.normal[e];
-    Vec3 p;
-    if constexpr (kPoint) p = a.point[e];
-    else p = (a.P[EV[e][0]] + a.P[EV[e][1]]) * 0.5;
-    if (non_normal[e]) {
-      p = odd_vector_position(a, e, p, n);
-    } else {
-      const double d = a.offset[e] + static_cast<double>(a.q.odd_scalar[e]) * s;
-      p = p + n * d;
-    }
-    a.out[V + e] = p;
-    finite &= finite3(p);
-    if constexpr (kOut32) {
-      float* f = a.out32 + 3 * (size_t(V) + e);
-      f[0] = float(p.x - a.o32.x);
-      f[1] = float(p.y - a.o32.y);
-      f[2] = float(p.z - a.o32.z);
-    }
-  }
-  return finite;
 }
 }  // namespace
 
@@ -445,12 +284,38 @@ bool apply_level_range(const TopologyView& coarse, const Vec3* P, const Vec3* N,
     }
   }
   if (out32) to_float(out + vb, ve - vb, out32 + 3 * size_t(vb), o32);  // for None a copy: the coarse floats would do too
+  const auto* EV = coarse.edge_vertices;
+  const uint8_t* non_normal = q.non_normal;
   const uint32_t eb = uint32_t(std::max<size_t>(begin, V) - V), ee = uint32_t(std::max<size_t>(end, V) - V);
-  // The loop specialized for the decoder's call (midpoints and tangents formed here) with
-  // and without float output: no per-vertex tests of the optional arrays.
-  const OddApply a{coarse, P, normal, offset, point, tangent, q, out, out32, o32};
-  if (point || tangent) finite &= out32 ? apply_odd<true, true>(a, eb, ee) : apply_odd<true, false>(a, eb, ee);
-  else finite &= out32 ? apply_odd<false, true>(a, eb, ee) : apply_odd<false, false>(a, eb, ee);
+  for (uint32_t e = eb; e < ee; ++e) {
+    const Vec3& n = normal[e];
+    Vec3 p;
+    if (point) {
+      p = point[e];
+    } else {
+      p = (P[EV[e][0]] + P[EV[e][1]]) * 0.5;
+    }
+    if (non_normal[e]) {
+      const IVec3& c = q.odd_vector[e];
+      const Vec3 t = tangent ? tangent[e] : edge_tangent(P[EV[e][1]] - P[EV[e][0]], n);
+      const Vec3 u = cross(n, t);
+      const double dn = offset[e] + static_cast<double>(c[0]) * s;
+      const double dt = static_cast<double>(c[1]) * ts;
+      const double du = static_cast<double>(c[2]) * ts;
+      p = p + n * dn + t * dt + u * du;
+    } else {
+      const double d = offset[e] + static_cast<double>(q.odd_scalar[e]) * s;
+      p = p + n * d;
+    }
+    out[V + e] = p;
+    finite &= finite3(p);
+    if (out32) {
+      float* f = out32 + 3 * (size_t(V) + e);
+      f[0] = float(p.x - o32.x);
+      f[1] = float(p.y - o32.y);
+      f[2] = float(p.z - o32.z);
+    }
+  }
   return finite;
 }
 

@@ -16,7 +16,7 @@ root=..
 # -Wno-ignored-pragmas: clang has no '#pragma float_control' for wasm32 (common/strict_fp.h's
 # contraction pragmas and -ffp-contract=off still apply, and WASM has no fused multiply-add).
 flags=(-std=c++20 -O3 -ffp-contract=off -fno-rtti -I"$root" -Wall -Wextra -Wno-ignored-pragmas -mbulk-memory -mnontrapping-fptoint -msign-ext)
-[[ ${NMSH_WASM_SIMD:-1} == 1 ]] && flags+=(-msimd128)
+[[ ${NMSH_WASM_SIMD:-0} == 1 ]] && flags+=(-msimd128)
 link=(--no-entry -sSTANDALONE_WASM -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=4GB -sINITIAL_MEMORY=4MB -sFILESYSTEM=0 -sTOTAL_STACK=1MB)
 mkdir -p dist
 srcs=("$root"/format/*.cpp src/nmsh_wasm.cpp)
