@@ -50,8 +50,8 @@ struct BitModel {
 
   // A branch on the bit rather than both candidates and a select: at the rates a viewer
   // streams (about 70 dB) nearly every decision is the likely one, so the branch predicts
-  // and half the arithmetic is skipped (WASM decode 5-10 % faster on horse and igea at
-  // 70 dB, unchanged on horse at 85 dB: web/README.md).
+  // and half the arithmetic is skipped (WASM decode 1-9 % faster on horse and igea at
+  // 70 dB, 1-2 % at 76 dB, 5 % slower on horse at 85 dB: web/README.md, eighth session).
   NMSH_HOT_INLINE void update(int bit) {
     static constexpr std::array<uint8_t, 256> kShifts = detail::make_bit_model_shifts(kFastShift, kSlowShift);
     const uint32_t shifts = kShifts[count];
