@@ -65,21 +65,36 @@ export function createRenderer(canvas) {
   gl.linkProgram(prog);
   if (!gl.getProgramParameter(prog, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(prog));
   const uMvp = gl.getUniformLocation(prog, 'mvp'), uMv = gl.getUniformLocation(prog, 'mv');
-  // Software GL (SwiftShader) compiles the program at its first draw, ~0.2 s: do that now,
-  // with one degenerate triangle, instead of when the first level arrives.
+  // Software GL (SwiftShader) compiles the program at its first draw, ~0.2 s, and compiles
+  // again for a new pipeline state: do both now, with one degenerate triangle drawn as
+  // draw() draws a level (canvas at its display size, depth test, 32-bit indices), instead
+  // of when the first level arrives (fresh pages showed their first level 54-71 ms after
+  // decoding it, web/README.md eighth session).
   {
-    const vao = gl.createVertexArray(), vb = gl.createBuffer();
+    const dpr = window.devicePixelRatio || 1;
+    const w = Math.round(canvas.clientWidth * dpr), h = Math.round(canvas.clientHeight * dpr);
+    if (w > 0 && h > 0 && (canvas.width !== w || canvas.height !== h)) { canvas.width = w; canvas.height = h; }
+    gl.viewport(0, 0, canvas.width, canvas.height);
+    gl.clearColor(...BACKGROUND, 1);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    const vao = gl.createVertexArray(), vb = gl.createBuffer(), ib = gl.createBuffer();
     gl.bindVertexArray(vao);
     gl.bindBuffer(gl.ARRAY_BUFFER, vb);
     gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(9), gl.STATIC_DRAW);
     gl.enableVertexAttribArray(0);
     gl.vertexAttribPointer(0, 3, gl.FLOAT, false, 0, 0);
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, ib);
+    gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, new Uint32Array([0, 1, 2]), gl.STATIC_DRAW);
+    gl.enable(gl.DEPTH_TEST);
     gl.useProgram(prog);
-    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.uniformMatrix4fv(uMvp, false, new Float32Array(16));
+    gl.uniformMatrix4fv(uMv, false, new Float32Array(16));
+    gl.drawElements(gl.TRIANGLES, 3, gl.UNSIGNED_INT, 0);
     gl.bindVertexArray(null);
     gl.finish();
     gl.deleteVertexArray(vao);
     gl.deleteBuffer(vb);
+    gl.deleteBuffer(ib);
   }
 
   let levels = [];   // { vao, buffers, count, origin }
