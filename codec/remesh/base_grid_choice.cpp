@@ -133,7 +133,7 @@ struct ChoosingCoder : ModelCoder {
   // neighbours as placed so far; and the distance of each to the other's fan, which is
   // what the Hausdorff distance sees at a vertex. A point slid along the surface keeps the
   // plane distances small, but where the surface bends (a tip, a ridge) it can leave the
-  // input vertex off every face of its new fan. err: the mean of the plane distances' squares.
+  // input vertex off every face of its new fan.
   // The largest plane distance (steps); err: the mean of the plane distances' squares.
   double plane_distance(uint32_t v, const IVec3& g, double* err) const {
     const Vec3 P = point(g), d = P - target[v];
