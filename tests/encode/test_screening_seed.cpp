@@ -65,6 +65,12 @@ size_t probes(const EncodeResult& r) {
   return n;
 }
 
+// The seed changed nothing: the same file after the same number of trials.
+void same_search(const EncodeResult& seeded, const EncodeResult& plain) {
+  CHECK(seeded.bytes == plain.bytes);
+  CHECK(seeded.rate.trials.size() == plain.rate.trials.size());
+}
+
 }  // namespace
 
 TEST_CASE("a seed in the window is the search's choice, and nothing more is encoded") {
@@ -90,8 +96,7 @@ TEST_CASE("a seed in the window is the search's choice, and nothing more is enco
   off.reuse_screening = false;
   RateSeed again = f.seed(plain.rate.levels, plain.step * 0.99);
   const EncodeResult ignored = f.control(off, &again);
-  CHECK(ignored.bytes == plain.bytes);
-  CHECK(ignored.rate.trials.size() == plain.rate.trials.size());
+  same_search(ignored, plain);
 }
 
 TEST_CASE("a seed outside the window, or with a target PSNR, leaves the search as it was") {
@@ -102,8 +107,7 @@ TEST_CASE("a seed outside the window, or with a target PSNR, leaves the search a
   RateSeed s = f.seed(plain.rate.levels, plain.step * 8);
   REQUIRE(s.result->psnr < plain.rate.aimed_psnr - kQualityTolerance);
   const EncodeResult seeded = f.control(f.opt, &s);
-  CHECK(seeded.bytes == plain.bytes);
-  CHECK(seeded.rate.trials.size() == plain.rate.trials.size());
+  same_search(seeded, plain);
   // A target PSNR: a seed just above it is in its window, and still not taken.
   EncodeOptions psnr = f.opt;
   psnr.target_psnr = plain.rate.psnr - 0.1;
@@ -112,8 +116,7 @@ TEST_CASE("a seed outside the window, or with a target PSNR, leaves the search a
   REQUIRE(at.result->psnr >= psnr.target_psnr);
   REQUIRE(at.result->psnr <= psnr.target_psnr + kPsnrOvershoot);
   const EncodeResult target_seeded = f.control(psnr, &at);
-  CHECK(target_seeded.bytes == target.bytes);
-  CHECK(target_seeded.rate.trials.size() == target.rate.trials.size());
+  same_search(target_seeded, target);
 }
 
 TEST_CASE("a seed at a level count the controller does not choose changes nothing") {
@@ -121,9 +124,7 @@ TEST_CASE("a seed at a level count the controller does not choose changes nothin
   const EncodeResult& plain = f.plain;
   REQUIRE(plain.rate.levels > 1);
   RateSeed s = f.seed(plain.rate.levels - 1, plain.step);
-  const EncodeResult seeded = f.control(f.opt, &s);
-  CHECK(seeded.bytes == plain.bytes);
-  CHECK(seeded.rate.trials.size() == plain.rate.trials.size());
+  same_search(f.control(f.opt, &s), plain);
 }
 
 
