@@ -24,6 +24,14 @@ inline EncodeResult encode(const PreparedInput& in, const EncodeOptions& opt) {
   return r;
 }
 
+// A shortcut changed only the work: with and without it the input is coded as its own
+// base, in the same file.
+inline void check_same_input_base_file(const EncodeResult& with, const EncodeResult& without) {
+  CHECK(with.input_base);
+  CHECK(without.input_base);
+  CHECK(with.bytes == without.bytes);
+}
+
 // Two simplifications gave the same base, map and feature edges (the thread count, a
 // resumed run).
 inline void check_same(const SimplifyResult& a, const SimplifyResult& b) {

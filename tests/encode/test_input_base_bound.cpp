@@ -7,6 +7,7 @@
 #include "encode_helpers.h"
 
 using namespace nmsh;
+using nmsh::test::check_same_input_base_file;
 using nmsh::test::encode;
 using nmsh::test::prepare;
 
@@ -20,9 +21,7 @@ TEST_CASE("a small faceted input: the same file as the whole search, with a frac
   with.quality = without.quality = 50;
   without.input_base_bound = false;
   const EncodeResult a = encode(in, with), b = encode(in, without);
-  CHECK(a.input_base);
-  CHECK(b.input_base);
-  CHECK(a.bytes == b.bytes);
+  check_same_input_base_file(a, b);
   // Without the bound the pyramid probes and searches up to the level count that reaches
   // the goal; with it, no level count above 8 B / 0.05 finest vertices.
   CAPTURE(a.encoded_vertices);

@@ -9,6 +9,7 @@
 #include "encode_helpers.h"
 
 using namespace nmsh;
+using nmsh::test::check_same_input_base_file;
 using nmsh::test::encode;
 using nmsh::test::prepare;
 
@@ -20,9 +21,7 @@ TEST_CASE("elephant-with-holes: the pyramid's search stops, and the file is the 
   EncodeOptions with, without;
   without.rival_pruning = false;
   const EncodeResult a = encode(in, with), b = encode(in, without);
-  CHECK(a.input_base);
-  CHECK(b.input_base);
-  CHECK(a.bytes == b.bytes);
+  check_same_input_base_file(a, b);
   CAPTURE(a.encoded_vertices);
   CAPTURE(b.encoded_vertices);
   CHECK(a.encoded_vertices < b.encoded_vertices);
