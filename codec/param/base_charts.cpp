@@ -494,13 +494,19 @@ uint32_t BaseCharts::covering_center(const ParamPoint* pts, int n, bool canonica
     if (face_place(pts[i]).zeros < 2) hint = pts[i].face;
   }
   if (hint_out) *hint_out = hint;
-  // 0: no, 1: yes but a corner is ambiguous, 2: yes.
-  auto covers = [&](uint32_t c) {
+  // 0: no, 1: yes but a corner is ambiguous, 2: yes. `spread`: the summed distances between
+  // the points in that chart.
+  auto covers = [&](uint32_t c, double* spread = nullptr) {
     if (!hinge_injective_[c]) return 0;
-    Vec2 q;
+    Vec2 q[4];
     bool amb = false;
     for (int i = 0; i < n; ++i)
-      if (!to_hinge(c, pts[i], &q, hint, &amb)) return 0;
+      if (!to_hinge(c, pts[i], &q[std::min(i, 3)], hint, &amb)) return 0;
+    if (spread) {
+      *spread = 0;
+      for (int i = 0; i < std::min(n, 4); ++i)
+        for (int j = i + 1; j < std::min(n, 4); ++j) *spread += std::hypot(q[i].x - q[j].x, q[i].y - q[j].y);
+    }
     return amb ? 1 : 2;
   };
   for (int i = 0; i < n; ++i)
@@ -527,12 +533,28 @@ uint32_t BaseCharts::covering_center(const ParamPoint* pts, int n, bool canonica
   const int direct = nc;
   for (int i = 0; i < direct; ++i)
     for (int e = 0; e < 3; ++e) add(nb_[buf[i]][e]);
-  if (canonical) std::sort(buf, buf + nc);
   uint32_t fallback = kNone;
-  for (int i = 0; i < nc; ++i) {
-    const int cv = covers(buf[i]);
-    if (cv == 2) return buf[i];
-    if (cv == 1 && fallback == kNone) fallback = buf[i];
+  if (canonical) {
+    // The chart where the points lie closest together, smallest id on a tie: the straight
+    // segments of another can run the long way round a sharp base vertex (two faces
+    // across an edge, laid out on either side of a third: a midpoint on the far side of
+    // a horn, mannequin-devil).
+    std::sort(buf, buf + nc);
+    uint32_t best = kNone;
+    double best_spread = HUGE_VAL;
+    for (int i = 0; i < nc; ++i) {
+      double spread;
+      const int cv = covers(buf[i], &spread);
+      if (cv == 2 && spread < best_spread * (1 - 1e-9)) best = buf[i], best_spread = spread;
+      if (cv == 1 && fallback == kNone) fallback = buf[i];
+    }
+    if (best != kNone) return best;
+  } else {
+    for (int i = 0; i < nc; ++i) {
+      const int cv = covers(buf[i]);
+      if (cv == 2) return buf[i];
+      if (cv == 1 && fallback == kNone) fallback = buf[i];
+    }
   }
   if (clean) *clean = false;
   return fallback;

@@ -128,3 +128,38 @@ TEST_CASE("a hinge chart whose faces turn more than a full turn at a corner is n
   REQUIRE(charts.chart_covering(pts, 2, &chart, false));
   check_injective(chart);
 }
+
+TEST_CASE("two points across an edge at a sharp vertex: the chart holds them across that edge") {
+  // A tall, thin tetrahedron: its apex is a cone of small total angle (a horn's tip). Face 0
+  // touches both faces at the apex, so its hinge chart holds two points near their common
+  // edge too, laid out on either side of face 0: the straight segment there runs the long
+  // way round the apex, and a midpoint on it lands on the far side of the horn.
+  Mesh m;
+  m.positions = {{0, 0, 4}, {1, 0, 0}, {-0.5, 0.866, 0}, {-0.5, -0.866, 0}};
+  m.triangles = {{0, 2, 3}, {0, 1, 2}, {0, 3, 1}, {1, 3, 2}};  // face 0 = (apex, 2, 3)
+  BaseCharts charts(m);
+  // Near the edge (0, 1) that faces 1 and 2 share, halfway up.
+  const ParamPoint pts[2] = {{1, {0.5, 0.45, 0.05}}, {2, {0.5, 0.05, 0.45}}};
+  Chart chart;
+  REQUIRE(charts.chart_covering(pts, 2, &chart, true));
+  Vec2 q[2];
+  REQUIRE(chart_position(charts, chart, pts[0], &q[0]));
+  REQUIRE(chart_position(charts, chart, pts[1], &q[1]));
+  // Their distance on the surface: across the shared edge, in the hinge chart of face 1.
+  Chart across = charts.hinge_chart(1);
+  Vec2 r[2];
+  REQUIRE(chart_position(charts, across, pts[0], &r[0]));
+  REQUIRE(chart_position(charts, across, pts[1], &r[1]));
+  const double shortest = std::hypot(r[0].x - r[1].x, r[0].y - r[1].y);
+  CHECK(std::hypot(q[0].x - q[1].x, q[0].y - q[1].y) == doctest::Approx(shortest).epsilon(1e-9));
+  // The midpoint is in one of the two faces, not in face 0 on the far side.
+  ParamPoint mid;
+  REQUIRE(chart_locate(chart, Vec2{(q[0].x + q[1].x) / 2, (q[0].y + q[1].y) / 2}, &mid));
+  CHECK(mid.face != 0);
+  // The long way round exists: face 0's chart holds both points, farther apart.
+  Chart round = charts.hinge_chart(0);
+  Vec2 s[2];
+  REQUIRE(chart_position(charts, round, pts[0], &s[0]));
+  REQUIRE(chart_position(charts, round, pts[1], &s[1]));
+  CHECK(std::hypot(s[0].x - s[1].x, s[0].y - s[1].y) > 2 * shortest);
+}
