@@ -35,6 +35,16 @@ uint64_t finest_vertices(uint64_t V, uint64_t E, uint64_t F, int levels) {
   return std::min(V, kBig);
 }
 
+bool quality_prefers(const RateTrial& t, const RateTrial& kept, double aim) {
+  const auto window = [&](double psnr) { return std::fabs(psnr - aim) <= kQualityTolerance ? 0 : psnr > aim ? 1 : 2; };
+  const int wt = window(t.psnr), wk = window(kept.psnr);
+  if (wk == 0 && wt != 0) return false;
+  if (t.bytes <= kept.bytes && t.psnr > kept.psnr) return true;
+  if (kept.bytes <= t.bytes && kept.psnr >= t.psnr) return false;
+  if (wt != wk) return wt < wk;
+  return std::fabs(t.psnr - aim) < std::fabs(kept.psnr - aim);
+}
+
 namespace {
 
 // Nominal PSNR of a step (the uniform quantizer's noise, as step_for_quality) and back.
@@ -245,8 +255,7 @@ void Controller::offer(const RateTrial& t, const ResultPtr& r) {
   };
   switch (rep_.goal) {
     case RateGoal::Quality:
-      if (!t.probe && t.psnr >= 0 && (!best_ || std::fabs(t.psnr - aim_) < std::fabs(best_t_.psnr - aim_)))
-        take(&best_, &best_t_);
+      if (!t.probe && t.psnr >= 0 && (!best_ || quality_prefers(t, best_t_, aim_))) take(&best_, &best_t_);
       if (t.psnr >= 0 && (!fallback_ || t.psnr > fallback_t_.psnr)) take(&fallback_, &fallback_t_);
       break;
     case RateGoal::Psnr:
@@ -388,7 +397,8 @@ void Controller::search_psnr(int L, double aim, double lo, double hi) {
 // monotone model (rate_control.h, kRivalBytesPerDb), given its trials so far (PSNR, bytes).
 // The choice is the kept best (best_) or a later trial at this level count with a PSNR of
 // at least p_min: for a target PSNR the target; for -q the aim less the best distance so
-// far (only a trial nearer the aim replaces the best, and one that lands is nearer still).
+// far (a trial that replaces the best, quality_prefers, lands, is above the window, nearer
+// the aim or above the best's PSNR: at least that PSNR in each case).
 // A trial at or below p_min bounds such a file's bytes by its own, one above it by its own
 // shrunk kRivalBytesPerDb per dB down to p_min.
 double Controller::least_choosable_bytes(const std::vector<std::pair<double, double>>& pts, double aim) const {

@@ -86,6 +86,14 @@ struct RateTrial {
   bool cached = false;    // not encoded again: a probe from a RateProbeCache, or the caller's RateSeed
 };
 
+// -q's choice between two measured trials, `t` against the kept `kept`, aiming at `aim`: a
+// trial within kQualityTolerance of the aim, nearest it; else one above the window (the quality
+// asked for, and more), nearest it; else the nearest below. A landed trial is only replaced by
+// another that lands, and a trial with no more bytes and a higher PSNR is always preferred to
+// the other (on a small mesh PSNR is not monotone in the step: 218 bytes at 78.9 dB must win
+// over 219 bytes at 73.4 dB for a 76 dB aim, though 73.4 is the nearer).
+bool quality_prefers(const RateTrial& t, const RateTrial& kept, double aim);
+
 // A file the caller already encoded (and measured) with the controller's own options, at
 // `levels` levels: the larger-base and input-as-base screenings encode one at the chosen
 // pyramid's step before they run the controller. Quality goals (-q): when the PSNR search
