@@ -135,7 +135,6 @@ constexpr double kInputBaseMinBits = 4;
 bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
                     PreparedInput* alt, EncodeResult* ready, EncodeResult* out, uint64_t* encoded_vertices,
                     std::string* error) {
-  if (in.param->base().positions.size() >= in.input().positions.size()) return true;  // already the input
   // Coding the input directly costs its connectivity (about 2 bits per vertex) plus its
   // positions (Draco at 54-60 dB on 1.6k-8.6k-vertex meshes: 9-13 bits per vertex): below
   // kInputBaseMinBits per input vertex the pyramid wins without trying, which keeps the
