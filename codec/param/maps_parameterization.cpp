@@ -374,40 +374,52 @@ std::vector<uint32_t> MapsParameterization::overstretched_triangles(double limit
   return out;
 }
 
-namespace {
-
-// Marks the vertices of `bad` and `rings` rings of neighbours around them in `keep`, and
-// more rings while that adds nothing new (so every call keeps at least one more vertex
-// unless all are kept). Returns the number of kept vertices.
+// The rings grow from the bad triangles only: growing every kept vertex's neighbourhood on
+// each retry (as before) dilated earlier retries' regions too, and the kept set doubled with
+// each retry until almost nothing was simplified (an OpenSCAD text part: 287 -> 706 -> 1,631
+// -> ... -> 4,160 of 4,679 vertices; now 371, a base of 1,028).
 size_t keep_around(const Mesh& mesh, const std::vector<uint32_t>& bad, int rings, std::vector<uint8_t>& keep) {
   const size_t nv = mesh.positions.size();
-  size_t before = 0;
-  for (uint8_t k : keep) before += k;
-  std::vector<uint32_t> front;
+  // Vertex -> triangles, flat (CSR).
+  std::vector<uint32_t> start(nv + 1, 0), tris(3 * mesh.triangles.size());
+  for (const Tri& t : mesh.triangles)
+    for (uint32_t w : t) ++start[w + 1];
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for (uint32_t f = 0; f < mesh.triangles.size(); ++f)
+    for (uint32_t w : mesh.triangles[f]) tris[fill[w]++] = f;
+  // Breadth-first from the bad triangles' corners: ring r = r triangle steps away.
+  std::vector<uint8_t> seen(nv, 0);
+  std::vector<uint32_t> front, next;
+  bool added = false;
   for (uint32_t t : bad)
     for (uint32_t w : mesh.triangles[t])
-      if (!keep[w]) keep[w] = 1, front.push_back(w);
-  std::vector<uint8_t> grown;
-  for (int ring = 0; ring < rings || (front.empty() && before < nv); ++ring) {
-    // One ring: every vertex of a triangle touching a kept vertex.
-    grown = keep;
-    front.clear();
-    for (const Tri& t : mesh.triangles)
-      if (keep[t[0]] || keep[t[1]] || keep[t[2]])
-        for (uint32_t w : t)
-          if (!grown[w]) grown[w] = 1, front.push_back(w);
-    keep.swap(grown);
-    size_t now = 0;
-    for (uint8_t k : keep) now += k;
-    if (now == nv) return nv;
-    if (ring + 1 >= rings && now > before) break;
+      if (!seen[w]) {
+        seen[w] = 1;
+        front.push_back(w);
+        if (!keep[w]) keep[w] = 1, added = true;
+      }
+  for (int ring = 0; !front.empty() && (ring < rings || !added); ++ring) {
+    next.clear();
+    for (uint32_t v : front)
+      for (uint32_t k = start[v]; k < start[v + 1]; ++k)
+        for (uint32_t w : mesh.triangles[tris[k]])
+          if (!seen[w]) {
+            seen[w] = 1;
+            next.push_back(w);
+            if (!keep[w]) keep[w] = 1, added = true;
+          }
+    front.swap(next);
   }
+  // Every vertex the bad triangles reach is kept already: keep them all (the identity map),
+  // so the retries end.
+  if (!added) std::fill(keep.begin(), keep.end(), uint8_t(1));
   size_t now = 0;
   for (uint8_t k : keep) now += k;
   return now;
 }
 
-}  // namespace
+
 
 std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input, const ParamOptions& opt,
                                                               std::string& error) {

@@ -83,4 +83,10 @@ class MapsParameterization final : public Parameterization {
   bool diagnostics_ = true;       // ParamOptions::diagnostics of the last relax()
 };
 
+// The fold retry's choice (build_maps_parameterization): marks in `keep` the corners of the
+// `bad` input triangles and the vertices within `rings` triangle steps of them, and more
+// steps while that adds nothing new; all vertices when nothing new is left to add. Returns
+// the number kept. Vertices kept earlier do not grow rings of their own.
+size_t keep_around(const Mesh& mesh, const std::vector<uint32_t>& bad, int rings, std::vector<uint8_t>& keep);
+
 }  // namespace nmsh
