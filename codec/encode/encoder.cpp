@@ -201,10 +201,21 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   ParamOptions po = in.param_options;
   po.target_base_vertices = int(target);
   po.verbose = false;
+  // Its simplification resumes from the first one's state (cheap); one that folds would be
+  // simplified again from the full input, as costly as the first parameterization, and
+  // keep more vertices than the target: no such base then. Of the nine corpus meshes only
+  // horse's folds, and its candidate was screened out (7,110 bytes at 75.57 dB against
+  // 7,275 at 75.94): the same files, a third less of horse's CPU.
+  po.retry_folds = opt.larger_base_retries;
   PreparedInput alt;
-  std::string ignored;
+  std::string why;
   const auto t0 = std::chrono::steady_clock::now();
-  if (!reparameterized(in, po, &alt, &ignored)) return true;  // no such base: the chosen file stands
+  if (!reparameterized(in, po, &alt, &why)) {  // no such base: the chosen file stands
+    if (opt.verbose)
+      std::fprintf(stderr, "nmenc: rate: base of %.0f vertices (%.2f s): %s, not tried\n", target, seconds_since(t0),
+                   why.c_str());
+    return true;
+  }
   const double param_seconds = seconds_since(t0);
   EncodeOptions o = opt;
   o.probe_cache = nullptr;  // the probes are the other base's
@@ -218,8 +229,8 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   const double carried = double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr);
   if (opt.verbose)
     std::fprintf(stderr,
-                 "nmenc: rate: base of %.0f vertices (%.2f s), %zu levels at the same step: %zu bytes, %.2f dB (%.2f s, %s)\n",
-                 target, param_seconds, L - 1, first.bytes.size(), psnr, seconds_since(t0) - param_seconds,
+                 "nmenc: rate: base of %.0f vertices (%.2f s, %d fold retries), %zu levels at the same step: %zu bytes, %.2f dB (%.2f s, %s)\n",
+                 target, param_seconds, alt.param->stats().fold_retries, L - 1, first.bytes.size(), psnr, seconds_since(t0) - param_seconds,
                  carried < double(out->bytes.size()) ? "trying it" : "not tried");
   if (!(carried < double(out->bytes.size()))) return true;
   EncodeResult cand;

@@ -56,6 +56,9 @@ struct EncodeOptions {
   // try_larger_base): the simplifier stops where its guards do, and a coarser base is not
   // always the cheaper pyramid (fandisk 1,905 -> 1,382 bytes at 2.5x). <= 1: off.
   double larger_base_factor = 2.5;
+  // Whether the larger base's parameterization may simplify again around a fold (from the
+  // full input, ParamOptions::retry_folds). Off: a larger base that folds is not tried.
+  bool larger_base_retries = false;
 };
 
 struct EncodeLevelStats {

@@ -448,7 +448,7 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
     if (bad.empty()) p->complete();
     // Softer: input triangles stretched far beyond the rest (a remesh resolves them only
     // log2(stretch) levels later) also keep their vertices, for a few retries.
-    if (bad.empty() && stretch_retries < opt.max_stretch_retries && opt.max_stretch > 0) {
+    if (bad.empty() && opt.retry_folds && stretch_retries < opt.max_stretch_retries && opt.max_stretch > 0) {
       bad = p->overstretched_triangles(opt.max_stretch * p->stats().stretch_linf_median);
       if (!bad.empty()) ++stretch_retries;
     }
@@ -459,6 +459,10 @@ std::unique_ptr<Parameterization> build_maps_parameterization(const Mesh& input,
       st.seconds = seconds_since(t0);
       st.simplify_seconds = st.seconds - st.smooth_seconds - st.stretch_seconds - st.index_seconds;
       return p;
+    }
+    if (!opt.retry_folds) {
+      error = std::to_string(bad.size()) + " input triangles fold (not simplified again)";
+      return nullptr;
     }
     if (kept == nv) {
       error = std::to_string(bad.size()) + " input triangles fold even with every vertex in the base";

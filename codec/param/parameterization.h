@@ -60,6 +60,10 @@ struct ParamOptions {
   // vertices in the base (up to max_stretch_retries re-simplifications); <= 0: off.
   double max_stretch = 8;
   int max_stretch_retries = 2;
+  // false: a map that folds is not simplified again (build_maps_parameterization fails)
+  // and an overstretched one is kept: the encoder's optional second base, whose retry would
+  // start over from the full input.
+  bool retry_folds = true;
   // The figures only a report reads (nmparam, nmremesh --stats): distortion before and after
   // smoothing and the stretch before it. The stretch after is always measured (the stretch
   // retry uses it); nmenc turns the rest off (4-5 % of igea's parameterization).

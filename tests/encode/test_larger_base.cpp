@@ -55,3 +55,28 @@ TEST_CASE("the candidate is not built when the user fixes the levels or the base
   const EncodeResult b = encode(sized, EncodeOptions{});
   CHECK(base_vertices(b) == sized.param->base().positions.size());
 }
+
+TEST_CASE("the larger base's parameterization is not simplified again around a fold") {
+  // try_larger_base parameterizes with ParamOptions::retry_folds = larger_base_retries
+  // (off by default): a map that folds fails with a one-line message instead of
+  // simplifying again from the full input. bones' first simplification folds at one
+  // input triangle (its automatic parameterization simplifies twice).
+  CHECK_FALSE(EncodeOptions{}.larger_base_retries);
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/bones.off");
+  REQUIRE(in.param->stats().fold_retries > 0);
+  ParamOptions po = in.param_options;
+  po.checkpoints = nullptr;
+  po.retry_folds = false;
+  std::string err;
+  CHECK(build_maps_parameterization(in.input(), po, err) == nullptr);
+  CAPTURE(err);
+  CHECK(err.find("fold (not simplified again)") != std::string::npos);
+  CHECK(err.find('\n') == std::string::npos);
+  // With retries it gives the prepared map again (the same base).
+  po.retry_folds = true;
+  err.clear();
+  const auto again = build_maps_parameterization(in.input(), po, err);
+  REQUIRE_MESSAGE(again != nullptr, err);
+  CHECK(again->base().positions == in.param->base().positions);
+  CHECK(again->stats().fold_retries == in.param->stats().fold_retries);
+}
