@@ -51,6 +51,10 @@ struct EncodeOptions {
   // (rate_control.h, RateSeed): the search encodes nothing more there. Off: the search's own
   // trials (tests compare).
   bool reuse_screening = true;
+  // With such a seed at the controller's first probe's level count, the probe is one level
+  // fewer and the seed's level count gets an estimated ceiling (rate_control.cpp,
+  // seeded_probe), probed only if the seed does not land. Off: the usual probe (tests compare).
+  bool probe_below_seed = true;
   // Controlled encodes with an automatic level count and base size also try a base this many
   // times larger, one level fewer, and keep the smaller file for the goal (encoder.cpp,
   // try_larger_base): the simplifier stops where its guards do, and a coarser base is not

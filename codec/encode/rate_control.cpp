@@ -139,6 +139,7 @@ class Controller {
   bool take_seed(int L, double lo, double hi);
   void offer(const RateTrial& t, const ResultPtr& r);
   bool probe(int L);
+  bool seeded_probe(int top, double P);
   int choose_levels(double psnr);
   int best_ceiling_level();
   void search_psnr(int L, double aim, double lo, double hi);
@@ -480,38 +481,64 @@ int Controller::start_level() const {
   return L;
 }
 
+// A seed at the first probe's level count (the larger base's screening encode, at one
+// level fewer than the pyramid it competes with) is usually the search's choice, and that
+// probe only tells whether fewer levels would do and how far the ceiling is: one level
+// fewer is probed instead (a quarter of the work), and the seed's level count gets the
+// estimated ceiling of a level count not probed (est_level_), probed after all if the seed
+// does not land. True when the probes are done that way; false: probe as usual.
+bool Controller::seeded_probe(int top, double P) {
+  if (!seed_ || !opt_.reuse_screening || !opt_.probe_below_seed || rep_.goal != RateGoal::Quality || seed_->levels != top ||
+      top - 1 < min_levels_ || (opt_.probe_cache && opt_.probe_cache->probes.count(top)))
+    return false;
+  if (!probe(top - 1)) return false;
+  if (choose_levels(P) >= 0) return true;  // fewer levels clear: the choice is among them
+  // As psnr_goal's estimate of a level count not probed: the next level gains about as
+  // much as the last one or less.
+  const double gain = bound(top - 1) - (top - 1 > min_levels_ ? bound(top - 2) : -1e9);
+  const double est = bound(top - 1) + gain / kGainSlack;
+  if (gain < 0.5 || est < P + kLevelMargin) return false;
+  est_level_ = top;
+  est_ceiling_ = est;
+  if (opt_.verbose)
+    std::fprintf(stderr, "nmenc: rate: %d levels (the screening's) not probed: ceiling estimated %.2f dB\n", top, est);
+  return true;
+}
+
 bool Controller::psnr_goal(std::string* error) {
   const double P = rep_.goal == RateGoal::Psnr ? rep_.target : nominal_psnr(opt_.quality);
   // Probes: from the level count of about the input's size, upward while the target
   // needs more and a level still gains.
   int top = start_level();
-  while (!probe(top) && top > min_levels_) --top;  // a failed remesh: try fewer levels
-  if (ceiling_.empty()) {
-    *error = last_error_.empty() ? "no level count could be encoded" : last_error_;
-    return false;
-  }
-  while (choose_levels(P) < 0 && top < max_levels_) {
-    const double gain = bound(top) - (top > min_levels_ ? bound(top - 1) : -1e9);
-    if (gain < 0.5) break;  // one more level did not help: the remesh is the limit
-    // The next level gains about as much as the last one or less (cow: +7.1, +5.6, +4.6
-    // dB; bones: +7.0, +8.0, +7.9, +7.2; with kGainSlack).
-    const int next = top + 1;
-    // The most levels under the cap need no probe when the estimate clears the target by
-    // the margin: the choice is that level count whether its ceiling clears or not (it is
-    // the highest), and its ceiling only feeds the step model (the trials measure).
-    // Saves the largest remesh of the search: 7 of the 28 runs in docs/benchmarks (cow, bones,
-    // elephant-with-holes, armadillo, bunny70k at -q 60; fandisk, rotor_small at 70 dB).
-    const double est = bound(top) + gain / kGainSlack;
-    const bool cached = opt_.probe_cache && opt_.probe_cache->probes.count(next);
-    if (next == max_levels_ && top > min_levels_ && !cached && est >= P + kLevelMargin) {
-      est_level_ = next;
-      est_ceiling_ = est;
-      if (opt_.verbose)
-        std::fprintf(stderr, "nmenc: rate: %d levels not probed: ceiling estimated %.2f dB\n", next, est);
-      break;
+  if (!seeded_probe(top, P)) {
+    while (!probe(top) && top > min_levels_) --top;  // a failed remesh: try fewer levels
+    if (ceiling_.empty()) {
+      *error = last_error_.empty() ? "no level count could be encoded" : last_error_;
+      return false;
     }
-    if (!probe(next)) break;
-    ++top;
+    while (choose_levels(P) < 0 && top < max_levels_) {
+      const double gain = bound(top) - (top > min_levels_ ? bound(top - 1) : -1e9);
+      if (gain < 0.5) break;  // one more level did not help: the remesh is the limit
+      // The next level gains about as much as the last one or less (cow: +7.1, +5.6, +4.6
+      // dB; bones: +7.0, +8.0, +7.9, +7.2; with kGainSlack).
+      const int next = top + 1;
+      // The most levels under the cap need no probe when the estimate clears the target by
+      // the margin: the choice is that level count whether its ceiling clears or not (it is
+      // the highest), and its ceiling only feeds the step model (the trials measure).
+      // Saves the largest remesh of the search: 7 of the 28 runs in docs/benchmarks (cow, bones,
+      // elephant-with-holes, armadillo, bunny70k at -q 60; fandisk, rotor_small at 70 dB).
+      const double est = bound(top) + gain / kGainSlack;
+      const bool cached = opt_.probe_cache && opt_.probe_cache->probes.count(next);
+      if (next == max_levels_ && top > min_levels_ && !cached && est >= P + kLevelMargin) {
+        est_level_ = next;
+        est_ceiling_ = est;
+        if (opt_.verbose)
+          std::fprintf(stderr, "nmenc: rate: %d levels not probed: ceiling estimated %.2f dB\n", next, est);
+        break;
+      }
+      if (!probe(next)) break;
+      ++top;
+    }
   }
   const auto choose = [&] {
     int L = choose_levels(P);

@@ -150,3 +150,42 @@ TEST_CASE("fandisk -q 70: the larger base's screening encode is its file, for an
   const ThreadLimit one(1);
   CHECK(encode(in, with).bytes == a.bytes);
 }
+
+namespace {
+
+bool probed(const EncodeResult& r, int L) {
+  for (const RateTrial& t : r.rate.trials)
+    if (t.probe && t.levels == L) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("a seed at the first probe's level count: one level fewer is probed, the seed's is estimated") {
+  // fandisk with a larger base of 1.15x (47 vertices): the pyramid takes 5 levels, the
+  // larger base screens at 4, which is also its controller's first probe level count. It
+  // probes 3 levels instead (below the target by the margin), estimates 4 levels' ceiling
+  // from their gain, and searches at 4 with that ceiling in the step model: the same level
+  // count and a file in the window, with fewer vertices encoded than the full probe's search.
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj");
+  EncodeOptions with, without;
+  with.quality = without.quality = 60;
+  with.larger_base_factor = without.larger_base_factor = 1.15;
+  without.probe_below_seed = false;
+  const EncodeResult a = encode(in, with), b = encode(in, without);
+  REQUIRE(a.larger_base);
+  REQUIRE(b.larger_base);
+  CHECK(probed(a, 3));
+  CHECK_FALSE(probed(a, 4));
+  CHECK(probed(b, 4));
+  CHECK(a.rate.levels == 4);
+  CHECK(b.rate.levels == 4);
+  CHECK(a.rate.reached);
+  CHECK_FALSE(a.rate.at_ceiling);
+  CHECK(std::fabs(a.rate.psnr - a.rate.aimed_psnr) <= kQualityTolerance);
+  CAPTURE(a.encoded_vertices);
+  CAPTURE(b.encoded_vertices);
+  CHECK(a.encoded_vertices < b.encoded_vertices);
+  const ThreadLimit one(1);
+  CHECK(encode(in, with).bytes == a.bytes);
+}
