@@ -229,8 +229,8 @@ bool try_larger_base(const PreparedInput& in, const EncodeOptions& opt, const Di
   const double carried = double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr);
   if (opt.verbose)
     std::fprintf(stderr,
-                 "nmenc: rate: base of %.0f vertices (%.2f s, %d fold retries), %zu levels at the same step: %zu bytes, %.2f dB (%.2f s, %s)\n",
-                 target, param_seconds, alt.param->stats().fold_retries, L - 1, first.bytes.size(), psnr, seconds_since(t0) - param_seconds,
+                 "nmenc: rate: base of %.0f vertices (%.2f s), %zu levels at the same step: %zu bytes, %.2f dB (%.2f s, %s)\n",
+                 target, param_seconds, L - 1, first.bytes.size(), psnr, seconds_since(t0) - param_seconds,
                  carried < double(out->bytes.size()) ? "trying it" : "not tried");
   if (!(carried < double(out->bytes.size()))) return true;
   EncodeResult cand;
