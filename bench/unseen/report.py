@@ -35,7 +35,7 @@ def main():
     except FileNotFoundError:
         pass
     out_rows = []
-    print('| mesh | source | V | F | comp | bnd loops | nm edges | genus | nmparam folds / no chart | nmenc rc | repairs (stderr kinds) | levels | nmsh B | PSNR | -q 90 B | PSNR | Draco qp11 B | PSNR | nmsh / Draco B at nmsh PSNR | HD nmsh / Draco at nmsh PSNR | nmenc s | nmenc / Draco time |')
+    print('| mesh | source | V | F | comp | bnd loops | nm edges | genus | nmparam folds / no chart | nmenc rc | repairs (stderr kinds) | levels over base V | nmsh B | PSNR | -q 90 B | PSNR | Draco qp11 B | PSNR | nmsh / Draco B at nmsh PSNR | HD nmsh / Draco at nmsh PSNR | nmenc s | nmenc / Draco time |')
     print('|---|---|---:|---:|---:|---:|---:|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|')
     fails = []
     for r in rows:
@@ -63,7 +63,7 @@ def main():
         print('| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |' % (
             name, src, t.get('vertices'), t.get('faces'), t.get('components'), t.get('boundary_loops'),
             t.get('nonmanifold_edges'), g if isinstance(g, int) and g >= 0 else 'n/a', folds, msg, rep or '-',
-            d.get('levels', '-'), d.get('bytes', '-'), f(d.get('psnr')), q.get('bytes', '-'), f(q.get('psnr')),
+            ('input as base' if d.get('input_base') else '%s over %s' % (d.get('levels'), d.get('base_vertices'))) if d['rc'] == 0 else '-', d.get('bytes', '-'), f(d.get('psnr')), q.get('bytes', '-'), f(q.get('psnr')),
             dr.get('bytes', '-'), f(dr.get('psnr')), f(ratio, '%.2f'), f(hd, '%.2f'), f(d.get('wall'), '%.1f'),
             f(tr, '%.0f')))
         out_rows.append((d, q, ratio, ratio90, hd, pa))
