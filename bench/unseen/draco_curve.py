@@ -8,7 +8,7 @@ input. report.py interpolates Draco's bytes and Hausdorff at nmsh's PSNR on this
 import argparse, json, os, sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from run import run, off_to_obj
+from run import run, off_to_obj, done_meshes
 from topology import read_stl
 
 
@@ -20,9 +20,7 @@ def main():
     ap.add_argument('meshes', nargs='+')
     a = ap.parse_args()
     build = os.path.abspath(a.build)
-    done = set()
-    if os.path.exists(a.out):
-        done = {json.loads(l)['mesh'] for l in open(a.out) if l.strip()}
+    done = done_meshes(a.out)
     for m in map(os.path.abspath, a.meshes):
         if m in done:
             continue

@@ -102,6 +102,13 @@ def draco(build, mesh, work, timeout):
     return res
 
 
+def done_meshes(out):
+    """Meshes already in the JSON-lines file `out` (a rerun resumes after them)."""
+    if not os.path.exists(out):
+        return set()
+    return {json.loads(l)['mesh'] for l in open(out) if l.strip()}
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('--build', default='build')
@@ -111,9 +118,7 @@ def main():
     ap.add_argument('meshes', nargs='+')
     a = ap.parse_args()
     build = os.path.abspath(a.build)
-    done = set()
-    if os.path.exists(a.out):
-        done = {json.loads(l)['mesh'] for l in open(a.out) if l.strip()}
+    done = done_meshes(a.out)
     for m in a.meshes:
         m = os.path.abspath(m)
         if m in done:
