@@ -102,6 +102,10 @@ class Controller {
   ResultPtr best_, fallback_;
   RateTrial best_t_, fallback_t_;
   double aim_ = 0;  // quality: the PSNR aimed at
+  // The last ceiling probe (at the probe step): a search whose aim is at or above the
+  // ceiling asks for that very encode again, and gets it without encoding.
+  int probe_levels_ = -1;
+  ResultPtr probe_result_;
   int est_level_ = 0;        // a level count chosen without its probe (0: none) ...
   double est_ceiling_ = -1;  // ... and its estimated ceiling
 
@@ -146,6 +150,7 @@ class Controller {
   bool limits(std::string* error);
   int start_level() const;
   ResultPtr trial(int L, double step, bool probe, bool measure);
+  ResultPtr reuse_probe(int L);
   bool take_seed(int L, double lo, double hi);
   void offer(const RateTrial& t, const ResultPtr& r);
   bool probe(int L);
@@ -249,6 +254,23 @@ ResultPtr Controller::trial(int L, double step, bool probe, bool measure) {
   return r;
 }
 
+// The last probe at L again, as a trial of the search (the finest step a search tries is
+// the probe's): recorded and offered like an encode, neither encoded nor counted.
+ResultPtr Controller::reuse_probe(int L) {
+  RateTrial t;
+  t.levels = L;
+  t.step = probe_result_->step;
+  t.bytes = probe_result_->bytes.size();
+  t.psnr = probe_result_->psnr;
+  t.cached = true;
+  rep_.trials.push_back(t);
+  if (opt_.verbose)
+    std::fprintf(stderr, "nmenc: rate: trial %zu (the ceiling probe again, not encoded): %d levels, %llu bytes, %.2f dB\n",
+                 rep_.trials.size(), L, static_cast<unsigned long long>(t.bytes), t.psnr);
+  offer(t, probe_result_);
+  return probe_result_;
+}
+
 void Controller::offer(const RateTrial& t, const ResultPtr& r) {
   auto take = [&](ResultPtr* slot, RateTrial* st) {
     *slot = r;
@@ -307,9 +329,11 @@ bool Controller::probe(int L) {
     for (const auto& [k, psnr] : p.lower) lower_[k] = std::max(bound(k), psnr);
     rep_.trials.push_back(t);
     offer(t, p.result);
+    probe_levels_ = L, probe_result_ = p.result;
     return true;
   }
   const ResultPtr r = trial(L, step_of_nominal(kProbeNominal, diag_), true, true);
+  if (r) probe_levels_ = L, probe_result_ = r;
   if (r && cache) {
     RateProbeCache::Probe& p = cache->probes[L];
     p.trial = rep_.trials.back();
@@ -367,7 +391,8 @@ void Controller::search_psnr(int L, double aim, double lo, double hi) {
     bool repeat = false;
     for (const auto& p : pts) repeat |= std::fabs(p.first - ls) < 0.002;
     if (repeat) break;
-    const ResultPtr r = trial(L, std::pow(10.0, ls), false, true);
+    const bool at_probe_step = ls <= std::log10(s_min) + 1e-12;
+    const ResultPtr r = at_probe_step && probe_levels_ == L ? reuse_probe(L) : trial(L, std::pow(10.0, ls), false, true);
     if (!r) break;
     const double p = r->psnr;
     pts.push_back({std::log10(r->step), p});

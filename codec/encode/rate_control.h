@@ -83,7 +83,8 @@ struct RateTrial {
   uint64_t bytes = 0;
   double psnr = -1;       // finest level vs the input; -1: not measured (size trials)
   bool probe = false;     // a ceiling probe
-  bool cached = false;    // not encoded again: a probe from a RateProbeCache, or the caller's RateSeed
+  bool cached = false;    // not encoded again: a probe from a RateProbeCache, the caller's RateSeed, or
+                          // the last probe taken again as a search's trial at the probe step
 };
 
 // -q's choice between two measured trials, `t` against the kept `kept`, aiming at `aim`: a

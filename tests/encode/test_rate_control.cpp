@@ -80,6 +80,32 @@ TEST_CASE("-q above the ceiling writes the same file: no bytes for nothing") {
   CHECK(ra.bytes == rb.bytes);
 }
 
+TEST_CASE("-q above the ceiling: the search's trial at the probe step is the probe, not a second encode") {
+  const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/spot.obj");
+  EncodeOptions opt;
+  opt.quality = 100;
+  opt.try_input_base = false;
+  opt.larger_base_factor = 0;  // the trials of one search, not those of a second base's
+  const EncodeResult r = encode(in, opt);
+  REQUIRE(r.rate.at_ceiling);
+  int reused = 0;
+  for (size_t j = 0; j < r.rate.trials.size(); ++j)
+    for (size_t i = 0; i < j; ++i) {
+      const RateTrial &a = r.rate.trials[i], &b = r.rate.trials[j];
+      if (a.levels != b.levels || std::fabs(std::log(a.step / b.step)) > 1e-9) continue;
+      CAPTURE(j);
+      CHECK(b.cached);  // the same levels and step again: taken, not encoded
+      CHECK(b.bytes == a.bytes);
+      CHECK(b.psnr == a.psnr);
+      reused += b.cached;
+    }
+  CHECK(reused >= 1);
+  // Still the file of the probe's settings: at the ceiling, and the best PSNR of any trial.
+  double best = 0;
+  for (const RateTrial& t : r.rate.trials) best = std::max(best, t.psnr);
+  CHECK(r.rate.psnr == best);
+}
+
 TEST_CASE("--target-psnr: reached on generated and real meshes, or out of reach with the best PSNR") {
   for (const auto& [path_, target] : {std::pair<std::string, double>{"zone-sphere:5", 62},
                                       {std::string(NMSH_CORPUS_DIR) + "/fandisk.obj", 66}}) {
