@@ -118,7 +118,11 @@ int main(int argc, char** argv) {
     o.integer("level", l).integer("vertices", S.positions.size()).integer("triangles", S.triangles.size());
     o.integer("non_normal", nn).num("rms", d.rms).num("hausdorff", d.hausdorff).num("psnr", d.psnr);
     o.num("volume_percent", vol).num("seconds", secs);
-    if (l) o.integer("no_chart", res.stats[l - 1].no_chart).integer("quadrature_skipped", res.stats[l - 1].quadrature_skipped);
+    if (l)
+      o.integer("no_chart", res.stats[l - 1].no_chart)
+          .integer("quadrature_skipped", res.stats[l - 1].quadrature_skipped)
+          .integer("curve_edges", res.stats[l - 1].curve_edges)
+          .integer("on_curve", res.stats[l - 1].on_curve);
     rows.push_back(o.str());
   }
   if (!stats_path.empty()) {

@@ -37,13 +37,14 @@ std::vector<uint8_t> crease_half_edges(const Mesh& m, double angle_deg) {
 
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
                   const std::vector<ParamPoint>& U, const OddPrediction& pred, double aperture, double foot_reach,
-                  int threads, PierceResult* out, const std::vector<uint8_t>* creases) {
+                  int threads, PierceResult* out, const FeatureCurves* curves) {
   const uint32_t E = topo.edge_count();
   out->normal.assign(E, 0);
   out->param.assign(E, ParamPoint{});
   out->point.assign(E, Vec3{});
   out->t.assign(E, 0.0);
   out->mid.assign(E, ParamPoint{});
+  out->on_curve.assign(E, 0);
   const double reach = bounding_box(param.input().positions).diagonal();
 
   // Fallback: a non-normal vertex at the point of R closest to the prediction.
@@ -52,7 +53,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
     param.invert(SurfacePoint{c.face, {c.b[0], c.b[1], c.b[2]}}, &out->param[e]);
     out->point[e] = c.point;
   };
-  auto work = [&](size_t begin, size_t end, size_t* no_chart) {
+  auto work = [&](size_t begin, size_t end, size_t* no_chart, size_t* curve_edges) {
     std::vector<TriangleBVH::LineHit> hits;
     Chart chart, around, at_foot;
     // A hit outside the aperture around the midpoint is still taken when it lies within
@@ -84,7 +85,7 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       SurfacePoint s;
       if (!param.evaluate(m, &s, nullptr)) return false;
       for (int k = 0; k < 3; ++k)  // on the input edge opposite corner k: half-edge 3f + k + 1
-        if (std::abs(s.b[k]) <= kOnCreaseBary && (*creases)[3 * size_t(s.face) + (k + 1) % 3]) return true;
+        if (std::abs(s.b[k]) <= kOnCreaseBary && curves->is_crease(3 * s.face + uint32_t(k + 1) % 3)) return true;
       return false;
     };
     for (size_t e = begin; e < end; ++e) {
@@ -118,8 +119,22 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
       // Boundary edges: the new vertex stays on the input's boundary (a normal line
       // through a boundary edge would leave it).
       const bool boundary = topo.edge_faces[e][1] == kNoFace;
-      if (boundary || (creases && on_crease(m))) hits.clear();
-      else bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
+      if (boundary || (curves && on_crease(m))) {
+        ++*curve_edges;
+        // The walk along the curve goes no further than the edge's chord on R is long.
+        SurfacePoint s, hit;
+        Vec3 a, b;
+        if (curves && pred.frames && param.evaluate(m, &s, nullptr) && param.evaluate(ends[0], nullptr, &a) &&
+            param.evaluate(ends[1], nullptr, &b) &&
+            curves->cross_plane(s, pred.point[e], pred.tangent[e], norm(b - a), &hit, &out->point[e]) &&
+            param.invert(hit, &out->param[e])) {
+          out->on_curve[e] = 1;
+          continue;
+        }
+        hits.clear();
+      } else {
+        bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
+      }
       bool accepted = false;
       foot_state = 0;
       for (const auto& h : hits) {  // sorted by |t|: the first acceptable hit is the nearest
@@ -146,13 +161,15 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
   };
   // Load-balanced pieces of edges (hit counts vary a lot); each edge's result depends on
   // that edge only, so any split gives the same output.
-  std::atomic<size_t> no_chart{0};
+  std::atomic<size_t> no_chart{0}, curve_edges{0};
   parallel_for(E, threads, [&](size_t b, size_t e) {
-    size_t n = 0;
-    work(b, e, &n);
+    size_t n = 0, c = 0;
+    work(b, e, &n, &c);
     no_chart += n;
+    curve_edges += c;
   }, 64);
   out->no_chart = no_chart;
+  out->curve_edges = curve_edges;
 }
 
 bool param_area(const Parameterization& param, const ParamPoint& a, const ParamPoint& b, const ParamPoint& c,
@@ -198,8 +215,8 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
     size_t now = 0;
     for (const auto& m : marks)
       for (uint32_t e : m)
-        if (pr->normal[e]) {
-          pr->normal[e] = 0;
+        if (pr->normal[e] || pr->on_curve[e]) {
+          pr->normal[e] = pr->on_curve[e] = 0;
           pr->param[e] = pr->mid[e];
           (*FU)[V + e] = pr->mid[e];
           param.evaluate(pr->mid[e], nullptr, &pr->point[e]);

@@ -8,6 +8,7 @@
 
 #include "codec/geometry/bvh.h"
 #include "codec/param/parameterization.h"
+#include "codec/remesh/feature_curves.h"
 #include "format/reconstruct.h"
 #include "common/parallel.h"
 
@@ -19,7 +20,11 @@ struct PierceResult {
   std::vector<Vec3> point;          // its position on R
   std::vector<double> t;            // normal: signed distance along the line from the prediction
   std::vector<ParamPoint> mid;      // the edge's parametric midpoint (no_chart edges: the param)
+  // 1: a non-normal vertex on a boundary or crease, placed where its curve crosses the
+  // edge's normal plane (off the midpoint; untangle_level may revert it like a pierce point)
+  std::vector<uint8_t> on_curve;
   size_t no_chart = 0;
+  size_t curve_edges = 0;  // boundary and crease edges (not pierced)
 };
 
 // Parameter area of triangle (a, b, c) in a chart holding all three (positive when it is
@@ -46,12 +51,13 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
 // dihedral angle exceeds angle_deg (<= 0: none).
 std::vector<uint8_t> crease_half_edges(const Mesh& m, double angle_deg);
 
-// `creases` (crease_half_edges of the input, optional): an edge whose parametric midpoint
-// lies on a base edge and on a crease of the input is placed there, like a boundary edge.
+// Boundary edges, and (with `curves` built with creases) edges whose parametric midpoint
+// lies on a base edge and on a crease of the input, are not pierced: their vertex stays on
+// the curve, where it crosses the plane through the predicted point normal to
+// pred.tangent (given `curves`; else, or when the walk finds no crossing, at the midpoint).
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
                   const std::vector<ParamPoint>& vertex_params, const OddPrediction& pred, double aperture,
-                  double foot_reach, int threads, PierceResult* out,
-                  const std::vector<uint8_t>* creases = nullptr);
+                  double foot_reach, int threads, PierceResult* out, const FeatureCurves* curves = nullptr);
 
 }  // namespace nmsh
 

@@ -142,6 +142,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
 
   const std::vector<uint8_t> creases =
       opt.crease_angle_deg > 0 && L > 0 ? crease_half_edges(param.input(), opt.crease_angle_deg) : std::vector<uint8_t>{};
+  const FeatureCurves curves(param.input(), creases.empty() ? nullptr : &creases);
   out->levels.assign(1, Mesh{geom.positions, topo.triangles});
   out->vertex_kind.assign(1, std::vector<uint8_t>(geom.positions.size(), 0));
   out->stats.clear();
@@ -154,9 +155,9 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     OddPrediction pred;
     predict_odd(topo, geom.positions, opt.predictor, &pred);
     PierceResult pr;
-    pierce_level(param, bvh, topo, U, pred, opt.aperture, opt.foot_reach, opt.threads, &pr,
-                 creases.empty() ? nullptr : &creases);
+    pierce_level(param, bvh, topo, U, pred, opt.aperture, opt.foot_reach, opt.threads, &pr, &curves);
     st.no_chart = pr.no_chart;
+    st.curve_edges = pr.curve_edges;
 
     LevelTopology fine;
     refine_topology(topo, &fine);
@@ -171,6 +172,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     if (opt.min_param_area > 0)
       st.untangled =
           untangle_level(param, fine, topo.vertex_count, fine_nominal, opt.min_param_area, opt.threads, &FU, &pr, &stuck);
+    st.on_curve = size_t(std::count(pr.on_curve.begin(), pr.on_curve.end(), uint8_t(1)));
     pr.param = {};  // memory: the finest level is the peak, free what is done with
 
     QuantizedLevel q;

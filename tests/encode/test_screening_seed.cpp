@@ -165,8 +165,8 @@ TEST_CASE("a seed at the first probe's level count: one level fewer is probed, t
   // fandisk with a larger base of 1.15x (47 vertices): the pyramid takes 5 levels, the
   // larger base screens at 4, which is also its controller's first probe level count. It
   // probes 3 levels instead (below the target by the margin), estimates 4 levels' ceiling
-  // from their gain, and searches at 4 with that ceiling in the step model: the same level
-  // count and a file in the window, with fewer vertices encoded than the full probe's search.
+  // from their gain, and searches at 4 with that ceiling in the step model: a file in the
+  // window, no larger than the full probe's, with fewer vertices encoded.
   const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj");
   EncodeOptions with, without;
   with.quality = without.quality = 60;
@@ -179,7 +179,11 @@ TEST_CASE("a seed at the first probe's level count: one level fewer is probed, t
   CHECK_FALSE(probed(a, 4));
   CHECK(probed(b, 4));
   CHECK(a.rate.levels == 4);
-  CHECK(b.rate.levels == 4);
+  // The full probe finds 4 levels' ceiling just short of the margin (81.8 dB for an aim
+  // of 76) and searches at 5: the estimate's file is the smaller one (1,513 B at 76.2 dB
+  // against 1,696 B at 75.7 dB).
+  CHECK(b.rate.levels >= a.rate.levels);
+  CHECK(a.bytes <= b.bytes);
   CHECK(a.rate.reached);
   CHECK_FALSE(a.rate.at_ceiling);
   CHECK(std::fabs(a.rate.psnr - a.rate.aimed_psnr) <= kQualityTolerance);
