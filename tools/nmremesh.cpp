@@ -122,7 +122,8 @@ int main(int argc, char** argv) {
       o.integer("no_chart", res.stats[l - 1].no_chart)
           .integer("quadrature_skipped", res.stats[l - 1].quadrature_skipped)
           .integer("curve_edges", res.stats[l - 1].curve_edges)
-          .integer("on_curve", res.stats[l - 1].on_curve);
+          .integer("on_curve", res.stats[l - 1].on_curve)
+          .integer("untangled", res.stats[l - 1].untangled);
     rows.push_back(o.str());
   }
   if (!stats_path.empty()) {

@@ -128,9 +128,10 @@ void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const L
             param.evaluate(ends[1], nullptr, &b) &&
             curves->cross_plane(s, pred.point[e], pred.tangent[e], norm(b - a), &hit, &out->point[e]) &&
             param.invert(hit, &out->param[e])) {
-          out->on_curve[e] = 1;
+          out->on_curve[e] = PierceResult::kInPlane;
           continue;
         }
+        out->on_curve[e] = PierceResult::kAtMidpoint;
         hits.clear();
       } else {
         bvh.intersect_line(pred.point[e], pred.normal[e], -reach, reach, hits);
@@ -215,8 +216,9 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
     size_t now = 0;
     for (const auto& m : marks)
       for (uint32_t e : m)
-        if (pr->normal[e] || pr->on_curve[e]) {
-          pr->normal[e] = pr->on_curve[e] = 0;
+        if (pr->normal[e] || pr->on_curve[e] == PierceResult::kInPlane) {
+          pr->normal[e] = 0;
+          if (pr->on_curve[e]) pr->on_curve[e] = PierceResult::kAtMidpoint;
           pr->param[e] = pr->mid[e];
           (*FU)[V + e] = pr->mid[e];
           param.evaluate(pr->mid[e], nullptr, &pr->point[e]);

@@ -20,8 +20,10 @@ struct PierceResult {
   std::vector<Vec3> point;          // its position on R
   std::vector<double> t;            // normal: signed distance along the line from the prediction
   std::vector<ParamPoint> mid;      // the edge's parametric midpoint (no_chart edges: the param)
-  // 1: a non-normal vertex on a boundary or crease, placed where its curve crosses the
-  // edge's normal plane (off the midpoint; untangle_level may revert it like a pierce point)
+  // The vertex of a boundary or crease edge, placed on its curve: kInPlane where the curve
+  // crosses the edge's normal plane (untangle_level may revert it like a pierce point, to
+  // kAtMidpoint), kAtMidpoint where no crossing was found; 0 for the other edges.
+  enum : uint8_t { kInPlane = 1, kAtMidpoint = 2 };
   std::vector<uint8_t> on_curve;
   size_t no_chart = 0;
   size_t curve_edges = 0;  // boundary and crease edges (not pierced)

@@ -172,7 +172,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     if (opt.min_param_area > 0)
       st.untangled =
           untangle_level(param, fine, topo.vertex_count, fine_nominal, opt.min_param_area, opt.threads, &FU, &pr, &stuck);
-    st.on_curve = size_t(std::count(pr.on_curve.begin(), pr.on_curve.end(), uint8_t(1)));
+    st.on_curve = size_t(std::count(pr.on_curve.begin(), pr.on_curve.end(), uint8_t(PierceResult::kInPlane)));
     pr.param = {};  // memory: the finest level is the peak, free what is done with
 
     QuantizedLevel q;
@@ -221,10 +221,23 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
         origin[i] = geom.positions[i];
         dir[i] = geom.normals[i];
       }
+      // On a VNM level every odd vertex off the feature curves is normal: one whose hit
+      // was missed or reverted keeps its parameter at the midpoint (so the domain stays
+      // unfolded) but starts on its normal line at the point nearest R(midpoint), and the
+      // fit moves it along the line (the paper's VNM: every vertex on its normal line).
+      // Not at interpolating levels (nothing would bring it back onto R), nor for a vertex
+      // the solve holds where it is (a folded parameter triangle's).
+      const bool lines_for_all = method == RemeshMethod::VNM;
       for (uint32_t e = 0; e < E; ++e) {
         dir[V + e] = pred.normal[e];
         origin[V + e] = pr.normal[e] ? pred.point[e] : pr.point[e];
         c[V + e] = pr.normal[e] ? pr.t[e] : 0.0;
+        if (lines_for_all && !pr.normal[e] && !pr.on_curve[e] && topo.edge_faces[e][1] != kNoFace &&
+            !(V + e < stuck.size() && stuck[V + e])) {
+          c[V + e] = dot(pr.point[e] - pred.point[e], pred.normal[e]);
+          origin[V + e] = pred.point[e];
+          pr.normal[e] = 1;
+        }
       }
       pr.point = {};
       pr.t = {};

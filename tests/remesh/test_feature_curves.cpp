@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 
 #include "codec/geometry/distance.h"
 #include "codec/mesh/generators.h"
@@ -13,6 +14,7 @@
 #include "codec/remesh/feature_curves.h"
 #include "codec/remesh/pierce.h"
 #include "codec/remesh/remesher.h"
+#include "common/mesh_io.h"
 #include "format/refine.h"
 
 using namespace nmsh;
@@ -109,6 +111,26 @@ TEST_CASE("a walk along a crease stops at a corner where three creases meet") {
 
 namespace {
 
+// nmenc's remesh of m (VNM on the finest level) at `levels` and a fine step.
+struct Remeshed {
+  std::unique_ptr<Parameterization> param;
+  std::unique_ptr<TriangleBVH> bvh;
+  RemeshOptions opt;
+  RemeshResult res;
+  Remeshed(const Mesh& m, int levels, double step, RemeshMethod method = RemeshMethod::VNM) {
+    std::string err;
+    ParamOptions po;
+    param = build_maps_parameterization(m, po, err);
+    REQUIRE_MESSAGE(param, err);
+    bvh = std::make_unique<TriangleBVH>(param->input());
+    opt.method = method;
+    opt.vnm_levels = 1;
+    opt.levels = levels;
+    opt.step = step;
+    REQUIRE_MESSAGE(remesh(*param, *bvh, opt, &res, &err), err);
+  }
+};
+
 // A bumpy spherical cap: the part of an icosphere below z = 0.45, a jagged boundary loop.
 Mesh bumpy_cap() {
   const Mesh s = icosphere(4);
@@ -148,18 +170,9 @@ double to_boundary(const Mesh& m, const std::vector<std::pair<uint32_t, uint32_t
 
 TEST_CASE("boundary vertices sit where the boundary crosses their edge's normal plane: no tangential coefficient") {
   const Mesh cap = bumpy_cap();
+  const Remeshed r(cap, 4, 1e-5);
+  const RemeshResult& res = r.res;
   std::string err;
-  ParamOptions po;
-  auto param = build_maps_parameterization(cap, po, err);
-  REQUIRE_MESSAGE(param, err);
-  const TriangleBVH bvh(param->input());
-  RemeshOptions opt;
-  opt.method = RemeshMethod::VNM;
-  opt.vnm_levels = 1;
-  opt.levels = 4;
-  opt.step = 1e-5;
-  RemeshResult res;
-  REQUIRE_MESSAGE(remesh(*param, bvh, opt, &res, &err), err);
 
   std::vector<std::pair<uint32_t, uint32_t>> input_boundary;
   {
@@ -198,20 +211,9 @@ TEST_CASE("boundary vertices sit where the boundary crosses their edge's normal 
 
 TEST_CASE("a cube's straight creases: every crease vertex is a scalar, none is non-normal") {
   const Mesh c = cube(2.0, 6);
-  std::string err;
-  ParamOptions po;
-  auto param = build_maps_parameterization(c, po, err);
-  REQUIRE_MESSAGE(param, err);
-  const TriangleBVH bvh(param->input());
-  RemeshOptions opt;
-  opt.method = RemeshMethod::VNM;
-  opt.vnm_levels = 1;
-  opt.levels = 3;
-  opt.step = 1e-5;
-  RemeshResult res;
-  REQUIRE_MESSAGE(remesh(*param, bvh, opt, &res, &err), err);
+  const Remeshed r(c, 3, 1e-5);
   size_t curve_edges = 0, on_curve = 0, non_normal = 0;
-  for (const RemeshLevelStats& st : res.stats) {
+  for (const RemeshLevelStats& st : r.res.stats) {
     curve_edges += st.curve_edges;
     on_curve += st.on_curve;
     non_normal += st.non_normal;
@@ -220,4 +222,30 @@ TEST_CASE("a cube's straight creases: every crease vertex is a scalar, none is n
   REQUIRE(curve_edges > 0);
   CHECK(on_curve == curve_edges);
   CHECK(non_normal == 0);
+}
+
+TEST_CASE("at a VNM level every odd vertex off the feature curves is on its normal line") {
+  // spot: some pierce points miss the aperture or would fold the domain, and fall back to
+  // their midpoints, at every level.
+  Mesh m;
+  std::string read_err;
+  REQUIRE_MESSAGE(read_mesh(std::string(NMSH_CORPUS_DIR) + "/spot.obj", m, read_err), read_err);
+  DistanceOptions dopt;
+  dopt.samples = 100000;
+  const DistanceReference ref(m, dopt);
+  const Remeshed vnm(m, 3, 1e-6 * ref.diagonal());
+  const RemeshResult& res = vnm.res;
+  size_t fell_back = 0;
+  for (size_t l = 0; l + 1 < res.stats.size(); ++l) fell_back += res.stats[l].non_normal;
+  const RemeshLevelStats& finest = res.stats.back();
+  MESSAGE("interpolating levels: " << fell_back << " non-normal; finest: " << finest.untangled << " reverted, "
+                                   << finest.non_normal << " non-normal, " << finest.curve_edges << " on creases");
+  CHECK(fell_back > 0);  // the shape does make pierce points fall back...
+  CHECK(finest.untangled > finest.curve_edges);
+  // ...and on the VNM level they stay on their lines: the only vectors left are crease
+  // vertices (their curve leaves the normal plane's line)
+  CHECK(finest.non_normal <= finest.curve_edges);
+  // The fit is no worse for it than interpolating R at every level.
+  const Remeshed inm(m, 3, 1e-6 * ref.diagonal(), RemeshMethod::INM);
+  CHECK(ref.measure(res.levels.back()).psnr >= ref.measure(inm.res.levels.back()).psnr);
 }
