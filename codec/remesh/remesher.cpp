@@ -237,6 +237,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
           c[V + e] = dot(pr.point[e] - pred.point[e], pred.normal[e]);
           origin[V + e] = pred.point[e];
           pr.normal[e] = 1;
+          ++st.on_line;
         }
       }
       pr.point = {};

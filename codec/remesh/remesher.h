@@ -77,6 +77,7 @@ struct RemeshLevelStats {
   size_t no_chart = 0;          // odd vertices whose edge had no common chart (placed by closest point)
   size_t untangled = 0;         // pierce points moved back to the midpoint to keep the domain unfolded
   size_t on_curve = 0, curve_edges = 0;  // of the boundary and crease edges, those placed in their normal plane
+  size_t on_line = 0;  // VNM level: missed or reverted pierce points started on their normal line
   size_t quadrature_skipped = 0;  // remesh triangles the quadrature could not map
   int cg_iterations = 0;
   double seconds = 0;

@@ -1,7 +1,8 @@
 // The foot rule of the pierce (RemeshOptions::foot_reach) on a real mesh: it only adds
 // acceptable hits (level 1, where both runs see the same mesh, has no more non-normal
-// vertices), it lowers the finest level's non-normal count of the paper's VNM, and it
-// leaves the error where it was.
+// vertices), it lowers the count of the finest level's pierce points that fall back (to a
+// non-normal vertex, or at a VNM level to a start on the normal line), and it leaves the
+// error where it was.
 #include <doctest/doctest.h>
 
 #include "codec/encode/pipeline.h"
@@ -9,7 +10,7 @@
 
 using namespace nmsh;
 
-TEST_CASE("foot rule: a superset of hits at level 1, fewer non-normals, same error (spot, VNM)") {
+TEST_CASE("foot rule: a superset of hits at level 1, fewer fallbacks, same error (spot, VNM)") {
   PreparedInput in;
   std::string err;
   REQUIRE(prepare_input(std::string(NMSH_CORPUS_DIR) + "/spot.obj", PrepareOptions{}, &in, &err));
@@ -23,7 +24,8 @@ TEST_CASE("foot rule: a superset of hits at level 1, fewer non-normals, same err
     REQUIRE(remesh(*in.param, *in.bvh, opt, &res[k], &err));
   }
   CHECK(res[1].stats[0].non_normal <= res[0].stats[0].non_normal);
-  const size_t without = res[0].stats.back().non_normal, with = res[1].stats.back().non_normal;
+  auto fallbacks = [](const RemeshLevelStats& st) { return st.non_normal + st.on_line; };
+  const size_t without = fallbacks(res[0].stats.back()), with = fallbacks(res[1].stats.back());
   CAPTURE(without);
   CAPTURE(with);
   CHECK(with < without);
