@@ -38,4 +38,25 @@ uint32_t crc32(const void* data, size_t size, uint32_t crc) {
   return ~c;
 }
 
+namespace {
+struct Crc16Table {
+  std::array<uint16_t, 256> t{};
+  constexpr Crc16Table() {
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0x8408u ^ (c >> 1) : c >> 1;
+      t[i] = uint16_t(c);
+    }
+  }
+};
+constexpr Crc16Table kTable16;
+}  // namespace
+
+uint16_t crc16(const void* data, size_t size, uint16_t crc) {
+  const uint8_t* p = static_cast<const uint8_t*>(data);
+  uint32_t c = uint16_t(~crc);
+  while (size--) c = kTable16.t[(c ^ *p++) & 0xFF] ^ (c >> 8);
+  return uint16_t(~c);
+}
+
 }  // namespace nmsh

@@ -3,6 +3,7 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 
 #include "format/header.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -44,14 +45,6 @@ void put_varint(uint32_t v, std::vector<uint8_t>* out) {
     v >>= 7;
   }
   out->push_back(uint8_t(v));
-}
-
-void append_chunk(uint8_t type, const uint8_t* payload, size_t size, std::vector<uint8_t>* out) {
-  const size_t start = out->size();
-  out->push_back(type);
-  put_u32(uint32_t(size), out);
-  out->insert(out->end(), payload, payload + size);
-  put_u32(crc32(out->data() + start, out->size() - start), out);
 }
 
 namespace {
@@ -107,21 +100,49 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
     return NmshError::MalformedField;
   };
   Reader r{p, size};
-  info->flags = r.u8();
-  const int L = r.u8();
-  const uint32_t V = r.varint(), E = r.varint(), F = r.varint();
-  info->source_vertices = r.varint();
-  info->source_triangles = r.varint();
-  for (int k = 0; k < 3; ++k) info->source_bbox_min[k] = r.f32();
-  for (int k = 0; k < 3; ++k) info->source_bbox_max[k] = r.f32();
+  const bool compact = info->version >= kCompactFramingVersion;
+  int L = 0;
+  uint32_t V = 0, E = 0, F = 0;
+  bool odd_edge_sum = false;  // version 6: 3 F0 + boundary edges must be even
+  if (compact) {
+    // Version 6: Level_Count and the flags share a byte, E0 comes as the boundary edges
+    // 2 E0 - 3 F0, the source counts are optional and the source bounding box is gone.
+    const uint8_t levels = r.u8();
+    L = levels & 0x1F;
+    info->flags = levels & 0xC0;  // reserved
+    V = r.varint();
+    F = r.varint();
+    const uint32_t boundary = r.varint();
+    const uint64_t twice_e = 3 * uint64_t(F) + boundary;
+    if (r.bad_varint) return malformed("a count does not fit in 32 bits");
+    if (r.short_read) return malformed("payload too short (" + std::to_string(size) + " bytes)");
+    if (info->flags)
+      return malformed("reserved flag bits set (Level_Byte = " + std::to_string(levels) + ")");
+    odd_edge_sum = twice_e & 1;
+    E = uint32_t(std::min<uint64_t>(twice_e / 2, UINT32_MAX));  // above 3 F0: refused below
+    const bool source_counts = levels & kHeaderSourceCounts;
+    info->source_vertices = source_counts ? r.varint() : V;
+    info->source_triangles = source_counts ? r.varint() : F;
+    for (int k = 0; k < 3; ++k) info->source_bbox_min[k] = info->source_bbox_max[k] = 0;
+  } else {
+    info->flags = r.u8();
+    L = r.u8();
+    V = r.varint(), E = r.varint(), F = r.varint();
+    info->source_vertices = r.varint();
+    info->source_triangles = r.varint();
+    for (int k = 0; k < 3; ++k) info->source_bbox_min[k] = r.f32();
+    for (int k = 0; k < 3; ++k) info->source_bbox_max[k] = r.f32();
+  }
   if (r.bad_varint) return malformed("a count does not fit in 32 bits");
   if (r.short_read) return malformed("payload too short (" + std::to_string(size) + " bytes)");
-  if (info->flags != 0) return malformed("reserved flag bits set (Flags = " + std::to_string(info->flags) + ")");
+  if (!compact && info->flags != 0)
+    return malformed("reserved flag bits set (Flags = " + std::to_string(info->flags) + ")");
   if (L > kFormatMaxLevels || L > limits.max_levels) {
     *detail = "header chunk: " + std::to_string(L) + " levels exceed the limit of " +
               std::to_string(std::min(kFormatMaxLevels, limits.max_levels));
     return NmshError::LimitExceeded;
   }
+  if (odd_edge_sum) return malformed("base boundary edge count and triangle count have an odd sum");
   if (F < 1 || V < 3 || E < 3) return malformed("base mesh needs at least 3 vertices, 3 edges and 1 triangle");
   // Spec section 5: each edge has one or two triangles (E <= 3F, 3F <= 2E), every vertex
   // is in a triangle (V <= 3F), two vertices share at most one edge (E <= V(V-1)/2), and
@@ -147,16 +168,23 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
   }
   for (int l = 1; l <= L; ++l) {
     LevelParams& lp = info->levels[l].params;
-    lp.step = info->version >= 2 ? r.f32() : r.f64();
-    lp.tangent_step = info->version >= 2 ? r.f32() : r.f64();
-    const uint8_t modes = r.u8();
+    uint8_t modes = 0;
+    if (compact) {  // Modes first: bit 4 says whether Tangent_Step follows Step
+      modes = r.u8();
+      lp.step = r.f32();
+      lp.tangent_step = modes & kModesOwnTangentStep ? r.f32() : lp.step;
+    } else {
+      lp.step = info->version >= 2 ? r.f32() : r.f64();
+      lp.tangent_step = info->version >= 2 ? r.f32() : r.f64();
+      modes = r.u8();
+    }
     if (r.short_read) return malformed("payload too short for " + std::to_string(L) + " levels");
     const std::string which = "level " + std::to_string(l) + ": ";
     if (!std::isfinite(lp.step) || !std::isfinite(lp.tangent_step) || lp.step < 0 || lp.tangent_step < 0)
       return malformed(which + "quantization steps must be finite and non-negative");
     if ((modes & 3) == 3) return malformed(which + "invalid even-update mode 3");
-    // Bit 3 (the butterfly predictor) exists from version 2 on.
-    const uint8_t reserved = info->version >= 2 ? 0xF0 : 0xF8;
+    // Bit 3 (the butterfly predictor) exists from version 2 on, bit 4 (own tangent step) from 6.
+    const uint8_t reserved = compact ? 0xE0 : info->version >= 2 ? 0xF0 : 0xF8;
     if (modes & reserved) return malformed(which + "reserved mode bits set (Modes = " + std::to_string(modes) + ")");
     lp.even = static_cast<EvenUpdate>(modes & 3);
     lp.odd = static_cast<OddCoding>((modes >> 2) & 1);
@@ -167,25 +195,50 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
 }
 
 void write_header_payload(const NmshInfo& info, std::vector<uint8_t>* out) {
-  out->push_back(info.flags);
-  out->push_back(uint8_t(info.level_count));
-  put_varint(uint32_t(info.levels[0].vertices), out);
-  put_varint(uint32_t(info.levels[0].edges), out);
-  put_varint(uint32_t(info.levels[0].triangles), out);
-  put_varint(info.source_vertices, out);
-  put_varint(info.source_triangles, out);
-  for (int k = 0; k < 3; ++k) put_f32(info.source_bbox_min[k], out);
-  for (int k = 0; k < 3; ++k) put_f32(info.source_bbox_max[k], out);
+  const NmshLevelInfo& base = info.levels[0];
+  const bool compact = info.version >= kCompactFramingVersion;
+  if (compact) {
+    const bool counts = !(info.level_count == 0 && info.source_vertices == base.vertices &&
+                          info.source_triangles == base.triangles);
+    out->push_back(uint8_t(info.level_count | (counts ? kHeaderSourceCounts : 0)));
+    put_varint(uint32_t(base.vertices), out);
+    put_varint(uint32_t(base.triangles), out);
+    put_varint(uint32_t(2 * base.edges - 3 * base.triangles), out);
+    if (counts) {
+      put_varint(info.source_vertices, out);
+      put_varint(info.source_triangles, out);
+    }
+  } else {
+    out->push_back(info.flags);
+    out->push_back(uint8_t(info.level_count));
+    put_varint(uint32_t(base.vertices), out);
+    put_varint(uint32_t(base.edges), out);
+    put_varint(uint32_t(base.triangles), out);
+    put_varint(info.source_vertices, out);
+    put_varint(info.source_triangles, out);
+    for (int k = 0; k < 3; ++k) put_f32(info.source_bbox_min[k], out);
+    for (int k = 0; k < 3; ++k) put_f32(info.source_bbox_max[k], out);
+  }
   for (int l = 1; l <= info.level_count; ++l) {
     const LevelParams& lp = info.levels[l].params;
-    if (info.version >= 2) {
+    const uint8_t modes = uint8_t(uint8_t(lp.even) | uint8_t(lp.odd) << 2 | uint8_t(lp.predictor) << 3);
+    if (compact) {
+      // Bit patterns compared: a -0 tangent step beside a +0 step is still written.
+      const bool own_tangent = std::signbit(lp.tangent_step) != std::signbit(lp.step) ||
+                               float(lp.tangent_step) != float(lp.step);
+      out->push_back(uint8_t(modes | (own_tangent ? kModesOwnTangentStep : 0)));
       put_f32(float(lp.step), out);
-      put_f32(float(lp.tangent_step), out);
+      if (own_tangent) put_f32(float(lp.tangent_step), out);
     } else {
-      put_f64(lp.step, out);
-      put_f64(lp.tangent_step, out);
+      if (info.version >= 2) {
+        put_f32(float(lp.step), out);
+        put_f32(float(lp.tangent_step), out);
+      } else {
+        put_f64(lp.step, out);
+        put_f64(lp.tangent_step, out);
+      }
+      out->push_back(modes);
     }
-    out->push_back(uint8_t(uint8_t(lp.even) | uint8_t(lp.odd) << 2 | uint8_t(lp.predictor) << 3));
   }
 }
 

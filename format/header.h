@@ -7,20 +7,26 @@
 #include <string>
 #include <vector>
 
+#include "format/chunk_frame.h"
 #include "format/nmsh_decoder.h"
 
 namespace nmsh::wire {
 
 inline constexpr uint8_t kMagic[4] = {'N', 'M', 'S', 'H'};
-inline constexpr uint8_t kVersion = 5;         // what the writer writes
+inline constexpr uint8_t kVersion = 6;         // what the writer writes (and the newest the decoder reads)
 inline constexpr uint8_t kOldestVersion = 1;   // the oldest version the decoder reads
 inline constexpr size_t kPreambleBytes = 5;  // magic + version
 
 enum ChunkType : uint8_t { kHeaderChunk = 'H', kBaseChunk = 'B', kLevelChunk = 'L', kEndChunk = 'E' };
+// Versions 1 to 5 (format/chunk_frame.h has every version's frame):
 inline constexpr size_t kChunkHeadBytes = 5;  // Chunk_Type u8, Chunk_Length u32
 inline constexpr size_t kChunkTailBytes = 4;  // Chunk_CRC u32
 inline constexpr uint32_t kMaxChunkLength = 1u << 30;
 inline constexpr int kFormatMaxLevels = 30;
+// Version 6 header: bit 5 of the level byte (Level_Count in bits 0-4) says the source
+// counts follow; bit 4 of a level's Modes says its Tangent_Step follows its Step.
+inline constexpr uint8_t kHeaderSourceCounts = 0x20;
+inline constexpr uint8_t kModesOwnTangentStep = 0x10;
 // Base chunk fixed part: Origin (3 reals), Grid_Step (a real); reals are f64 in
 // version 1, f32 from version 2 on (as are the header's level steps); version 3 adds
 // the Base_Predictor byte.
@@ -46,9 +52,6 @@ void put_f64(double v, std::vector<uint8_t>* out);
 void put_f32(float v, std::vector<uint8_t>* out);
 void put_varint(uint32_t v, std::vector<uint8_t>* out);
 
-// Appends Chunk_Type, Chunk_Length, the payload and its CRC-32.
-void append_chunk(uint8_t type, const uint8_t* payload, size_t size, std::vector<uint8_t>* out);
-
 // Parses a header chunk payload into *info (counts per level from format/refine.h's
 // level_counts, checked against each other, the format's limits and
 // limits.max_levels; the decoder's other limits are checked by check_decoder_limits(). None, or the
@@ -62,7 +65,9 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
 NmshError check_decoder_limits(const NmshInfo& info, const NmshLimits& limits, int last_level, bool keep_pyramid,
                                std::string* detail);
 
-// The header payload for `info` (levels[0] counts, levels[1..L] params, source fields).
+// The header payload for `info` (levels[0] counts, levels[1..L] params, source fields) in
+// the layout of info.version. Version 6 omits the source counts when they equal the base's
+// with no level (the stream is the quantized input) and Tangent_Step when it equals Step.
 void write_header_payload(const NmshInfo& info, std::vector<uint8_t>* out);
 
 }  // namespace nmsh::wire

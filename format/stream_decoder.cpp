@@ -10,7 +10,6 @@ NMSH_STRICT_FP_BEGIN  // the whole file: spec section 1 arithmetic
 #include <cstring>
 #include <new>
 
-#include "format/checksum.h"
 #include "format/decode_helper.h"
 #include "format/flat_array.h"
 #include "format/coefficient_coding.h"
@@ -334,28 +333,29 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
       if (avail < wire::kPreambleBytes) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
       if (p[4] < wire::kOldestVersion || p[4] > wire::kVersion)
         return done(fail(NmshError::UnsupportedVersion, "stream: format version " + std::to_string(p[4]) +
-                                                            " (this decoder reads versions 1 to 3)"));
+                                                            " (this decoder reads versions 1 to " + std::to_string(wire::kVersion) + ")"));
       info_.version = p[4];
       pos += wire::kPreambleBytes;
       S.expect = Expect::HeaderChunk;
       continue;
     }
-    // A chunk: Chunk_Type, Chunk_Length, payload, Chunk_CRC.
-    if (avail < wire::kChunkHeadBytes) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
-    const uint8_t type = p[0];
-    const uint32_t length = wire::load_u32(p + 1);
+    // A chunk: Chunk_Type, Chunk_Length, payload, its check (format/chunk_frame.h).
+    wire::ChunkFrame frame;
+    const wire::FrameRead fr = wire::read_chunk_frame(p, avail, info_.version, &frame);
     const std::string name = chunk_name(S.expect, S.next_level);
-    if (length > wire::kMaxChunkLength)
-      return done(fail(NmshError::LimitExceeded, name + ": chunk length " + std::to_string(length) +
-                                                     " exceeds the limit of 2^30 bytes"));
-    const size_t total = wire::kChunkHeadBytes + size_t(length) + wire::kChunkTailBytes;
+    if (fr == wire::FrameRead::NeedMoreData) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
+    if (fr == wire::FrameRead::LengthBeyondLimit)
+      return done(fail(NmshError::LimitExceeded, name + ": chunk length exceeds the limit of 2^30 bytes"));
+    const uint8_t type = frame.type;
+    const uint32_t length = frame.length;
+    const size_t total = frame.total();
     if (avail < total) return done({NmshStatus::NeedMoreData, level_, NmshError::None});
-    const uint32_t stored = wire::load_u32(p + wire::kChunkHeadBytes + length);
-    const uint32_t computed = crc32(p, wire::kChunkHeadBytes + length);
+    const uint32_t stored = wire::stored_chunk_check(p, frame, info_.version);
+    const uint32_t computed = wire::computed_chunk_check(p, frame, info_.version);
     if (stored != computed)
       return done(fail(NmshError::ChecksumMismatch,
                        name + ": checksum mismatch (stored " + hex32(stored) + ", computed " + hex32(computed) + ")"));
-    const uint8_t* payload = p + wire::kChunkHeadBytes;
+    const uint8_t* payload = p + frame.head;
     const bool known = type == wire::kHeaderChunk || type == wire::kBaseChunk || type == wire::kLevelChunk ||
                        type == wire::kEndChunk;
     if (S.expect == Expect::HeaderChunk && type != wire::kHeaderChunk)
@@ -372,6 +372,9 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
       return done(fail(NmshError::MalformedField, "stream: chunk '" + std::string(1, char(type)) +
                                                       "' where the " + name + " was expected"));
     NmshResult result{NmshStatus::NeedMoreData, level_, NmshError::None};
+    // Version 6: compact range-coded fields, and no End chunk: the stream ends with its
+    // last level's chunk.
+    const bool compact = info_.version >= wire::kCompactFramingVersion;
     switch (S.expect) {
       case Expect::HeaderChunk: {
         NmshError e = wire::parse_header_payload(payload, length, limits_, &info_, &detail_);
@@ -407,7 +410,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": " + std::to_string(coded) +
                                                           " coded bytes cannot hold the header's base counts"));
         RangeDecoder rc;
-        if (!rc.init(payload + fixed, coded))
+        if (!rc.init(payload + fixed, coded, compact))
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
@@ -467,7 +470,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         S.parent = coding::ParentView{};
         info_.levels[0].chunk_bytes = total;
         level_ = 0;
-        S.expect = info_.level_count > 0 ? Expect::LevelChunk : Expect::EndChunk;
+        S.expect = info_.level_count > 0 ? Expect::LevelChunk : compact ? Expect::Done : Expect::EndChunk;
         result = {NmshStatus::LevelReady, 0, NmshError::None};
         break;
       }
@@ -491,7 +494,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         if (q.params.even == EvenUpdate::Vector) q.even_vector.resize_for_overwrite(V);
         else q.even_vector.clear();
         RangeDecoder rc;
-        if (!rc.init(payload, length))
+        if (!rc.init(payload, length, compact))
           return done(fail(NmshError::MalformedField, name + ": invalid range-coder start"));
         S.models = coding::ChunkModels{};
         DecodingCoder c{rc};
@@ -599,7 +602,7 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         info_.levels[k].chunk_bytes = total;
         level_ = k;
         S.next_level = k + 1;
-        if (k == info_.level_count) S.expect = Expect::EndChunk;
+        if (k == info_.level_count) S.expect = compact ? Expect::Done : Expect::EndChunk;
         result = {NmshStatus::LevelReady, k, NmshError::None};
         break;
       }
@@ -614,7 +617,8 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
         break;
     }
     pos += total;
-    if (result.status == NmshStatus::LevelReady && result.level == stop_after_level_) finished_ = true;
+    if (result.status == NmshStatus::LevelReady && (result.level == stop_after_level_ || S.expect == Expect::Done))
+      finished_ = true;
     return done(result);
   }
 }

@@ -12,6 +12,7 @@
 #include "common/cli.h"
 #include "common/json.h"
 #include "common/mesh_io.h"
+#include "format/chunk_frame.h"
 #include "format/nmsh_decoder.h"
 
 using namespace nmsh;
@@ -98,10 +99,12 @@ std::string info_json(const std::string& name, const NmshInfo& info, uint64_t fi
   }
   JsonObject src;
   src.integer("vertices", info.source_vertices).integer("triangles", info.source_triangles);
-  src.add("bbox_min", json_array({json_number(info.source_bbox_min[0]), json_number(info.source_bbox_min[1]),
-                                  json_number(info.source_bbox_min[2])}));
-  src.add("bbox_max", json_array({json_number(info.source_bbox_max[0]), json_number(info.source_bbox_max[1]),
-                                  json_number(info.source_bbox_max[2])}));
+  if (info.version < wire::kCompactFramingVersion) {  // version 6 does not carry the source bounding box
+    src.add("bbox_min", json_array({json_number(info.source_bbox_min[0]), json_number(info.source_bbox_min[1]),
+                                    json_number(info.source_bbox_min[2])}));
+    src.add("bbox_max", json_array({json_number(info.source_bbox_max[0]), json_number(info.source_bbox_max[1]),
+                                    json_number(info.source_bbox_max[2])}));
+  }
   JsonObject top;
   top.str("file", name).integer("version", info.version).integer("levels", info.level_count);
   top.integer("bytes", (long long)file_bytes).integer("header_bytes", (long long)info.header_bytes);

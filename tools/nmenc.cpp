@@ -68,7 +68,7 @@ void usage() {
       "  --base-size N       target base-mesh vertices (default 0 = automatic)\n"
       "  --predictor P       odd offsets from: auto (butterfly or midpoint per level,\n"
       "                      whichever is cheaper), butterfly, midpoint (default auto)\n"
-      "  --format-version V  5, or 4, 3, 2, 1 for old decoders (1: midpoint predictor only; default 5)\n"
+      "  --format-version V  6, or 5, 4, 3, 2, 1 for old decoders (1: midpoint predictor only; default 6)\n"
       "  --step S            expert: one encode at this finest step in model units, no rate\n"
       "                      control (not with -q or a target; levels: --levels or automatic)\n"
       "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
@@ -119,7 +119,7 @@ int main(int argc, char** argv) {
       else if (p == "midpoint") opt.remesh.predictor = OddPredictor::Midpoint;
       else fail("--predictor must be auto, butterfly or midpoint");
     } else if (a == "--format-version") {
-      opt.format_version = cli::int_option(a, value(), 1, 5);
+      opt.format_version = cli::int_option(a, value(), 1, 6);
     }
     else if (a == "--step") { opt.remesh.step = number(a, value()); opt.explicit_steps = true; }
     else if (a == "--stats") stats_path = value();

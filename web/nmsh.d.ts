@@ -33,8 +33,9 @@ export interface NmshHeader {
   /** Informative: the mesh the encoder started from. */
   sourceVertices: number;
   sourceTriangles: number;
-  sourceBBoxMin: [number, number, number];
-  sourceBBoxMax: [number, number, number];
+  /** Versions 1 to 5 only: null from format version 6 on, which does not carry it. */
+  sourceBBoxMin: [number, number, number] | null;
+  sourceBBoxMax: [number, number, number] | null;
 }
 
 /** One complete level: the base mesh (level 0) after `level` refinements. */

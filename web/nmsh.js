@@ -214,12 +214,14 @@ export class NmshDecoder {
     this._header = null;
     this._origin = null;
     this._error = null;
-    // Chunk frames seen so far (spec "Chunks": type byte, uint32 LE length, payload, CRC-32),
-    // tracked only to know whether the decoder could produce another level before the
-    // current one's views are handed out: if so, that level is copied first.
+    // Chunk frames seen so far (spec "Chunks": type byte; up to version 5 a uint32 LE length,
+    // payload, CRC-32; from version 6 a varint length, payload, CRC-16 up to 4,080 payload
+    // bytes, else CRC-32), tracked only to know whether the decoder could produce another
+    // level before the current one's views are handed out: if so, that level is copied first.
     this._frames = [];           // { type, end } in stream offsets
     this._scan = 5;              // offset of the next frame (after magic and version)
-    this._frameHead = new Uint8Array(5);
+    this._frameHead = new Uint8Array(6);
+    this._version = -1;          // the stream's version byte once received
   }
 
   /**
@@ -261,7 +263,7 @@ export class NmshDecoder {
     return levels;
   }
 
-  /** Declares the end of the input; throws NmshError (Truncated) unless the End chunk was read. */
+  /** Declares the end of the input; throws NmshError (Truncated) unless the stream was complete (End chunk, or version 6's last level). */
   finish() {
     this._check();
     const r = this._call(() => wasm.nmsh_finish(this._ptr));
@@ -300,13 +302,29 @@ export class NmshDecoder {
 
   _trackFrames(bytes) {
     const start = this.bytesReceived, end = start + bytes.length;
+    if (this._version < 0 && start <= 4 && end > 4) this._version = bytes[4 - start];
+    if (this._version < 0) return;
+    const compact = this._version >= 6;
     for (;;) {
-      const head = this._scan + 5;
-      for (let p = Math.max(this._scan, start); p < Math.min(head, end); ++p) this._frameHead[p - this._scan] = bytes[p - start];
-      if (head > end) return;
-      const h = this._frameHead, len = (h[1] | (h[2] << 8) | (h[3] << 16) | (h[4] << 24)) >>> 0;
-      this._frames.push({ type: h[0], end: this._scan + 9 + len });
-      this._scan += 9 + len;
+      for (let p = Math.max(this._scan, start); p < Math.min(this._scan + 6, end); ++p) this._frameHead[p - this._scan] = bytes[p - start];
+      const h = this._frameHead, have = Math.min(end, this._scan + 6) - this._scan;  // head bytes received
+      let len = 0, head = 5;
+      if (!compact) {
+        if (have < 5) return;
+        len = (h[1] | (h[2] << 8) | (h[3] << 16) | (h[4] << 24)) >>> 0;
+      } else {
+        let i = 0;
+        for (; i < 5; ++i) {
+          if (1 + i >= have) return;
+          len += (h[1 + i] & 0x7f) * 2 ** (7 * i);
+          if (!(h[1 + i] & 0x80)) break;
+        }
+        if (i === 5) return;  // not a valid length: the decoder reports it
+        head = 2 + i;
+      }
+      const size = head + len + (compact && len <= 4080 ? 2 : 4);
+      this._frames.push({ type: h[0], end: this._scan + size });
+      this._scan += size;
     }
   }
 
@@ -341,8 +359,9 @@ export class NmshDecoder {
       headerBytes: wasm.nmsh_header_bytes(p),
       sourceVertices: wasm.nmsh_source_vertices(p),
       sourceTriangles: wasm.nmsh_source_triangles(p),
-      sourceBBoxMin: [0, 1, 2].map((i) => wasm.nmsh_source_bbox(p, i)),
-      sourceBBoxMax: [3, 4, 5].map((i) => wasm.nmsh_source_bbox(p, i)),
+      // Format version 6 no longer carries the source bounding box.
+      sourceBBoxMin: wasm.nmsh_version(p) >= 6 ? null : [0, 1, 2].map((i) => wasm.nmsh_source_bbox(p, i)),
+      sourceBBoxMax: wasm.nmsh_version(p) >= 6 ? null : [3, 4, 5].map((i) => wasm.nmsh_source_bbox(p, i)),
     };
   }
 

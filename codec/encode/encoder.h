@@ -30,7 +30,7 @@ struct EncodeOptions {
   uint64_t max_vertices = 0;  // finest level at most this many vertices (0: automatic, see rate_control.h)
   size_t distance_samples = 200000;  // for the controller's measurements and per-level stats
   bool level_errors = false;  // measure every level against the input (stats)
-  int format_version = 5;     // 3, 2, 1: for old decoders (1 forces the midpoint predictor)
+  int format_version = 6;     // 5, 4, 3, 2, 1: for old decoders (1 forces the midpoint predictor)
   bool verbose = false;
   RateProbeCache* probe_cache = nullptr;  // optional: reuse ceiling probes across runs (not owned)
   // Controlled encodes with an automatic level count also try the input itself as the base

@@ -64,7 +64,20 @@ void RangeEncoder::direct_bits(uint32_t v, int n) {
 }
 
 void RangeEncoder::flush() {
+  if (compact_) {
+    // Any value in [Low, Low + Range) decodes the same symbols: take the one with the most
+    // zero bytes at the end (a multiple of 2^32, which carries into the bytes before, or
+    // else of 2^24, which Range >= 2^24 always allows), since the decoder reads them back
+    // as zeros once they are dropped.
+    const uint64_t end = low_ + range_;
+    const uint64_t at32 = (low_ + 0xFFFFFFFFu) & ~uint64_t(0xFFFFFFFFu);
+    low_ = at32 < end ? at32 : (low_ + 0xFFFFFFu) & ~uint64_t(0xFFFFFFu);
+  }
   for (int i = 0; i < 5; ++i) shift_low();
+  if (!compact_) return;
+  out_->erase(out_->begin() + std::ptrdiff_t(start_));  // LZMA's first byte, always 0
+  // The last 4 bytes are Low's: drop those that are zero (never bytes before them).
+  for (int i = 0; i < 4 && out_->size() > start_ && out_->back() == 0; ++i) out_->pop_back();
 }
 
 }  // namespace nmsh

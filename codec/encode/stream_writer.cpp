@@ -93,6 +93,7 @@ coding::BasePredictor cheapest_base_predictor(const coding::ChunkModels& after_c
                                               const std::vector<Tri>& tris,
                                               const std::vector<coding::VertexBirth>& births,
                                               const std::vector<IVec3>& grid, int version) {
+  const bool compact = version >= wire::kCompactFramingVersion;
   coding::BasePredictor best;
   size_t best_bytes = SIZE_MAX;
   std::vector<uint8_t> scratch;
@@ -100,7 +101,7 @@ coding::BasePredictor cheapest_base_predictor(const coding::ChunkModels& after_c
   for (const coding::BasePredictor& p : coding::base_predictor_candidates(version)) {
     auto models = std::make_unique<coding::ChunkModels>(after_connectivity);
     scratch.clear();
-    RangeEncoder enc(&scratch);
+    RangeEncoder enc(&scratch, compact);
     ChunkStats cs;
     EncodingCoder c{enc, &cs, false};
     std::vector<IVec3> g = grid;
@@ -118,6 +119,9 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
   const QuantizedBase& B = P.base;
   const int L = static_cast<int>(P.levels.size());
   const int version = meta.format_version;
+  // Version 6: varint chunk lengths, CRC-16 on short chunks, compact range-coder ends,
+  // no End chunk (format/chunk_frame.h, spec sections 4 and 11.1).
+  const bool compact = version >= wire::kCompactFramingVersion;
   if (version < wire::kOldestVersion || version > wire::kVersion)
     return fail(error, "format version " + std::to_string(version) + " cannot be written (1 to " + std::to_string(wire::kVersion) + ")");
 
@@ -184,7 +188,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
   out->push_back(uint8_t(version));
   std::vector<uint8_t> payload;
   wire::write_header_payload(info, &payload);
-  wire::append_chunk(wire::kHeaderChunk, payload.data(), payload.size(), out);
+  wire::append_chunk(wire::kHeaderChunk, payload.data(), payload.size(), out, version);
   if (stats) stats->header_bytes = out->size();
 
   // Base chunk.
@@ -197,7 +201,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     }
     const size_t predictor_at = payload.size();
     if (version >= 3) payload.push_back(0);  // Base_Predictor, chosen below
-    RangeEncoder enc(&payload);
+    RangeEncoder enc(&payload, compact);
     ChunkStats* cs = stats ? &stats->levels[0] : &scratch;
     EncodingCoder c{enc, cs, stats && options.collect_symbols};
     std::vector<Tri> tris = B.triangles;
@@ -225,7 +229,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     enc.flush();
     c.charge();
     const size_t before = out->size();
-    wire::append_chunk(wire::kBaseChunk, payload.data(), payload.size(), out);
+    wire::append_chunk(wire::kBaseChunk, payload.data(), payload.size(), out, version);
     cs->bytes = out->size() - before;
   }
 
@@ -243,7 +247,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     const uint32_t Vc = topo.vertex_count, Ec = topo.edge_count();
     payload.clear();
     models = coding::ChunkModels{};
-    RangeEncoder enc(&payload);
+    RangeEncoder enc(&payload, compact);
     ChunkStats* cs = stats ? &stats->levels[l] : &scratch;
     EncodingCoder c{enc, cs, stats && options.collect_symbols, coding::Stream::Flags};
     predict_odd(topo, geom.positions, q.params.predictor, &pred);
@@ -252,7 +256,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     enc.flush();
     c.charge();
     const size_t before = out->size();
-    wire::append_chunk(wire::kLevelChunk, payload.data(), payload.size(), out);
+    wire::append_chunk(wire::kLevelChunk, payload.data(), payload.size(), out, version);
     cs->bytes = out->size() - before;
     coding::collect_parent(q, Vc, Ec, &coef, &flag);
     parent.present = true;
@@ -270,7 +274,7 @@ bool write_nmsh(const QuantizedPyramid& P, const StreamMetadata& meta, std::vect
     }
   }
   const size_t before_end = out->size();
-  wire::append_chunk(wire::kEndChunk, nullptr, 0, out);
+  if (!compact) wire::append_chunk(wire::kEndChunk, nullptr, 0, out, version);
   if (stats) {
     stats->end_bytes = out->size() - before_end;
     stats->total_bytes = out->size();

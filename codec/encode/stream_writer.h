@@ -15,12 +15,14 @@ namespace nmsh {
 // Informative header fields: the mesh the encoder started from (for bits/vertex).
 struct StreamMetadata {
   uint32_t source_vertices = 0, source_triangles = 0;
-  Vec3 source_bbox_min{0, 0, 0}, source_bbox_max{0, 0, 0};
-  // 4 (current), 3, 2 or 1: for old decoders. Version 1 has no butterfly predictor and
+  Vec3 source_bbox_min{0, 0, 0}, source_bbox_max{0, 0, 0};  // versions 1 to 5 only
+  // 6 (current), 5, 4, 3, 2 or 1: for old decoders. Version 5 has the 9-byte chunk frames,
+  // the End chunk, the source bounding box and LZMA's range-coder ends that version 6
+  // trims (the same coded geometry). Version 1 has no butterfly predictor and
   // codes the base with the move-to-front cache instead of the traversal; version 2
   // has the first-in first-out traversal and one base position predictor; version 3
   // codes the base connectivity without version 4's fan and boundary contexts.
-  int format_version = 5;
+  int format_version = 6;
   // Version 3 and later: the base position predictor's byte (coding::predictor_byte), or -1 for
   // the one that codes the base in the fewest bytes.
   int base_predictor = -1;
@@ -40,7 +42,7 @@ struct ChunkStats {
 
 struct StreamStats {
   uint64_t header_bytes = 0;  // magic, version, header chunk
-  uint64_t end_bytes = 0;     // end chunk
+  uint64_t end_bytes = 0;     // end chunk (none from version 6 on: 0)
   uint64_t total_bytes = 0;
   std::vector<ChunkStats> levels;  // level_count + 1 entries
 };

@@ -300,8 +300,8 @@ TEST_CASE("version 4 codes the base connectivity in fewer bits than version 3, p
   }
 }
 
-TEST_CASE("versions 3 to 5: an undefined base predictor byte is refused by the writer and the decoder") {
-  for (int version : {3, 4, 5}) {
+TEST_CASE("versions 3 to 6: an undefined base predictor byte is refused by the writer and the decoder") {
+  for (int version : {3, 4, 5, 6}) {
     CAPTURE(version);
     const QuantizedPyramid P = base_only(in_traversal_order(torus(2, 0.5, 10, 6), version));
     std::vector<uint8_t> bytes;
@@ -317,17 +317,15 @@ TEST_CASE("versions 3 to 5: an undefined base predictor byte is refused by the w
     meta.base_predictor = coding::predictor_byte({4, coding::BasePredictor::kChosen});
     REQUIRE(write_nmsh(P, meta, &bytes, nullptr, &err));
     // The base chunk follows the header chunk; its byte 16 is Base_Predictor.
-    const size_t base = 5 + 9 + wire::load_u32(&bytes[6]);
-    REQUIRE(bytes[base] == wire::kBaseChunk);
-    const uint32_t len = wire::load_u32(&bytes[base + 1]);
+    const wire::ChunkSpan B = wire::list_chunks(bytes.data(), bytes.size()).at(1);
+    REQUIRE(B.frame.type == wire::kBaseChunk);
     std::vector<uint8_t> bad = {uint8_t(5), uint8_t(0x18), uint8_t(0x80), uint8_t(0x40 | 0x10)};
     if (version < 5) bad.push_back(degree);
     for (uint8_t value : bad) {
       CAPTURE(int(value));
       std::vector<uint8_t> b = bytes;
-      b[base + 5 + 16] = value;
-      const uint32_t crc = crc32(&b[base], 5 + len);
-      for (int i = 0; i < 4; ++i) b[base + 5 + len + i] = uint8_t(crc >> (8 * i));
+      b[B.payload() + 16] = value;
+      wire::rewrite_chunk_check(&b[B.offset], B.frame, version);
       Mesh out;
       std::string detail;
       CHECK(decode_nmsh(b.data(), b.size(), -1, &out, nullptr, &detail) == NmshError::MalformedField);

@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 
 #include "codec/encode/stream_writer.h"
@@ -27,7 +28,13 @@ struct GoldenSpec {
   PyramidSpec spec;
   uint8_t version;  // 1: written as version 1 (no version-2 feature used, only the version byte differs)
   int base_predictor = -1;  // version 3: StreamMetadata::base_predictor
+  bool source_is_base = false;  // source counts = the base's (version 6 then omits them)
 };
+
+PyramidSpec with_tangent(PyramidSpec s, double factor) {
+  s.tangent_factor = factor;
+  return s;
+}
 
 std::vector<GoldenSpec> golden_specs() {
   auto make = [](BaseShape shape, int levels, EvenUpdate even, OddCoding odd, bool random, uint32_t seed,
@@ -97,6 +104,23 @@ std::vector<GoldenSpec> golden_specs() {
       {"pinched-octahedra-vnm-2-v5",
        make(BaseShape::PinchedOctahedra, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 28, OddPredictor::Butterfly, 5),
        5, coding::predictor_byte({2, coding::BasePredictor::kBirthGate, coding::BasePredictor::kDegree})},
+      // Version 6: the compact framing (varint lengths, CRC-16, no End chunk), the
+      // header's boundary-edge count (a closed torus: 0; an open square; two components),
+      // one Step for both components (tangent factor 1) or its own Tangent_Step, level
+      // chunks over 127 bytes (two-byte lengths), and a base-only stream whose source
+      // counts are the base's (omitted).
+      {"torus-vnm-2-v6-chosen",
+       with_tangent(make(BaseShape::Torus, 2, EvenUpdate::Scalar, OddCoding::Flagged, true, 29, OddPredictor::Butterfly, 6), 1),
+       6, coding::predictor_byte({4, coding::BasePredictor::kChosen, coding::BasePredictor::kDegree})},
+      {"square-inm-3-v6-mean",
+       make(BaseShape::OpenSquare, 3, EvenUpdate::None, OddCoding::Flagged, true, 30, OddPredictor::Butterfly, 6), 6,
+       coding::predictor_byte({3, coding::BasePredictor::kMean, coding::BasePredictor::kDegree})},
+      {"icosahedron-vvm-3-midpoint-v6",
+       with_tangent(make(BaseShape::Icosahedron, 3, EvenUpdate::Vector, OddCoding::AllVector, true, 31, OddPredictor::Midpoint, 6), 1),
+       6},
+      {"two-components-base-v6",
+       make(BaseShape::TwoOctahedra, 0, EvenUpdate::None, OddCoding::Flagged, false, 32, OddPredictor::Butterfly, 6), 6,
+       -1, true},
   };
 }
 
@@ -110,28 +134,25 @@ void write_file(const std::string& path, const std::vector<uint8_t>& b) {
   REQUIRE(f.good());
 }
 
-// Offsets of the chunks after the 5-byte preamble.
+// Offsets of the chunks after the 5-byte preamble, in any version's framing.
 struct ChunkAt {
   size_t offset;
   uint8_t type;
   uint32_t length;
+  wire::ChunkSpan span;
+  size_t payload() const { return span.payload(); }
+  size_t end() const { return span.end(); }
 };
 std::vector<ChunkAt> chunks(const std::vector<uint8_t>& b) {
   std::vector<ChunkAt> out;
-  for (size_t pos = 5; pos + 9 <= b.size();) {
-    const uint32_t len = wire::load_u32(&b[pos + 1]);
-    out.push_back({pos, b[pos], len});
-    pos += 9 + size_t(len);
-  }
+  for (const wire::ChunkSpan& s : wire::list_chunks(b.data(), b.size()))
+    out.push_back({s.offset, s.frame.type, s.frame.length, s});
   return out;
 }
-void fix_crc(std::vector<uint8_t>& b, const ChunkAt& c) {
-  const uint32_t crc = crc32(&b[c.offset], 5 + c.length);
-  for (int i = 0; i < 4; ++i) b[c.offset + 5 + c.length + i] = uint8_t(crc >> (8 * i));
-}
-std::vector<uint8_t> make_chunk(uint8_t type, const std::vector<uint8_t>& payload) {
+void fix_crc(std::vector<uint8_t>& b, const ChunkAt& c) { wire::rewrite_chunk_check(&b[c.offset], c.span.frame, b[4]); }
+std::vector<uint8_t> make_chunk(uint8_t type, const std::vector<uint8_t>& payload, int version = 1) {
   std::vector<uint8_t> out;
-  wire::append_chunk(type, payload.data(), payload.size(), &out);
+  wire::append_chunk(type, payload.data(), payload.size(), &out, version);
   return out;
 }
 
@@ -265,16 +286,111 @@ std::vector<std::pair<std::string, std::vector<uint8_t>>> invalid_variants(const
   return v;
 }
 
-// Inserts an ancillary chunk of unknown type after every chunk but the end chunk:
-// a conforming decoder skips them and decodes the same meshes.
+// Invalid variants of a valid version 6 stream (compact framing, spec sections 4 and 5),
+// named "v6-...", and the error each must produce.
+std::vector<std::pair<std::string, std::vector<uint8_t>>> invalid_variants_v6(
+    const std::vector<uint8_t>& good, std::map<std::string, std::string>* expect) {
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> v;
+  REQUIRE(good[4] == 6);
+  const std::vector<ChunkAt> cs = chunks(good);
+  REQUIRE(cs.size() >= 4);
+  const ChunkAt H = cs[0], L1 = cs[2], Last = cs.back();
+  auto add = [&](const std::string& name, std::vector<uint8_t> b, const std::string& err) {
+    v.push_back({"v6-" + name, std::move(b)});
+    (*expect)["v6-" + name] = err;
+  };
+  auto replace_chunk = [&](const ChunkAt& c, const std::vector<uint8_t>& with) {
+    std::vector<uint8_t> b(good.begin(), good.begin() + std::ptrdiff_t(c.offset));
+    b.insert(b.end(), with.begin(), with.end());
+    b.insert(b.end(), good.begin() + std::ptrdiff_t(c.end()), good.end());
+    return b;
+  };
+  auto header_with = [&](const std::function<void(std::vector<uint8_t>&)>& edit) {
+    std::vector<uint8_t> payload(good.begin() + std::ptrdiff_t(H.payload()),
+                                 good.begin() + std::ptrdiff_t(H.payload() + H.length));
+    edit(payload);
+    return replace_chunk(H, make_chunk('H', payload, 6));
+  };
+  {
+    auto b = good;
+    b[L1.payload() + L1.length / 2] ^= 0x01;  // one bit: CRC-16 sees every one
+    add("level-payload-bit-flip.nmsh", b, "ChecksumMismatch");
+  }
+  {
+    auto b = good;
+    b[Last.end() - 1] ^= 0x80;  // in the last chunk's stored check
+    add("check-byte-flip.nmsh", b, "ChecksumMismatch");
+  }
+  {
+    auto b = good;
+    b.resize(Last.end() - 1);  // the last level's chunk one byte short
+    add("truncated-in-last-level.nmsh", b, "Truncated");
+  }
+  {
+    auto b = good;
+    b.push_back(0);  // no End chunk in version 6: the stream ends with its last level
+    add("trailing-byte.nmsh", b, "TrailingBytes");
+  }
+  {
+    auto b = good;
+    const auto e = make_chunk('E', {}, 6);  // the End chunk of version 5 is not part of version 6
+    b.insert(b.end(), e.begin(), e.end());
+    add("end-chunk-after-last-level.nmsh", b, "TrailingBytes");
+  }
+  {
+    // An End chunk where a level chunk belongs.
+    std::vector<uint8_t> b(good.begin(), good.begin() + std::ptrdiff_t(L1.offset));
+    const auto e = make_chunk('E', {}, 6);
+    b.insert(b.end(), e.begin(), e.end());
+    add("end-chunk-before-levels.nmsh", b, "MalformedField");
+  }
+  {
+    // Chunk_Length as a varint that runs past 5 bytes, then one above 2^30.
+    std::vector<uint8_t> b(good.begin(), good.begin() + std::ptrdiff_t(L1.offset));
+    for (uint8_t x : {uint8_t('L'), uint8_t(0xFF), uint8_t(0xFF), uint8_t(0xFF), uint8_t(0xFF), uint8_t(0xFF)})
+      b.push_back(x);
+    add("chunk-length-varint-too-long.nmsh", b, "LimitExceeded");
+    b.resize(L1.offset);
+    for (uint8_t x : {uint8_t('L'), uint8_t(0x81), uint8_t(0x80), uint8_t(0x80), uint8_t(0x80), uint8_t(0x04)})
+      b.push_back(x);  // 2^30 + 1
+    add("chunk-length-beyond-limit.nmsh", b, "LimitExceeded");
+  }
+  add("header-reserved-level-bit.nmsh", header_with([](std::vector<uint8_t>& p) { p[0] |= 0x40; }), "MalformedField");
+  add("header-31-levels.nmsh", header_with([](std::vector<uint8_t>& p) { p[0] = uint8_t((p[0] & 0xE0) | 31); }),
+      "LimitExceeded");
+  add("header-reserved-mode-bit.nmsh", header_with([](std::vector<uint8_t>& p) {
+        // Modes of level 1: after the level byte and the counts (one-byte varints here).
+        const size_t at = (p[0] & 0x20) ? 6 : 4;
+        p[at] |= 0x20;
+      }),
+      "MalformedField");
+  add("header-odd-edge-sum.nmsh", header_with([](std::vector<uint8_t>& p) { p[3] ^= 1; }), "MalformedField");
+  {
+    // Level 1 payload replaced by bytes that are no valid range-coded level.
+    std::vector<uint8_t> payload(L1.length, 0);
+    for (size_t i = 0; i < payload.size(); ++i) payload[i] = uint8_t(0xFE - i);
+    add("level-1-garbage-payload.nmsh", replace_chunk(L1, make_chunk('L', payload, 6)), "MalformedField");
+  }
+  {
+    // Level 1's range-coded data with a byte more than it needs (its end rule).
+    std::vector<uint8_t> payload(good.begin() + std::ptrdiff_t(L1.payload()),
+                                 good.begin() + std::ptrdiff_t(L1.payload() + L1.length));
+    payload.push_back(0x55);
+    add("level-1-extra-byte.nmsh", replace_chunk(L1, make_chunk('L', payload, 6)), "MalformedField");
+  }
+  return v;
+}
+
+// Inserts an ancillary chunk of unknown type after every chunk but the last (the end
+// chunk, or in version 6 the last level's): a conforming decoder skips them and decodes
+// the same meshes.
 std::vector<uint8_t> with_unknown_chunks(const std::vector<uint8_t>& good) {
   std::vector<uint8_t> b(good.begin(), good.begin() + 5);
   const auto cs = chunks(good);
   for (size_t i = 0; i < cs.size(); ++i) {
-    b.insert(b.end(), good.begin() + std::ptrdiff_t(cs[i].offset),
-             good.begin() + std::ptrdiff_t(cs[i].offset + 9 + cs[i].length));
+    b.insert(b.end(), good.begin() + std::ptrdiff_t(cs[i].offset), good.begin() + std::ptrdiff_t(cs[i].end()));
     if (i + 1 < cs.size()) {
-      const auto u = make_chunk(uint8_t('x' + (i % 3)), {uint8_t(i), 1, 2, 3});
+      const auto u = make_chunk(uint8_t('x' + (i % 3)), {uint8_t(i), 1, 2, 3}, good[4]);
       b.insert(b.end(), u.begin(), u.end());
     }
   }
@@ -287,7 +403,7 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
   if (!std::getenv("NMSH_WRITE_GOLDEN")) return;
   std::ofstream hashes(kGolden + "/hashes.txt");
   hashes << "# file level vertices triangles fnv1a64(positions as f64 LE, triangles as u32 LE)\n";
-  std::vector<uint8_t> first;
+  std::vector<uint8_t> first, first_v6;
   auto record = [&](const std::string& name, const std::vector<uint8_t>& bytes, int levels) {
     write_file(kGolden + "/" + name, bytes);
     for (int k = 0; k <= levels; ++k) {
@@ -302,15 +418,26 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
     StreamMetadata meta;
     meta.format_version = g.version;
     meta.base_predictor = g.base_predictor;
-    REQUIRE(write_nmsh(make_pyramid(g.spec), meta, &bytes));
+    const QuantizedPyramid pyramid = make_pyramid(g.spec);
+    if (g.source_is_base) {
+      meta.source_vertices = uint32_t(pyramid.base.grid.size());
+      meta.source_triangles = uint32_t(pyramid.base.triangles.size());
+    }
+    REQUIRE(write_nmsh(pyramid, meta, &bytes));
     if (first.empty()) first = bytes;
+    if (first_v6.empty() && g.version == 6) first_v6 = bytes;
     record(std::string(g.name) + ".nmsh", bytes, g.spec.levels);
   }
   record("octahedron-inm-3-unknown-chunks.nmsh", with_unknown_chunks(first), golden_specs()[0].spec.levels);
+  record("torus-vnm-2-v6-unknown-chunks.nmsh", with_unknown_chunks(first_v6), 2);
   std::map<std::string, std::string> expect;
   std::ofstream manifest(kGolden + "/invalid/expected.txt");
   manifest << "# file error (NmshError) a conforming decoder must report\n";
   for (auto& [name, bytes] : invalid_variants(first, &expect)) {
+    write_file(kGolden + "/invalid/" + name, bytes);
+    manifest << name << " " << expect[name] << "\n";
+  }
+  for (auto& [name, bytes] : invalid_variants_v6(first_v6, &expect)) {
     write_file(kGolden + "/invalid/" + name, bytes);
     manifest << name << " " << expect[name] << "\n";
   }
@@ -337,8 +464,12 @@ TEST_CASE("reencodingGoldenCoefficientsDecodesToTheSameMeshes") {
     meta.format_version = bytes[4];  // version 1 files stay version 1
     if (bytes[4] >= 3) {  // the base predictor the file was written with
       const ChunkAt base = chunks(bytes)[1];
-      meta.base_predictor = bytes[base.offset + 5 + 16];
+      meta.base_predictor = bytes[base.payload() + 16];
     }
+    NmshInfo info;
+    REQUIRE(nmsh_peek_header(bytes.data(), bytes.size(), &info).status == NmshStatus::HeaderReady);
+    meta.source_vertices = info.source_vertices;  // version 6 omits them where they are the base's
+    meta.source_triangles = info.source_triangles;
     REQUIRE(write_nmsh(p, meta, &again));
     if (name.find("unknown-chunks") == std::string::npos) CHECK(again == bytes);  // the writer is deterministic
     for (int k = 0; k < levels; ++k) {

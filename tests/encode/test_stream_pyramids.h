@@ -29,6 +29,7 @@ struct PyramidSpec {
   int version = 3;  // >= 2: base put into that version's traversal order
   bool random = false;          // random coefficients instead of a surface fit
   double step = 1.0 / 1024;     // normal step of every level
+  double tangent_factor = 4;    // tangent step = factor x step (1: version 6 writes one step)
   double non_normal = 0.05;     // fraction of flagged odd vertices made non-normal
   uint32_t seed = 1;
 };
@@ -140,7 +141,7 @@ inline QuantizedPyramid make_pyramid(const PyramidSpec& spec) {
     const uint32_t V = topo.vertex_count, E = topo.edge_count();
     QuantizedLevel q;
     q.params.step = spec.step;
-    q.params.tangent_step = spec.step * 4;
+    q.params.tangent_step = spec.step * spec.tangent_factor;
     q.params.even = spec.even;
     q.params.odd = spec.odd;
     q.params.predictor = spec.predictor;

@@ -152,13 +152,17 @@ TEST_CASE("writerStatsAddUpToTheStream") {
   for (const ChunkStats& c : stats.levels) sum += c.bytes;
   CHECK(sum == bytes.size());
   CHECK(stats.total_bytes == bytes.size());
+  const std::vector<wire::ChunkSpan> chunks = wire::list_chunks(bytes.data(), bytes.size());
+  REQUIRE(chunks.size() == stats.levels.size() + 1);  // version 6: header, base, levels
   for (size_t l = 0; l < stats.levels.size(); ++l) {
     double bits = 0;
     for (double b : stats.levels[l].coded_bits) bits += b;
-    // Range coder output = model cost + at most 5 flush bytes, plus the chunk frame
-    // (9 bytes) and, in the base chunk, origin and step (4 binary32 values in version 2).
-    const double frame = 9 + (l == 0 ? double(wire::base_fixed_bytes(wire::kVersion)) : 0);
-    CHECK(double(stats.levels[l].bytes) <= frame + bits / 8 + 6);
-    CHECK(double(stats.levels[l].bytes) >= frame + bits / 8);
+    // Range coder output = model cost + at most 2 bytes of its end (version 6: no leading
+    // zero, the flush's zero bytes dropped, so up to a byte below the cost), plus the chunk
+    // frame (type, varint length, CRC-16) and, in the base chunk, origin, step and predictor.
+    const wire::ChunkFrame& f = chunks[l + 1].frame;
+    const double frame = double(f.head + f.tail) + (l == 0 ? double(wire::base_fixed_bytes(wire::kVersion)) : 0);
+    CHECK(double(stats.levels[l].bytes) <= frame + bits / 8 + 2);
+    CHECK(double(stats.levels[l].bytes) >= frame + bits / 8 - 1);
   }
 }

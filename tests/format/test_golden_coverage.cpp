@@ -8,6 +8,7 @@
 // in the degree order.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <set>
@@ -68,12 +69,14 @@ struct BaseFacts {
 };
 
 BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
-  const size_t base = 5 + 9 + wire::load_u32(&b[6]);
-  REQUIRE(b[base] == wire::kBaseChunk);
-  const uint32_t len = wire::load_u32(&b[base + 1]);
+  const std::vector<wire::ChunkSpan> chunks = wire::list_chunks(b.data(), b.size());
+  const auto base = std::find_if(chunks.begin(), chunks.end(),
+                                 [](const wire::ChunkSpan& c) { return c.frame.type == wire::kBaseChunk; });
+  REQUIRE(base != chunks.end());
+  const wire::ChunkSpan& B = *base;
   const size_t fixed = wire::base_fixed_bytes(info.version);
   RangeDecoder rc;
-  REQUIRE(rc.init(&b[base + 5 + fixed], len - fixed));
+  REQUIRE(rc.init(&b[B.payload() + fixed], B.frame.length - fixed, info.version >= wire::kCompactFramingVersion));
   BaseFacts facts;
   coding::ChunkModels models;
   CountingDecoder c{rc, &facts.apex, &models};
@@ -82,7 +85,7 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
   std::vector<coding::VertexBirth> births;
   REQUIRE(coding::code_base_connectivity(c, models, uint32_t(info.levels[0].vertices), tris, &order, &births,
                                          info.version, info.levels[0].triangles));
-  if (info.version >= 3) REQUIRE(coding::parse_predictor_byte(b[base + 5 + 16], &facts.predictor, info.version));
+  if (info.version >= 3) REQUIRE(coding::parse_predictor_byte(b[B.payload() + 16], &facts.predictor, info.version));
   facts.front_walks = c.front_walks;
   facts.rim_bits = c.rim_bits;
   facts.fan_bits = c.fan_bits;
@@ -94,8 +97,8 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
 
 }  // namespace
 
-TEST_CASE("theVersion2To5GoldenFilesCoverEveryFeature") {
-  std::set<std::string> seen[6];  // per version
+TEST_CASE("theVersion2To6GoldenFilesCoverEveryFeature") {
+  std::set<std::string> seen[7];  // per version
   std::ifstream list(kGolden + "hashes.txt");
   REQUIRE(list.good());
   std::set<std::string> names;
@@ -132,6 +135,22 @@ TEST_CASE("theVersion2To5GoldenFilesCoverEveryFeature") {
       s.insert("degree order, mode " + std::to_string(facts.predictor.mode));
     if (facts.rim_bits > 0) s.insert("boundary context");
     if (facts.fan_bits > 0) s.insert("fan context");
+    // Version 6's compact framing (spec sections 4 and 5).
+    const std::vector<wire::ChunkSpan> chunks = wire::list_chunks(b.data(), b.size());
+    for (const wire::ChunkSpan& c : chunks) {
+      if (c.frame.head == 3) s.insert("two-byte chunk length");
+      const uint8_t t = c.frame.type;
+      if (t != wire::kHeaderChunk && t != wire::kBaseChunk && t != wire::kLevelChunk && t != wire::kEndChunk)
+        s.insert("unknown chunk");
+    }
+    if (info.version >= wire::kCompactFramingVersion) {
+      if (!(b[chunks[0].payload()] & wire::kHeaderSourceCounts)) s.insert("source counts omitted");
+      if (2 * info.levels[0].edges > 3 * info.levels[0].triangles) s.insert("boundary edges");
+      for (int l = 1; l <= info.level_count; ++l) {
+        const LevelParams& p = info.levels[l].params;
+        s.insert(p.tangent_step == p.step ? "one step for both" : "own tangent step");
+      }
+    }
   }
   for (const char* feature : {"butterfly level", "midpoint level", "all-vector odd", "flagged odd", "scalar even",
                               "vector even", "flagged odd vector", "several components", "explicit apex", "explicit seed",
@@ -158,5 +177,12 @@ TEST_CASE("theVersion2To5GoldenFilesCoverEveryFeature") {
                               "degree order, mode 2", "boundary context", "fan context"}) {
     CAPTURE(feature);
     CHECK(seen[5].count(feature) == 1);
+  }
+  for (const char* feature : {"several components", "boundary context", "fan context", "butterfly level",
+                              "midpoint level", "all-vector odd", "flagged odd vector", "scalar even", "vector even",
+                              "two-byte chunk length", "unknown chunk", "source counts omitted", "boundary edges",
+                              "one step for both", "own tangent step", "degree order, mode 1", "degree order, mode 2"}) {
+    CAPTURE(feature);
+    CHECK(seen[6].count(feature) == 1);
   }
 }

@@ -52,39 +52,32 @@ std::map<std::string, std::vector<GoldenLevel>> golden_hashes() {
 }
 
 // End offset of every chunk (after the 5-byte preamble), to know which levels a
-// prefix holds: the header, base, level and unknown chunks each end somewhere.
+// prefix holds: the header, base, level and unknown chunks each end somewhere. Any
+// version's frames (format/chunk_frame.h).
 struct ChunkEnd {
   uint8_t type;
   size_t end;
+  wire::ChunkSpan span;
 };
 std::vector<ChunkEnd> chunk_ends(const std::vector<uint8_t>& b) {
   std::vector<ChunkEnd> out;
-  for (size_t pos = 5; pos + 9 <= b.size();) {
-    const uint32_t len = uint32_t(b[pos + 1]) | uint32_t(b[pos + 2]) << 8 | uint32_t(b[pos + 3]) << 16 |
-                         uint32_t(b[pos + 4]) << 24;
-    pos += 9 + size_t(len);
-    out.push_back({b[pos - 9 - len], pos});
-  }
+  for (const wire::ChunkSpan& c : wire::list_chunks(b.data(), b.size())) out.push_back({c.frame.type, c.end(), c});
   return out;
 }
 
-// `good` with byte i XORed by x, and the CRC of the chunk holding it repaired when i is in
-// that chunk's payload (so the decoder meets the corruption instead of a checksum error).
+// `good` with byte i XORed by x, and the check of the chunk holding it repaired when i is
+// in that chunk's payload (so the decoder meets the corruption instead of a checksum error).
 std::vector<uint8_t> flip_with_crc(const std::vector<uint8_t>& good, const std::vector<ChunkEnd>& ends, size_t i,
                                    uint8_t x) {
   std::vector<uint8_t> b = good;
   b[i] ^= x;
-  size_t start = 5;
   for (const ChunkEnd& c : ends) {
     if (i < c.end) {
-      const size_t len = c.end - start - 9;
-      if (i < c.end - 4 && i >= start + 5) {
-        const uint32_t crc = crc32(&b[start], 5 + len);
-        for (int k = 0; k < 4; ++k) b[start + 5 + len + k] = uint8_t(crc >> (8 * k));
-      }
+      const wire::ChunkSpan& s = c.span;
+      if (i >= s.payload() && i < s.payload() + s.frame.length)
+        wire::rewrite_chunk_check(&b[s.offset], s.frame, good[4]);
       break;
     }
-    start = c.end;
   }
   return b;
 }
@@ -364,6 +357,10 @@ TEST_CASE("crc32MatchesTheStandardCheckValue") {
   CHECK(crc32("123456789", 9) == 0xCBF43926u);
   CHECK(crc32("", 0) == 0u);
   CHECK(crc32("56789", 5, crc32("1234", 4)) == 0xCBF43926u);
+  // Version 6's short-chunk check: CRC-16/IBM-SDLC's catalogued check value.
+  CHECK(crc16("123456789", 9) == 0x906Eu);
+  CHECK(crc16("", 0) == 0u);
+  CHECK(crc16("56789", 5, crc16("1234", 4)) == 0x906Eu);
 }
 
 TEST_CASE("refineTrianglesEqualsRefineTopologysTriangles") {

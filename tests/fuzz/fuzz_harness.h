@@ -12,7 +12,7 @@
 #include <memory>
 #include <vector>
 
-#include "format/checksum.h"
+#include "format/chunk_frame.h"
 #include "format/nmsh_decoder.h"
 
 namespace nmsh::fuzz {
@@ -26,16 +26,11 @@ namespace nmsh::fuzz {
     if (!(c)) ::nmsh::fuzz::invariant_failed(#c); \
   } while (0)
 
+// Every complete chunk's check rewritten, in the framing of the stream's version byte.
 inline void repair_crcs(std::vector<uint8_t>& b) {
-  size_t pos = 5;
-  while (pos + 9 <= b.size()) {
-    const uint32_t len = uint32_t(b[pos + 1]) | uint32_t(b[pos + 2]) << 8 | uint32_t(b[pos + 3]) << 16 |
-                         uint32_t(b[pos + 4]) << 24;
-    if (len > b.size() - pos - 9) return;
-    const uint32_t crc = crc32(&b[pos], 5 + size_t(len));
-    for (int i = 0; i < 4; ++i) b[pos + 5 + len + i] = uint8_t(crc >> (8 * i));
-    pos += 9 + size_t(len);
-  }
+  if (b.size() < 5) return;
+  for (const wire::ChunkSpan& c : wire::list_chunks(b.data(), b.size()))
+    wire::rewrite_chunk_check(&b[c.offset], c.frame, b[4]);
 }
 
 inline void check_mesh(const std::vector<Vec3>& P, const std::vector<Tri>& T, const NmshInfo& info, int level) {

@@ -50,14 +50,29 @@ export async function goldenHashes() {
   return out;
 }
 
-// Chunk frames (spec: 4-byte magic, version byte, then type, uint32 LE length, payload,
-// CRC-32): the stream offset where each chunk ends, read independently of the decoder.
+// Chunk frames (spec section 4: 4-byte magic, version byte, then per chunk the type; up to
+// version 5 a uint32 LE length, the payload and a CRC-32; from version 6 a varint length,
+// the payload and a CRC-16 for payloads up to 4,080 bytes, else a CRC-32): the stream
+// offset where each chunk ends, read independently of the decoder.
 export function chunkEnds(b) {
   const ends = [];
-  for (let pos = 5; pos + 9 <= b.length;) {
-    const len = (b[pos + 1] | (b[pos + 2] << 8) | (b[pos + 3] << 16) | (b[pos + 4] << 24)) >>> 0;
+  const compact = b[4] >= 6;
+  for (let pos = 5; pos < b.length;) {
+    let len = 0, head = 5;
+    if (compact) {
+      let i = 0;
+      for (; i < 5 && pos + 1 + i < b.length; ++i) {
+        len += (b[pos + 1 + i] & 0x7f) * 2 ** (7 * i);
+        if (!(b[pos + 1 + i] & 0x80)) break;
+      }
+      if (i === 5 || pos + 1 + i >= b.length) break;
+      head = 2 + i;
+    } else {
+      if (pos + 9 > b.length) break;
+      len = (b[pos + 1] | (b[pos + 2] << 8) | (b[pos + 3] << 16) | (b[pos + 4] << 24)) >>> 0;
+    }
     const type = String.fromCharCode(b[pos]);
-    pos += 9 + len;
+    pos += head + len + (compact && len <= 4080 ? 2 : 4);
     ends.push({ type, end: pos });
   }
   return ends;
