@@ -102,7 +102,8 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
   Reader r{p, size};
   const bool compact = info->version >= kCompactFramingVersion;
   int L = 0;
-  uint32_t V = 0, E = 0, F = 0;
+  uint32_t V = 0, F = 0;
+  uint64_t E = 0;  // 64 bits: version 6's (3 F0 + boundary) / 2 can reach 2^33 - 2
   bool odd_edge_sum = false;  // version 6: 3 F0 + boundary edges must be even
   if (compact) {
     // Version 6: Level_Count and the flags share a byte, E0 comes as the boundary edges
@@ -119,7 +120,9 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
     if (info->flags)
       return malformed("reserved flag bits set (Level_Byte = " + std::to_string(levels) + ")");
     odd_edge_sum = twice_e & 1;
-    E = uint32_t(std::min<uint64_t>(twice_e / 2, UINT32_MAX));  // above 3 F0: refused below
+    // Not clamped to 32 bits: the validity checks below see the E0 the spec derives (a
+    // consistent E0 >= 2^32 is *limit exceeded*, not an inconsistent one).
+    E = twice_e / 2;
     const bool source_counts = levels & kHeaderSourceCounts;
     info->source_vertices = source_counts ? r.varint() : V;
     info->source_triangles = source_counts ? r.varint() : F;

@@ -55,6 +55,36 @@ std::vector<uint8_t> stream(const Counts& c, size_t base_bytes) {
   return out;
 }
 
+// The same in version 6's compact framing (spec sections 4 and 5): the header carries V,
+// F and the boundary edges 2E - 3F (`boundary` overrides it, e.g. with an odd sum); the
+// base's range-coded data may be any length, 0 included; no End chunk.
+std::vector<uint8_t> stream_v6(const Counts& c, size_t base_bytes, int64_t boundary = -1) {
+  std::vector<uint8_t> out(wire::kMagic, wire::kMagic + 4);
+  out.push_back(6);
+  std::vector<uint8_t> h;
+  h.push_back(uint8_t(c.L | wire::kHeaderSourceCounts));
+  wire::put_varint(c.V, &h);
+  wire::put_varint(c.F, &h);
+  wire::put_varint(uint32_t(boundary >= 0 ? boundary : 2 * int64_t(c.E) - 3 * int64_t(c.F)), &h);
+  wire::put_varint(0, &h);
+  wire::put_varint(0, &h);
+  for (int l = 0; l < c.L; ++l) {
+    h.push_back(0);
+    wire::put_f32(0.5f, &h);
+  }
+  wire::append_chunk(wire::kHeaderChunk, h.data(), h.size(), &out, 6);
+  std::vector<uint8_t> b;
+  for (int k = 0; k < 4; ++k) wire::put_f32(k == 3 ? 0.01f : 0.0f, &b);
+  b.push_back(0);  // Base_Predictor
+  uint32_t x = 0x12345678u;
+  for (size_t i = 0; i < base_bytes; ++i) {
+    x = x * 1664525u + 1013904223u;
+    b.push_back(uint8_t(x >> 24));
+  }
+  wire::append_chunk(wire::kBaseChunk, b.data(), b.size(), &out, 6);
+  return out;
+}
+
 struct Outcome {
   NmshError error;
   std::string detail;
@@ -182,6 +212,51 @@ TEST_CASE("garbageThatCouldHoldTheCountsCostsOnlyWhatItDecodes") {
   CHECK(o.error == NmshError::MalformedField);
   CHECK(o.peak < 20u << 20);  // the issue's target: < 20 MB
   MESSAGE("24 KB of garbage claiming 4e7 triangles: peak heap " << o.peak << " bytes");
+}
+
+TEST_CASE("version 6: hostile counts are refused as cheaply, and an empty or short coded field backs nothing") {
+  // The issue 12 bomb in compact framing: V = 3 cannot carry 1e8 triangles.
+  const Outcome bomb = decode(stream_v6({3, 150000000, 100000000}, 24400));
+  CHECK(bomb.error == NmshError::MalformedField);
+  CHECK(bomb.detail.find("inconsistent") != std::string::npos);
+  CHECK(bomb.peak < kSmallHeap);
+  // 3F + boundary edges odd; the largest boundary count (E0 = 2^31 + 5 > 3 F0).
+  const Outcome odd = decode(stream_v6({4, 6, 4}, 64, 1));
+  CHECK(odd.error == NmshError::MalformedField);
+  CHECK(odd.detail.find("odd sum") != std::string::npos);
+  const Outcome wide = decode(stream_v6({4, 6, 4}, 64, kMaxVarint - 1));
+  CHECK(wide.error == NmshError::MalformedField);
+  CHECK(wide.detail.find("inconsistent") != std::string::npos);
+  // Every count at its maximum: E0 = (3 F0 + B) / 2 = 2 (2^32 - 1) does not fit in 32 bits
+  // but is consistent with V0 and F0 (section 5), so the format's index limit refuses it
+  // (section 12). Clamping E0 to 32 bits would break V + 3F <= 3E and call it malformed.
+  const Outcome all_max = decode(stream_v6({kMaxVarint, kMaxVarint, kMaxVarint}, 64, kMaxVarint));
+  CHECK(all_max.error == NmshError::LimitExceeded);
+  CHECK(all_max.detail.find("format's limit") != std::string::npos);
+  CHECK(all_max.peak < kSmallHeap);
+  // Consistent, within raised limits: a base with 0 or 64 coded bytes (zeros past the end
+  // are only up to 4 bytes' worth) cannot hold 10^6 triangles.
+  NmshLimits raised;
+  raised.max_vertices = raised.max_triangles = 1u << 30;
+  raised.max_memory = UINT64_MAX;
+  for (size_t bytes : {size_t(0), size_t(64)}) {
+    CAPTURE(bytes);
+    const Outcome o = decode(stream_v6({500002, 1500000, 1000000}, bytes), raised);
+    CHECK(o.error == NmshError::MalformedField);
+    CHECK(o.detail.find("cannot hold") != std::string::npos);
+    CHECK(o.peak < kSmallHeap);
+  }
+  // Garbage that could hold the counts decodes to an error with only what it decoded.
+  const Outcome garbage = decode(stream_v6({20000002, 60000000, 40000000}, 24400), raised);
+  CHECK(garbage.error == NmshError::MalformedField);
+  CHECK(garbage.peak < 20u << 20);
+  // Small counts over 0 to 8 coded bytes: an error or a valid mesh, never more than a
+  // small heap (the decoder reads at most 4 zero bytes past a compact field).
+  for (size_t bytes = 0; bytes <= 8; ++bytes) {
+    CAPTURE(bytes);
+    const Outcome o = decode(stream_v6({4, 6, 4}, bytes));
+    CHECK(o.peak < kSmallHeap);
+  }
 }
 
 TEST_CASE("decoderLimitsNameTheLimit") {

@@ -235,7 +235,8 @@ TEST_CASE("everyPrefixDecodesItsCompleteLevelsAndNeedsMoreDataForTheRest") {
 }
 
 TEST_CASE("everySingleBitFlipIsReportedAsAnError") {
-  for (const char* name : {"octahedron-inm-3.nmsh", "square-vvm-3.nmsh"}) {
+  for (const char* name : {"octahedron-inm-3.nmsh", "square-vvm-3.nmsh", "torus-vnm-2-v6-chosen.nmsh",
+                           "two-components-base-v6.nmsh"}) {
     CAPTURE(name);
     const std::vector<uint8_t> good = read_file(kGolden + "/" + name);
     std::map<NmshError, int> seen;
@@ -247,7 +248,7 @@ TEST_CASE("everySingleBitFlipIsReportedAsAnError") {
         const NmshError e = decode_exact(b, b.size(), -1, &m);
         CAPTURE(i);
         CAPTURE(bit);
-        CHECK(e != NmshError::None);  // CRC-32 catches every single-bit error
+        CHECK(e != NmshError::None);  // CRC-32 (version 6: CRC-16 too) catches every single-bit error
         ++seen[e];
       }
     CHECK(seen[NmshError::ChecksumMismatch] > int(good.size()));
@@ -351,6 +352,46 @@ TEST_CASE("unknownChunksAreSkipped") {
   REQUIRE(decode_nmsh(plain.data(), plain.size(), -1, &a) == NmshError::None);
   REQUIRE(decode_nmsh(extra.data(), extra.size(), -1, &b) == NmshError::None);
   CHECK(golden_hash(a) == golden_hash(b));
+}
+
+TEST_CASE("version 6 ends with its last level's chunk: unknown chunks before it are skipped, after it trail") {
+  // Spec sections 3 and 8: no End chunk; the header's Level_Count names the last chunk.
+  for (const char* name : {"torus-vnm-2-v6-chosen.nmsh", "two-components-base-v6.nmsh"}) {
+    CAPTURE(name);
+    const std::vector<uint8_t> good = read_file(kGolden + "/" + name);
+    REQUIRE(good[4] == 6);
+    const std::vector<ChunkEnd> ends = chunk_ends(good);
+    REQUIRE(ends.back().end == good.size());
+    Mesh want;
+    REQUIRE(decode_nmsh(good.data(), good.size(), -1, &want) == NmshError::None);
+    // The streaming decoder is finished by the last chunk itself: finish() has nothing to wait for.
+    NmshStreamDecoder dec;
+    NmshResult r = dec.append(good.data(), good.size());
+    while (r.status == NmshStatus::HeaderReady || r.status == NmshStatus::LevelReady) r = dec.append(nullptr, 0);
+    CHECK(r.status == NmshStatus::Finished);
+    CHECK(dec.finish().status == NmshStatus::Finished);
+    // An unknown chunk ('X', 3 payload bytes, CRC-16) in the last chunk's place and after it.
+    const uint8_t payload[] = {1, 2, 3};
+    std::vector<uint8_t> unknown;
+    wire::append_chunk('X', payload, sizeof payload, &unknown, 6);
+    REQUIRE(unknown.size() == 1 + 1 + 3 + 2);
+    const size_t last = ends.back().span.offset;
+    std::vector<uint8_t> before(good.begin(), good.begin() + std::ptrdiff_t(last));
+    before.insert(before.end(), unknown.begin(), unknown.end());
+    before.insert(before.end(), good.begin() + std::ptrdiff_t(last), good.end());
+    Mesh m;
+    REQUIRE(decode_exact(before, before.size(), -1, &m) == NmshError::None);
+    CHECK(golden_hash(m) == golden_hash(want));
+    std::vector<uint8_t> after = good;
+    after.insert(after.end(), unknown.begin(), unknown.end());
+    CHECK(decode_exact(after, after.size(), -1, &m) == NmshError::TrailingBytes);
+    // Version 5's End chunk (9 bytes) after the last level trails too; without the last
+    // chunk the stream is truncated, not complete.
+    std::vector<uint8_t> with_end = good;
+    wire::append_chunk(wire::kEndChunk, nullptr, 0, &with_end, 5);
+    CHECK(decode_exact(with_end, with_end.size(), -1, &m) == NmshError::TrailingBytes);
+    CHECK(decode_exact(good, last, -1, &m) == NmshError::Truncated);
+  }
 }
 
 TEST_CASE("crc32MatchesTheStandardCheckValue") {
@@ -464,7 +505,7 @@ TEST_CASE("twoThreadsReportTheSameErrorsAndLevelsOnCorruptedStreams") {
 TEST_CASE("float positions are relative to the base mesh's bounding-box centre, on every level") {
   // The WASM viewer's vertex buffers: a model 1e7 from the origin (web/test/far/, fandisk
   // moved by 1e7) keeps float precision relative to its size, as positions() - origin.
-  for (const std::string path : {kGolden + "/torus-vnm-2-v5-chosen.nmsh",
+  for (const std::string& path : {kGolden + "/torus-vnm-2-v5-chosen.nmsh",
                                  std::string(NMSH_CORPUS_DIR) + "/../web/test/far/fandisk-1e7.nmsh"}) {
     CAPTURE(path);
     const std::vector<uint8_t> b = read_file(path);
