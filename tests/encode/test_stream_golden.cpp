@@ -121,6 +121,11 @@ std::vector<GoldenSpec> golden_specs() {
       {"two-components-base-v6",
        make(BaseShape::TwoOctahedra, 0, EvenUpdate::None, OddCoding::Flagged, false, 32, OddPredictor::Butterfly, 6), 6,
        -1, true},
+      // A level chunk above 4,080 payload bytes, so checked by CRC-32 (spec section 4), and
+      // Tangent_Step its own (the factor 4 default); only 4 levels, all-vector, so that the
+      // every-prefix tests stay quick.
+      {"torus-vvm-4-v6-crc32",
+       make(BaseShape::Torus, 4, EvenUpdate::Vector, OddCoding::AllVector, true, 33, OddPredictor::Butterfly, 6), 6},
   };
 }
 

@@ -139,6 +139,7 @@ TEST_CASE("theVersion2To6GoldenFilesCoverEveryFeature") {
     const std::vector<wire::ChunkSpan> chunks = wire::list_chunks(b.data(), b.size());
     for (const wire::ChunkSpan& c : chunks) {
       if (c.frame.head == 3) s.insert("two-byte chunk length");
+      if (info.version >= wire::kCompactFramingVersion && c.frame.tail == 4) s.insert("CRC-32 chunk");
       const uint8_t t = c.frame.type;
       if (t != wire::kHeaderChunk && t != wire::kBaseChunk && t != wire::kLevelChunk && t != wire::kEndChunk)
         s.insert("unknown chunk");
@@ -181,7 +182,8 @@ TEST_CASE("theVersion2To6GoldenFilesCoverEveryFeature") {
   for (const char* feature : {"several components", "boundary context", "fan context", "butterfly level",
                               "midpoint level", "all-vector odd", "flagged odd vector", "scalar even", "vector even",
                               "two-byte chunk length", "unknown chunk", "source counts omitted", "boundary edges",
-                              "one step for both", "own tangent step", "degree order, mode 1", "degree order, mode 2"}) {
+                              "one step for both", "own tangent step", "degree order, mode 1", "degree order, mode 2",
+                              "CRC-32 chunk"}) {
     CAPTURE(feature);
     CHECK(seen[6].count(feature) == 1);
   }
