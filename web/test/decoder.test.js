@@ -51,9 +51,11 @@ test('invalidStreamsReportTheirTypedError', async () => {
     assert.equal(r.got, r.want, `${r.file}: ${r.message}`);
     assert.ok(r.message.length > 0 && !r.message.includes('\n'), `${r.file}: one-line message`);
     // An error in level k's chunk still hands out levels 0..k-1 (error.levels).
-    const inLevel = /^level (\d+) chunk/.exec(r.message);
+    // A known chunk out of order is a "stream:" error naming the chunk expected there: in
+    // level k's place (v6-end-chunk-before-levels: an 'E' after the base) levels 0..k-1 are out.
+    const inLevel = /^level (\d+) chunk/.exec(r.message) ?? /^stream: .* where the level (\d+) chunk was expected/.exec(r.message);
     if (inLevel) assert.deepEqual(r.levelsBefore, Array.from({ length: +inLevel[1] }, (_, k) => k), r.file);
-    if (/^(header|base) chunk|^stream/.test(r.message)) assert.deepEqual(r.levelsBefore ?? [], [], r.file);
+    else if (/^(header|base) chunk|^stream/.test(r.message)) assert.deepEqual(r.levelsBefore ?? [], [], r.file);
     assert.ok(r.levelsBeforeOk, r.file);
   }
 });
@@ -123,6 +125,14 @@ test('threadedDecoderGivesTheSameLevelsErrorsAndViews', async () => {
   } finally {
     await tp.close();
   }
+});
+
+test('version6LevelsAfterALongChunkAreCopiedBeforeTheBuffersAreReused', async () => {
+  const golden = parseGoldenHashes(readFileSync(new URL('corpus/golden/hashes.txt', ROOT), 'utf8')).get('torus-vvm-4-v6-crc32.nmsh');
+  const r = await page.evaluate(() => window.checks.v6LevelsAfterALongChunk());
+  assert.deepEqual(r.ends, ['H', 'B', 'X', 'L', 'L', 'L', 'L']);
+  assert.deepEqual(r.isView, [false, false, false, false, true]);
+  assert.deepEqual(r.levels, golden);
 });
 
 test('viewsSurviveLaterLevelsAndMemoryGrowth', async () => {

@@ -253,6 +253,36 @@ export async function viewsSurviveLaterLevelsAndMemoryGrowth(url) {
   return r;
 }
 
+// Version 6 frames after a long chunk: torus-vvm-4-v6-crc32.nmsh with an unknown chunk of
+// 5,000 payload bytes (2-byte varint length, CRC-32: spec section 4) after its base chunk,
+// appended whole. nmsh.js's frame tracker must find every chunk after the long one to copy
+// levels 0..3 before the decoder reuses their buffers; a tracker that took a 2-byte check
+// there would misplace the rest, hand out views and the earlier levels would change.
+export async function v6LevelsAfterALongChunk() {
+  await init();
+  const g = await bytesOf(GOLDEN + 'torus-vvm-4-v6-crc32.nmsh');
+  const at = chunkEnds(g)[1].end;  // after the base chunk
+  const n = 5000;
+  const x = new Uint8Array(1 + 2 + n + 4);
+  x[0] = 0x58;  // 'X': unknown, skipped
+  x[1] = (n & 0x7f) | 0x80;
+  x[2] = n >> 7;
+  for (let i = 0; i < n; ++i) x[3 + i] = (i * 7 + 3) & 0xff;
+  new DataView(x.buffer).setUint32(3 + n, crc32(x.subarray(0, 3 + n)), true);
+  const b = new Uint8Array(g.length + x.length);
+  b.set(g.subarray(0, at));
+  b.set(x, at);
+  b.set(g.subarray(at), at + x.length);
+  const dec = new NmshDecoder();
+  const levels = dec.append(b);
+  const r = { ends: chunkEnds(b).map((c) => c.type), isView: levels.map((l) => l.isView), levels: [] };
+  // Hash only now, after the whole append: a level that was a view of reused buffers shows the last level's data.
+  r.levels = levels.map((l) => ({ level: l.level, vertices: l.vertices, triangles: l.triangles, hash: levelHash(l) }));
+  dec.finish();
+  dec.dispose();
+  return r;
+}
+
 // A stream of a model 1e7 away from the origin (web/test/far/): for every level, the level
 // hash (float64 positions, bit-identical to the native decoder's hashes.txt), its origin,
 // and the largest error of positionsF32() + origin against those float64 positions, and of
