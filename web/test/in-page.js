@@ -50,14 +50,29 @@ export async function goldenHashes() {
   return out;
 }
 
-// Chunk frames (spec: 4-byte magic, version byte, then type, uint32 LE length, payload,
-// CRC-32): the stream offset where each chunk ends, read independently of the decoder.
+// Chunk frames (spec section 4: 4-byte magic, version byte, then per chunk the type; up to
+// version 5 a uint32 LE length, the payload and a CRC-32; from version 6 a varint length,
+// the payload and a CRC-16 for payloads up to 4,080 bytes, else a CRC-32): the stream
+// offset where each chunk ends, read independently of the decoder.
 export function chunkEnds(b) {
   const ends = [];
-  for (let pos = 5; pos + 9 <= b.length;) {
-    const len = (b[pos + 1] | (b[pos + 2] << 8) | (b[pos + 3] << 16) | (b[pos + 4] << 24)) >>> 0;
+  const compact = b[4] >= 6;
+  for (let pos = 5; pos < b.length;) {
+    let len = 0, head = 5;
+    if (compact) {
+      let i = 0;
+      for (; i < 5 && pos + 1 + i < b.length; ++i) {
+        len += (b[pos + 1 + i] & 0x7f) * 2 ** (7 * i);
+        if (!(b[pos + 1 + i] & 0x80)) break;
+      }
+      if (i === 5 || pos + 1 + i >= b.length) break;
+      head = 2 + i;
+    } else {
+      if (pos + 9 > b.length) break;
+      len = (b[pos + 1] | (b[pos + 2] << 8) | (b[pos + 3] << 16) | (b[pos + 4] << 24)) >>> 0;
+    }
     const type = String.fromCharCode(b[pos]);
-    pos += 9 + len;
+    pos += head + len + (compact && len <= 4080 ? 2 : 4);
     ends.push({ type, end: pos });
   }
   return ends;
@@ -234,6 +249,36 @@ export async function viewsSurviveLaterLevelsAndMemoryGrowth(url) {
   const f32ok = f32.length === last.positions.length && f32.every((v, i) => v === Math.fround(last.positions[i] - o[i % 3])) &&
     levels.every((l) => l.origin.every((x, d) => x === o[d])) && dec.origin.every((x, d) => x === o[d]);
   const r = { want, whole, isView: levels.map((l) => l.isView), grew: after > before, lastAfterGrowth: levelHash(last), f32ok };
+  dec.dispose();
+  return r;
+}
+
+// Version 6 frames after a long chunk: torus-vvm-4-v6-crc32.nmsh with an unknown chunk of
+// 5,000 payload bytes (2-byte varint length, CRC-32: spec section 4) after its base chunk,
+// appended whole. nmsh.js's frame tracker must find every chunk after the long one to copy
+// levels 0..3 before the decoder reuses their buffers; a tracker that took a 2-byte check
+// there would misplace the rest, hand out views and the earlier levels would change.
+export async function v6LevelsAfterALongChunk() {
+  await init();
+  const g = await bytesOf(GOLDEN + 'torus-vvm-4-v6-crc32.nmsh');
+  const at = chunkEnds(g)[1].end;  // after the base chunk
+  const n = 5000;
+  const x = new Uint8Array(1 + 2 + n + 4);
+  x[0] = 0x58;  // 'X': unknown, skipped
+  x[1] = (n & 0x7f) | 0x80;
+  x[2] = n >> 7;
+  for (let i = 0; i < n; ++i) x[3 + i] = (i * 7 + 3) & 0xff;
+  new DataView(x.buffer).setUint32(3 + n, crc32(x.subarray(0, 3 + n)), true);
+  const b = new Uint8Array(g.length + x.length);
+  b.set(g.subarray(0, at));
+  b.set(x, at);
+  b.set(g.subarray(at), at + x.length);
+  const dec = new NmshDecoder();
+  const levels = dec.append(b);
+  const r = { ends: chunkEnds(b).map((c) => c.type), isView: levels.map((l) => l.isView), levels: [] };
+  // Hash only now, after the whole append: a level that was a view of reused buffers shows the last level's data.
+  r.levels = levels.map((l) => ({ level: l.level, vertices: l.vertices, triangles: l.triangles, hash: levelHash(l) }));
+  dec.finish();
   dec.dispose();
   return r;
 }
