@@ -225,9 +225,12 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
       // was missed or reverted keeps its parameter at the midpoint (so the domain stays
       // unfolded) but starts on its normal line at the point nearest R(midpoint), and the
       // fit moves it along the line (the paper's VNM: every vertex on its normal line).
-      // Not at interpolating levels (nothing would bring it back onto R), nor for a vertex
-      // the solve holds where it is (a folded parameter triangle's).
-      const bool lines_for_all = method == RemeshMethod::VNM;
+      // Only on the finest level: not at interpolating levels (nothing would bring it back
+      // onto R), nor at a coarser VNM level of the paper's every-level VNM, whose finer
+      // levels pierce from it with the parameter left at the midpoint (fandisk: finest RMS
+      // 0.011 -> 0.20 % of the diagonal); nor for a vertex the solve holds where it is (a
+      // folded parameter triangle's).
+      const bool lines_for_all = method == RemeshMethod::VNM && level == L;
       for (uint32_t e = 0; e < E; ++e) {
         dir[V + e] = pred.normal[e];
         origin[V + e] = pr.normal[e] ? pred.point[e] : pr.point[e];

@@ -111,20 +111,20 @@ TEST_CASE("a walk along a crease stops at a corner where three creases meet") {
 
 namespace {
 
-// nmenc's remesh of m (VNM on the finest level) at `levels` and a fine step.
+// The remesh of m at `levels` and `step`; by default nmenc's (VNM on the finest level).
 struct Remeshed {
   std::unique_ptr<Parameterization> param;
   std::unique_ptr<TriangleBVH> bvh;
   RemeshOptions opt;
   RemeshResult res;
-  Remeshed(const Mesh& m, int levels, double step, RemeshMethod method = RemeshMethod::VNM) {
+  Remeshed(const Mesh& m, int levels, double step, RemeshMethod method = RemeshMethod::VNM, int vnm_levels = 1) {
     std::string err;
     ParamOptions po;
     param = build_maps_parameterization(m, po, err);
     REQUIRE_MESSAGE(param, err);
     bvh = std::make_unique<TriangleBVH>(param->input());
     opt.method = method;
-    opt.vnm_levels = 1;
+    opt.vnm_levels = vnm_levels;
     opt.levels = levels;
     opt.step = step;
     REQUIRE_MESSAGE(remesh(*param, *bvh, opt, &res, &err), err);
@@ -248,4 +248,20 @@ TEST_CASE("at a VNM level every odd vertex off the feature curves is on its norm
   // The fit is no worse for it than interpolating R at every level.
   const Remeshed inm(m, 3, 1e-6 * ref.diagonal(), RemeshMethod::INM);
   CHECK(ref.measure(res.levels.back()).psnr >= ref.measure(inm.res.levels.back()).psnr);
+}
+
+TEST_CASE("the paper's VNM on every level: the lines for all only on the finest, the fit still beats INM (fandisk)") {
+  // Started on its line at a coarser VNM level, a fallback vertex's finer levels pierce
+  // from a position its parameter does not describe: fandisk's finest RMS grew 13x INM's.
+  Mesh m;
+  std::string err;
+  REQUIRE_MESSAGE(read_mesh(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj", m, err), err);
+  DistanceOptions dopt;
+  dopt.samples = 100000;
+  const DistanceReference ref(m, dopt);
+  Remeshed vnm(m, 4, 1e-6 * ref.diagonal(), RemeshMethod::VNM, 0);
+  const Remeshed inm(m, 4, 1e-6 * ref.diagonal(), RemeshMethod::INM);
+  for (size_t l = 0; l + 1 < vnm.res.stats.size(); ++l) CHECK(vnm.res.stats[l].on_line == 0);
+  CHECK(vnm.res.stats.back().on_line > 0);
+  CHECK(ref.measure(vnm.res.levels.back()).rms < ref.measure(inm.res.levels.back()).rms);
 }
