@@ -9,6 +9,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -400,53 +401,55 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
   struct SimFace {
     uint32_t id;
     Tri tri;
+    uint32_t a, b;  // the spokes after c, CCW: the face is (c, a, b)
   };
   thread_local std::vector<SimFace> star, fan;
   thread_local std::vector<uint8_t> used;
-  thread_local std::vector<Vec2> uv;  // 3 per fan face
+  thread_local std::vector<double> angle;  // per fan face, its angle at c once measured (NaN before)
   for (size_t jj = 0; jj < m; ++jj) {
     const uint32_t c = r.n[jj];  // v included: its fan changes most
+    auto spokes = [&](uint32_t id, const Tri& tr) {
+      const int ci = tr[0] == c ? 0 : (tr[1] == c ? 1 : 2);
+      return SimFace{id, tr, tr[(ci + 1) % 3], tr[(ci + 2) % 3]};
+    };
     // Post-collapse star of c: its faces outside u's star, and the new faces with c.
     star.clear();
     for (uint32_t f : vf_[c])
-      if (std::find(r.f.begin(), r.f.end(), f) == r.f.end()) star.push_back({f, faces_[f]});
+      if (std::find(r.f.begin(), r.f.end(), f) == r.f.end()) star.push_back(spokes(f, faces_[f]));
     for (size_t i = 0; i < js.size(); ++i) {
       const Tri nt{v, r.n[js[i]], r.n[(js[i] + 1) % m]};
-      if (nt[0] == c || nt[1] == c || nt[2] == c) star.push_back({virt + uint32_t(i), nt});
+      if (nt[0] == c || nt[1] == c || nt[2] == c) star.push_back(spokes(virt + uint32_t(i), nt));
     }
     const size_t k = star.size();
     if (k == 0 || k > 40) continue;
-    auto after = [&](const Tri& tr, int which) {
-      const int ci = tr[0] == c ? 0 : (tr[1] == c ? 1 : 2);
-      return tr[(ci + 1 + which) % 3];
-    };
     // Order CCW (face (c, a, b) is followed by (c, b, .)).
     size_t start = 0;
     bool open = false;
     for (size_t i = 0; i < k; ++i) {
       bool pred = false;
-      for (size_t q = 0; q < k && !pred; ++q) pred = after(star[q].tri, 1) == after(star[i].tri, 0);
+      for (size_t q = 0; q < k && !pred; ++q) pred = star[q].b == star[i].a;
       if (!pred) start = i, open = true;
     }
     fan.assign(1, star[start]);
     used.assign(k, 0);
     used[start] = 1;
     while (fan.size() < k) {
-      const uint32_t b = after(fan.back().tri, 1);
+      const uint32_t b = fan.back().b;
       size_t nxt = k;
       for (size_t q = 0; q < k; ++q)
-        if (!used[q] && after(star[q].tri, 0) == b) nxt = q;
+        if (!used[q] && star[q].a == b) nxt = q;
       if (nxt == k) break;
       used[nxt] = 1;
       fan.push_back(star[nxt]);
     }
     if (fan.size() != k) continue;  // not a single fan: leave it to the other guards
+    angle.assign(k, std::numeric_limits<double>::quiet_NaN());
     // Where is input vertex w around c: fan index (and barycentrics in that face), for the
     // start (`first`) or the end of a wedge.
     auto where = [&](uint32_t w, bool first, int* idx, std::array<double, 3>* b) {
       if (vertex_alive_[w] || w == v) {
         for (size_t i = 0; i < k; ++i) {
-          const uint32_t a = after(fan[i].tri, first ? 0 : 1);
+          const uint32_t a = first ? fan[i].a : fan[i].b;
           if (a == w) {
             *idx = int(i);
             for (int q = 0; q < 3; ++q) (*b)[q] = fan[i].tri[q] == w ? 1.0 : 0.0;
@@ -481,15 +484,21 @@ bool Simplifier::ring_fans_stay_unfolded(const Ring& r, size_t t, const std::vec
       if (!where(p1, true, &i1, &b1) || !where(p2, false, &i2, &b2)) continue;
       if (open && i2 < i1) return false;  // wraps past the boundary: folded
       const int count = (i2 - i1 + int(k)) % int(k) + 1;
-      // Unfold faces i1 .. i2 around c (c at the origin, first spoke on +x).
-      uv.assign(size_t(count) * 3, Vec2{});
+      // Unfold faces i1 .. i2 around c (c at the origin, first spoke on +x). Only the first
+      // and the last face's corners are needed; the faces between add their angles.
       double phi = 0;
       Vec2 X1{}, X2{};
       for (int s2 = 0; s2 < count; ++s2) {
-        const SimFace& f = fan[(i1 + s2) % k];
-        const uint32_t a = after(f.tri, 0), b = after(f.tri, 1);
+        const size_t fi = (size_t(i1) + size_t(s2)) % k;
+        const SimFace& f = fan[fi];
+        const uint32_t a = f.a, b = f.b;
+        if (std::isnan(angle[fi])) angle[fi] = angle_between(pos(a) - pos(c), pos(b) - pos(c));
+        const double ang = angle[fi];
+        if (s2 != 0 && s2 != count - 1) {
+          phi += ang;
+          continue;
+        }
         const double la = norm(pos(a) - pos(c)), lb = norm(pos(b) - pos(c));
-        const double ang = angle_between(pos(a) - pos(c), pos(b) - pos(c));
         const Vec2 A{la * std::cos(phi), la * std::sin(phi)};
         phi += ang;
         const Vec2 B{lb * std::cos(phi), lb * std::sin(phi)};
