@@ -151,6 +151,7 @@ class Controller {
   int start_level() const;
   ResultPtr trial(int L, double step, bool probe, bool measure);
   ResultPtr reuse_probe(int L);
+  void take_cached(int L, const ResultPtr& r, const char* what);
   bool take_seed(int L, double lo, double hi);
   void offer(const RateTrial& t, const ResultPtr& r);
   bool probe(int L);
@@ -257,18 +258,25 @@ ResultPtr Controller::trial(int L, double step, bool probe, bool measure) {
 // The last probe at L again, as a trial of the search (the finest step a search tries is
 // the probe's): recorded and offered like an encode, neither encoded nor counted.
 ResultPtr Controller::reuse_probe(int L) {
+  take_cached(L, probe_result_, "the ceiling probe again, not encoded");
+  return probe_result_;
+}
+
+// An encode made elsewhere (`what`), recorded and offered as trial() records its own
+// encodes (RateTrial::cached: not encoded again, not counted as work).
+void Controller::take_cached(int L, const ResultPtr& r, const char* what) {
   RateTrial t;
   t.levels = L;
-  t.step = probe_result_->step;
-  t.bytes = probe_result_->bytes.size();
-  t.psnr = probe_result_->psnr;
+  t.step = r->step;
+  t.bytes = r->bytes.size();
+  t.psnr = r->psnr;
   t.cached = true;
   rep_.trials.push_back(t);
   if (opt_.verbose)
-    std::fprintf(stderr, "nmenc: rate: trial %zu (the ceiling probe again, not encoded): %d levels, %llu bytes, %.2f dB\n",
-                 rep_.trials.size(), L, static_cast<unsigned long long>(t.bytes), t.psnr);
-  offer(t, probe_result_);
-  return probe_result_;
+    std::fprintf(stderr, "nmenc: rate: trial %zu (%s): %d levels, step %.3g (nominal %.1f dB): %llu bytes, %.2f dB\n",
+                 rep_.trials.size(), what, L, t.step, nominal_of_step(t.step, diag_),
+                 static_cast<unsigned long long>(t.bytes), t.psnr);
+  offer(t, r);
 }
 
 void Controller::offer(const RateTrial& t, const ResultPtr& r) {
@@ -303,18 +311,7 @@ bool Controller::take_seed(int L, double lo, double hi) {
   const ResultPtr r = seed_->result;
   seed_ = nullptr;
   if (!(r->psnr >= lo && r->psnr <= hi)) return false;
-  RateTrial t;
-  t.levels = L;
-  t.step = r->step;
-  t.bytes = r->bytes.size();
-  t.psnr = r->psnr;
-  t.cached = true;
-  rep_.trials.push_back(t);
-  if (opt_.verbose)
-    std::fprintf(stderr, "nmenc: rate: trial %zu (the screening's encode): %d levels, step %.3g (nominal %.1f dB): %llu bytes, %.2f dB\n",
-                 rep_.trials.size(), L, t.step, nominal_of_step(t.step, diag_), static_cast<unsigned long long>(t.bytes),
-                 t.psnr);
-  offer(t, r);
+  take_cached(L, r, "the screening's encode");
   return true;
 }
 

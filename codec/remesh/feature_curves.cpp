@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "codec/mesh/topology.h"
 
@@ -12,16 +13,29 @@ namespace {
 constexpr double kOnEdge = 1e-9;
 }  // namespace
 
-FeatureCurves::FeatureCurves(const Mesh& m, const std::vector<uint8_t>* creases)
-    : mesh_(m), creases_(creases), edge_of_half_(3 * m.triangles.size(), kNone),
-      vertex_degree_(m.positions.size(), 0), vertex_edges_(m.positions.size(), {kNone, kNone}) {
+FeatureCurves::FeatureCurves(const Mesh& m, double crease_angle_deg)
+    : mesh_(m), edge_of_half_(3 * m.triangles.size(), kNone), vertex_degree_(m.positions.size(), 0),
+      vertex_edges_(m.positions.size(), {kNone, kNone}) {
+  const double cos_max = std::cos(crease_angle_deg * std::numbers::pi / 180);
+  auto normal = [&](uint32_t t) {
+    const Tri& f = m.triangles[t];
+    return cross(m.positions[f[1]] - m.positions[f[0]], m.positions[f[2]] - m.positions[f[0]]);
+  };
+  auto sharp = [&](uint32_t h0, uint32_t h1) {
+    if (crease_angle_deg <= 0) return false;
+    const Vec3 n0 = normal(h0 / 3), n1 = normal(h1 / 3);
+    const double len = norm(n0) * norm(n1);
+    return len > 0 && dot(n0, n1) < cos_max * len;
+  };
   EdgeTable table;
   build_edge_table(m, table);
   for (size_t e = 0; e < table.num_edges(); ++e) {
     const uint32_t n = table.faces_of(e), h0 = table.half_edges[table.edge_begin[e]];
-    if (!(n == 1 || (n == 2 && is_crease(h0)))) continue;
+    const bool crease = n == 2 && sharp(h0, table.half_edges[table.edge_begin[e] + 1]);
+    if (n != 1 && !crease) continue;
     const uint32_t id = uint32_t(half_of_edge_.size());
     half_of_edge_.push_back(h0);
+    crease_.push_back(crease);
     for (uint32_t j = 0; j < n; ++j) edge_of_half_[table.half_edges[table.edge_begin[e] + j]] = id;
     for (uint32_t v : {half_edge_from(m, h0), half_edge_to(m, h0)}) {
       if (vertex_degree_[v] < 2) vertex_edges_[v][vertex_degree_[v]] = id;

@@ -14,11 +14,12 @@ namespace nmsh {
 
 class FeatureCurves {
  public:
-  // creases: flags per half-edge 3t + i (crease_half_edges), or null for boundaries only.
-  FeatureCurves(const Mesh& m, const std::vector<uint8_t>* creases);
+  // The boundary edges of m, and its interior edges whose dihedral angle exceeds
+  // crease_angle_deg (<= 0: no creases).
+  FeatureCurves(const Mesh& m, double crease_angle_deg);
 
-  // Whether half-edge h lies on a crease (not a boundary).
-  bool is_crease(uint32_t h) const { return creases_ != nullptr && (*creases_)[h]; }
+  // Whether half-edge h (3t + i) lies on a crease (not a boundary).
+  bool is_crease(uint32_t h) const { return edge_of_half_[h] != kNone && crease_[edge_of_half_[h]]; }
 
   // From s (a point on a feature edge of s.face), walks both ways along its curve to where
   // dot(x - origin, dir) = 0, passing only vertices where the curve goes on (exactly two
@@ -30,9 +31,9 @@ class FeatureCurves {
  private:
   static constexpr uint32_t kNone = ~0u;
   const Mesh& mesh_;
-  const std::vector<uint8_t>* creases_;
   std::vector<uint32_t> edge_of_half_;                 // half-edge -> feature edge, or kNone
   std::vector<uint32_t> half_of_edge_;                 // feature edge -> one of its half-edges
+  std::vector<uint8_t> crease_;                        // feature edge -> 1: a crease, 0: a boundary
   std::vector<uint8_t> vertex_degree_;                 // feature edges at a vertex (saturates at 3)
   std::vector<std::array<uint32_t, 2>> vertex_edges_;  // the first two of them
 };

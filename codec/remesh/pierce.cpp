@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <cmath>
-#include <numbers>
 
 #include "codec/mesh/topology.h"
 #include "codec/param/base_charts.h"
@@ -14,26 +13,6 @@ double dist2d(Vec2 a, Vec2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
 // A point of R this close (in barycentrics) to an input edge lies on it.
 constexpr double kOnCreaseBary = 1e-9;
 }  // namespace
-
-std::vector<uint8_t> crease_half_edges(const Mesh& m, double angle_deg) {
-  std::vector<uint8_t> out(3 * m.triangles.size(), 0);
-  if (angle_deg <= 0) return out;
-  const double cos_max = std::cos(angle_deg * std::numbers::pi / 180);
-  auto normal = [&](uint32_t t) {
-    const Tri& f = m.triangles[t];
-    return cross(m.positions[f[1]] - m.positions[f[0]], m.positions[f[2]] - m.positions[f[0]]);
-  };
-  EdgeTable table;
-  build_edge_table(m, table);
-  for (size_t e = 0; e < table.num_edges(); ++e) {
-    if (table.faces_of(e) != 2) continue;
-    const uint32_t h0 = table.half_edges[table.edge_begin[e]], h1 = table.half_edges[table.edge_begin[e] + 1];
-    const Vec3 n0 = normal(h0 / 3), n1 = normal(h1 / 3);
-    const double len = norm(n0) * norm(n1);
-    if (len > 0 && dot(n0, n1) < cos_max * len) out[h0] = out[h1] = 1;
-  }
-  return out;
-}
 
 void pierce_level(const Parameterization& param, const TriangleBVH& bvh, const LevelTopology& topo,
                   const std::vector<ParamPoint>& U, const OddPrediction& pred, double aperture, double foot_reach,

@@ -49,11 +49,7 @@ size_t untangle_level(const Parameterization& param, const LevelTopology& fine, 
                       const std::vector<double>& nominal, double min_area_fraction, int threads,
                       std::vector<ParamPoint>* FU, PierceResult* pr, std::vector<uint8_t>* stuck = nullptr);
 
-// Half-edges 3 t + i (triangles[t][i] -> triangles[t][(i + 1) % 3]) of interior edges whose
-// dihedral angle exceeds angle_deg (<= 0: none).
-std::vector<uint8_t> crease_half_edges(const Mesh& m, double angle_deg);
-
-// Boundary edges, and (with `curves` built with creases) edges whose parametric midpoint
+// Boundary edges, and (with `curves` that hold creases) edges whose parametric midpoint
 // lies on a base edge and on a crease of the input, are not pierced: their vertex stays on
 // the curve, where it crosses the plane through the predicted point normal to
 // pred.tangent (given `curves`; else, or when the walk finds no crossing, at the midpoint).

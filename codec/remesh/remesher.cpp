@@ -140,9 +140,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
     }
   }
 
-  const std::vector<uint8_t> creases =
-      opt.crease_angle_deg > 0 && L > 0 ? crease_half_edges(param.input(), opt.crease_angle_deg) : std::vector<uint8_t>{};
-  const FeatureCurves curves(param.input(), creases.empty() ? nullptr : &creases);
+  const FeatureCurves curves(param.input(), L > 0 ? opt.crease_angle_deg : 0.0);
   out->levels.assign(1, Mesh{geom.positions, topo.triangles});
   out->vertex_kind.assign(1, std::vector<uint8_t>(geom.positions.size(), 0));
   out->stats.clear();

@@ -48,7 +48,7 @@ Vec3 position_of(const Mesh& m, const SurfacePoint& s) {
 
 TEST_CASE("a walk along a boundary stops where it crosses the plane, and nowhere else") {
   const Mesh g = grid(4, 4);  // [0,1]^2, boundary edges 0.25 long
-  const FeatureCurves curves(g, nullptr);
+  const FeatureCurves curves(g, 0.0);
   SurfacePoint hit;
   Vec3 at;
   // From x = 0.13 to the plane x = 0.71, three edges along: on the bottom edge, at 0.71.
@@ -78,9 +78,8 @@ TEST_CASE("a walk along a boundary stops where it crosses the plane, and nowhere
 
 TEST_CASE("a walk along a crease stops at a corner where three creases meet") {
   const Mesh c = cube(2.0, 4);  // [-1,1]^3, every cube edge a crease
-  const std::vector<uint8_t> creases = crease_half_edges(c, 60);
-  const FeatureCurves curves(c, &creases);
-  const FeatureCurves boundary_only(c, nullptr);
+  const FeatureCurves curves(c, 60);
+  const FeatureCurves boundary_only(c, 0.0);
   // A point on the cube edge y = -1, z = -1 (x in [-1, 1]).
   SurfacePoint s;
   bool found = false;
@@ -110,6 +109,14 @@ TEST_CASE("a walk along a crease stops at a corner where three creases meet") {
 }
 
 namespace {
+
+// A mesh of the project's corpus.
+Mesh corpus_mesh(const char* name) {
+  Mesh m;
+  std::string err;
+  REQUIRE_MESSAGE(read_mesh(std::string(NMSH_CORPUS_DIR) + "/" + name, m, err), err);
+  return m;
+}
 
 // The remesh of m at `levels` and `step`; by default nmenc's (VNM on the finest level).
 struct Remeshed {
@@ -227,9 +234,7 @@ TEST_CASE("a cube's straight creases: every crease vertex is a scalar, none is n
 TEST_CASE("at a VNM level every odd vertex off the feature curves is on its normal line") {
   // spot: some pierce points miss the aperture or would fold the domain, and fall back to
   // their midpoints, at every level.
-  Mesh m;
-  std::string read_err;
-  REQUIRE_MESSAGE(read_mesh(std::string(NMSH_CORPUS_DIR) + "/spot.obj", m, read_err), read_err);
+  const Mesh m = corpus_mesh("spot.obj");
   DistanceOptions dopt;
   dopt.samples = 100000;
   const DistanceReference ref(m, dopt);
@@ -253,9 +258,7 @@ TEST_CASE("at a VNM level every odd vertex off the feature curves is on its norm
 TEST_CASE("the paper's VNM on every level: the lines for all only on the finest, the fit still beats INM (fandisk)") {
   // Started on its line at a coarser VNM level, a fallback vertex's finer levels pierce
   // from a position its parameter does not describe: fandisk's finest RMS grew 13x INM's.
-  Mesh m;
-  std::string err;
-  REQUIRE_MESSAGE(read_mesh(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj", m, err), err);
+  const Mesh m = corpus_mesh("fandisk.obj");
   DistanceOptions dopt;
   dopt.samples = 100000;
   const DistanceReference ref(m, dopt);
