@@ -11,32 +11,11 @@
 #include <cstdlib>
 #include <string>
 
+#include "codec/remesh/coder_cost.h"
 #include "common/mesh_io.h"
 #include "format/base_coding.h"
 
 using namespace nmsh;
-
-namespace {
-
-struct CostCoder {
-  static constexpr bool kEncoding = true;
-  double bits = 0;
-  int bit(BitModel& m, int b) {
-    const double p0 = m.p0() / 32768.0;
-    bits -= std::log2(b ? 1 - p0 : p0);
-    m.update(b);
-    return b;
-  }
-  uint32_t direct(uint32_t v, int n) {
-    bits += n;
-    return v;
-  }
-  void stream(coding::Stream) {}
-  void symbol(int64_t) {}
-  bool ok() const { return true; }
-};
-
-}  // namespace
 
 int main(int argc, char** argv) {
   const double cells = std::getenv("DIV") ? std::atof(std::getenv("DIV")) : 4096;
@@ -59,7 +38,7 @@ int main(int argc, char** argv) {
       grid.push_back({int32_t(std::lround(g.x)), int32_t(std::lround(g.y)), int32_t(std::lround(g.z))});
     }
     coding::ChunkModels models;
-    CostCoder conn;
+    CostingCoder conn;
     std::vector<coding::VertexBirth> births;
     std::vector<uint32_t> same;
     coding::code_base_connectivity(conn, models, uint32_t(grid.size()), tris, &same, &births, 5);
@@ -69,7 +48,7 @@ int main(int argc, char** argv) {
       for (uint8_t mode = 0; mode <= coding::BasePredictor::kChosen; ++mode)
         for (uint8_t damping = 2; damping <= 4; ++damping) {
           coding::ChunkModels M = models;
-          CostCoder c;
+          CostingCoder c;
           std::vector<IVec3> g = grid;
           coding::code_base_positions(c, M, tris, births, {damping, mode, order_kind}, g, &pg);
           best[order_kind] = std::min(best[order_kind], c.bits);

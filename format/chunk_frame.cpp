@@ -48,7 +48,12 @@ size_t chunk_tail_bytes(int version, uint32_t length) {
 
 uint32_t computed_chunk_check(const uint8_t* p, const ChunkFrame& f, int version) {
   const size_t n = f.head + f.length;
-  return f.tail == 2 && version >= kCompactFramingVersion ? crc16(p, n) : crc32(p, n);
+  // From version 7 the check covers the version byte first: versions 6 and 7 share the
+  // framing, so a flipped version bit would otherwise go unnoticed.
+  const uint8_t v = uint8_t(version);
+  const bool seeded = version >= kSeededCheckVersion;
+  if (f.tail == 2 && version >= kCompactFramingVersion) return crc16(p, n, seeded ? crc16(&v, 1) : 0);
+  return crc32(p, n, seeded ? crc32(&v, 1) : 0);
 }
 
 uint32_t stored_chunk_check(const uint8_t* p, const ChunkFrame& f, int) {

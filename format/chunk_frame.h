@@ -11,6 +11,7 @@
 namespace nmsh::wire {
 
 inline constexpr int kCompactFramingVersion = 6;  // varint lengths, CRC-16 on short chunks, no End chunk
+inline constexpr int kSeededCheckVersion = 7;     // chunk checks start with the version byte
 inline constexpr uint32_t kShortChunkMax = 4080;  // CRC-16 keeps Hamming distance 4 up to 4,093 checked bytes
 
 struct ChunkFrame {

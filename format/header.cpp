@@ -186,12 +186,19 @@ NmshError parse_header_payload(const uint8_t* p, size_t size, const NmshLimits& 
     if (!std::isfinite(lp.step) || !std::isfinite(lp.tangent_step) || lp.step < 0 || lp.tangent_step < 0)
       return malformed(which + "quantization steps must be finite and non-negative");
     if ((modes & 3) == 3) return malformed(which + "invalid even-update mode 3");
-    // Bit 3 (the butterfly predictor) exists from version 2 on, bit 4 (own tangent step) from 6.
-    const uint8_t reserved = compact ? 0xE0 : info->version >= 2 ? 0xF0 : 0xF8;
+    // Bit 3 (the butterfly predictor) exists from version 2 on, bit 4 (own tangent step)
+    // from 6, bit 5 (the curve predictor) from 7.
+    const uint8_t reserved = info->version >= kCurvePredictorVersion ? 0xC0
+                             : compact                                ? 0xE0
+                             : info->version >= 2                     ? 0xF0
+                                                                      : 0xF8;
     if (modes & reserved) return malformed(which + "reserved mode bits set (Modes = " + std::to_string(modes) + ")");
     lp.even = static_cast<EvenUpdate>(modes & 3);
     lp.odd = static_cast<OddCoding>((modes >> 2) & 1);
     lp.predictor = static_cast<OddPredictor>((modes >> 3) & 1);
+    lp.curve = modes & kModesCurvePredictor;
+    if (lp.curve && lp.odd == OddCoding::AllVector)
+      return malformed(which + "the curve predictor needs flagged odd coding");
   }
   if (r.pos != size) return malformed(std::to_string(size - r.pos) + " unexpected bytes at the end of the payload");
   return NmshError::None;
@@ -224,7 +231,8 @@ void write_header_payload(const NmshInfo& info, std::vector<uint8_t>* out) {
   }
   for (int l = 1; l <= info.level_count; ++l) {
     const LevelParams& lp = info.levels[l].params;
-    const uint8_t modes = uint8_t(uint8_t(lp.even) | uint8_t(lp.odd) << 2 | uint8_t(lp.predictor) << 3);
+    const uint8_t modes = uint8_t(uint8_t(lp.even) | uint8_t(lp.odd) << 2 | uint8_t(lp.predictor) << 3 |
+                                  (lp.curve ? kModesCurvePredictor : 0));
     if (compact) {
       // Bit patterns compared: a -0 tangent step beside a +0 step is still written.
       const bool own_tangent = std::signbit(lp.tangent_step) != std::signbit(lp.step) ||

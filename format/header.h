@@ -13,7 +13,7 @@
 namespace nmsh::wire {
 
 inline constexpr uint8_t kMagic[4] = {'N', 'M', 'S', 'H'};
-inline constexpr uint8_t kVersion = 6;         // what the writer writes (and the newest the decoder reads)
+inline constexpr uint8_t kVersion = 7;         // what the writer writes (and the newest the decoder reads)
 inline constexpr uint8_t kOldestVersion = 1;   // the oldest version the decoder reads
 inline constexpr size_t kPreambleBytes = 5;  // magic + version
 
@@ -27,6 +27,8 @@ inline constexpr int kFormatMaxLevels = 30;
 // counts follow; bit 4 of a level's Modes says its Tangent_Step follows its Step.
 inline constexpr uint8_t kHeaderSourceCounts = 0x20;
 inline constexpr uint8_t kModesOwnTangentStep = 0x10;
+inline constexpr uint8_t kModesCurvePredictor = 0x20;  // version 7: LevelParams::curve
+inline constexpr uint8_t kCurvePredictorVersion = 7;
 // Base chunk fixed part: Origin (3 reals), Grid_Step (a real); reals are f64 in
 // version 1, f32 from version 2 on (as are the header's level steps); version 3 adds
 // the Base_Predictor byte.

@@ -34,10 +34,10 @@ uint64_t decoder_memory_bytes(const NmshInfo& info, int level, bool keep_pyramid
     // vertex); prediction (80 per edge) and hints (4); the level's coefficients (17 per
     // edge, 12 per vertex) and the even-update activities (8 per vertex); the parent
     // arrays of both levels (5 per vertex); the fine geometry (48 per vertex) and
-    // topology (triangles only for the last level).
+    // topology (triangles only for the last level); the curve chains (9 per vertex).
     uint64_t bytes = mul_add(c.triangles, 24, 0);
     bytes = mul_add(c.edges, 16 + 80 + 4 + 17, bytes);
-    bytes = mul_add(c.vertices, 48 + 12 + 8 + 5, bytes);
+    bytes = mul_add(c.vertices, 48 + 12 + 8 + 5 + (f.params.curve ? 9 : 0), bytes);
     bytes = mul_add(f.vertices, 48 + 5, bytes);
     bytes = mul_add(f.triangles, last ? 12 : 24, bytes);
     if (!last) bytes = mul_add(f.edges, 16, bytes);

@@ -27,6 +27,11 @@ struct LevelParams {
   EvenUpdate even = EvenUpdate::None;
   OddCoding odd = OddCoding::Flagged;
   OddPredictor predictor = OddPredictor::Midpoint;
+  // Format version 7, flagged levels only: a non-normal odd vertex on a chain of
+  // non-normal edges is predicted by the curve stencil of its chain (format/reconstruct.h,
+  // curve_chains), not by the midpoint and the butterfly's normal offset. Boundary and
+  // crease vertices, which the encoder places on their curve, make these chains.
+  bool curve = false;
 };
 
 using IVec3 = std::array<int32_t, 3>;

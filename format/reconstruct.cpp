@@ -226,12 +226,34 @@ NMSH_HOT_INLINE bool finite3(const Vec3& p) {
 }
 }  // namespace
 
+void curve_chains(const TopologyView& coarse, const uint8_t* non_normal, uint8_t* count, uint32_t* other) {
+  std::fill(count, count + coarse.vertex_count, uint8_t(0));
+  const auto* EV = coarse.edge_vertices;
+  for (uint32_t e = 0; e < coarse.edge_count; ++e) {
+    if (!non_normal[e]) continue;
+    for (int k = 0; k < 2; ++k) {
+      const uint32_t v = EV[e][k];
+      if (count[v] < 2) other[2 * size_t(v) + count[v]] = EV[e][1 - k];
+      if (count[v] < 3) ++count[v];
+    }
+  }
+}
+
 bool apply_level(const LevelTopology& coarse, const LevelGeometry& cg, const OddPrediction& pred,
                  const QuantizedLevel& q, LevelGeometry* fine, bool fine_normals) {
   const uint32_t V = coarse.vertex_count, E = coarse.edge_count();
   resize_for_overwrite(fine->positions, size_t(V) + E);
-  const CoefficientView c{q.params,            q.non_normal.data(),  q.odd_scalar.data(),
-                          q.odd_vector.data(), q.even_scalar.data(), q.even_vector.data()};
+  CoefficientView c{q.params,            q.non_normal.data(),  q.odd_scalar.data(),
+                    q.odd_vector.data(), q.even_scalar.data(), q.even_vector.data()};
+  std::vector<uint8_t> chain_count;
+  std::vector<uint32_t> chain_other;
+  if (q.params.curve) {
+    chain_count.resize(V);
+    chain_other.resize(2 * size_t(V));
+    curve_chains(view_of(coarse), q.non_normal.data(), chain_count.data(), chain_other.data());
+    c.chain_count = chain_count.data();
+    c.chain_other = chain_other.data();
+  }
   const bool finite = apply_level(view_of(coarse), cg.positions.data(), cg.normals.data(), pred.normal.data(),
                                   pred.offset.data(), pred.frames ? pred.point.data() : nullptr,
                                   pred.frames ? pred.tangent.data() : nullptr, c, fine->positions.data());
@@ -286,6 +308,7 @@ bool apply_level_range(const TopologyView& coarse, const Vec3* P, const Vec3* N,
   if (out32) to_float(out + vb, ve - vb, out32 + 3 * size_t(vb), o32);  // for None a copy: the coarse floats would do too
   const auto* EV = coarse.edge_vertices;
   const uint8_t* non_normal = q.non_normal;
+  const bool curve = q.params.curve;
   const uint32_t eb = uint32_t(std::max<size_t>(begin, V) - V), ee = uint32_t(std::max<size_t>(end, V) - V);
   for (uint32_t e = eb; e < ee; ++e) {
     const Vec3& n = normal[e];
@@ -299,7 +322,13 @@ bool apply_level_range(const TopologyView& coarse, const Vec3* P, const Vec3* N,
       const IVec3& c = q.odd_vector[e];
       const Vec3 t = tangent ? tangent[e] : edge_tangent(P[EV[e][1]] - P[EV[e][0]], n);
       const Vec3 u = cross(n, t);
-      const double dn = offset[e] + static_cast<double>(c[0]) * s;
+      double dn = offset[e] + static_cast<double>(c[0]) * s;
+      Vec3 o;
+      // The chain's stencil replaces the midpoint's normal offset (none: as before).
+      if (curve && curve_stencil(P, q.chain_count, q.chain_other, EV[e][0], EV[e][1], t, &o)) {
+        p = p + o;
+        dn = static_cast<double>(c[0]) * s;
+      }
       const double dt = static_cast<double>(c[1]) * ts;
       const double du = static_cast<double>(c[2]) * ts;
       p = p + n * dn + t * dt + u * du;

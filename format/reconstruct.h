@@ -106,7 +106,38 @@ struct CoefficientView {
   const IVec3* odd_vector;
   const int32_t* even_scalar;  // read only with params.even == Scalar
   const IVec3* even_vector;    // read only with params.even == Vector
+  // With params.curve: curve_chains of non_normal (V and 2 V entries); else unread.
+  const uint8_t* chain_count = nullptr;
+  const uint32_t* chain_other = nullptr;
 };
+
+// Version 7's curve predictor (LevelParams::curve): the chains of non-normal edges. Per
+// coarse vertex v, count[v] = how many edges e with non_normal[e] = 1 meet v (0, 1, 2, or
+// 3 for three and more) and other[2 v], other[2 v + 1] = the far ends of the first two in
+// edge order. An odd vertex whose edge (a, b) continues through a (count[a] == 2) and / or
+// through b is predicted from those far ends as well (apply_level_range).
+void curve_chains(const TopologyView& coarse, const uint8_t* non_normal, uint8_t* count, uint32_t* other);
+
+// The curve stencil of non-normal edge (a, b) from curve_chains' count and other: the
+// 4-point rule's offset from the midpoint ((a + b) - (a' + b')) / 16 when the chain goes
+// on through both ends (a' beyond a, b' beyond b), the quadratic's (2a - a' - b) / 8 or
+// (2b - b' - a) / 8 through one; with t the edge's unit tangent, its part normal to t
+// (the odd vertex stays in the plane normal to the edge). False, o untouched: neither.
+inline bool curve_stencil(const Vec3* P, const uint8_t* count, const uint32_t* other, uint32_t a, uint32_t b,
+                          const Vec3& t, Vec3* o) {
+  const bool ha = count[a] == 2, hb = count[b] == 2;
+  if (!(ha | hb)) return false;
+  const uint32_t* oa = other + 2 * size_t(a);
+  const uint32_t* ob = other + 2 * size_t(b);
+  const Vec3& A = P[a];
+  const Vec3& B = P[b];
+  Vec3 k;
+  if (ha & hb) k = ((A + B) - (P[oa[0] == b ? oa[1] : oa[0]] + P[ob[0] == a ? ob[1] : ob[0]])) * 0.0625;
+  else if (ha) k = ((A + A) - (P[oa[0] == b ? oa[1] : oa[0]] + B)) * 0.125;
+  else k = ((B + B) - (P[ob[0] == a ? ob[1] : ob[0]] + A)) * 0.125;
+  *o = k - t * dot(k, t);
+  return true;
+}
 // The same positions (V + E) from the coarse positions and normals, the prediction's
 // normals and offsets (E), and point / tangent (E each, or null: formed here). Returns
 // whether every position is finite.

@@ -103,8 +103,18 @@ struct DecoderLevel {
   FlatArray<int32_t> even_scalar;
   FlatArray<IVec3> even_vector;
 
+  FlatArray<uint8_t> chain_count;  // with params.curve: curve_chains of non_normal
+  FlatArray<uint32_t> chain_other;
+
   CoefficientView view() const {
-    return {params, non_normal.data(), odd_scalar.data(), odd_vector.data(), even_scalar.data(), even_vector.data()};
+    return {params,
+            non_normal.data(),
+            odd_scalar.data(),
+            odd_vector.data(),
+            even_scalar.data(),
+            even_vector.data(),
+            params.curve ? chain_count.data() : nullptr,
+            params.curve ? chain_other.data() : nullptr};
   }
   // The pyramid's form: zero where nothing was coded.
   QuantizedLevel quantized(uint32_t V, uint32_t E) const {
@@ -571,6 +581,10 @@ NmshResult NmshStreamDecoder::run(const uint8_t* data, size_t size, size_t* cons
           return done(fail(NmshError::MalformedField, name + ": invalid or incomplete range-coded data"));
         if (!rc.finished_exactly())
           return done(fail(NmshError::MalformedField, name + ": range-coded data does not end with the chunk"));
+        if (q.params.curve) {  // one pass over the flags, on this thread (both idle)
+          curve_chains(coarse, q.non_normal.data(), q.chain_count.resize_for_overwrite(V),
+                       q.chain_other.resize_for_overwrite(2 * size_t(V)));
+        }
         {
           const CoefficientView cv = q.view();
           std::atomic<bool> finite{true};

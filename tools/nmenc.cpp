@@ -68,7 +68,8 @@ void usage() {
       "  --base-size N       target base-mesh vertices (default 0 = automatic)\n"
       "  --predictor P       odd offsets from: auto (butterfly or midpoint per level,\n"
       "                      whichever is cheaper), butterfly, midpoint (default auto)\n"
-      "  --format-version V  6, or 5, 4, 3, 2, 1 for old decoders (1: midpoint predictor only; default 6)\n"
+      "  --format-version V  7, or 6, 5, 4, 3, 2, 1 for old decoders (before 7: no curve predictor;\n"
+      "                      1: midpoint predictor only; default 7)\n"
       "  --step S            expert: one encode at this finest step in model units, no rate\n"
       "                      control (not with -q or a target; levels: --levels or automatic)\n"
       "  --stats FILE.json   per-level figures: vertices, faces, non-normal, bytes, RMS,\n"
@@ -119,7 +120,7 @@ int main(int argc, char** argv) {
       else if (p == "midpoint") opt.remesh.predictor = OddPredictor::Midpoint;
       else fail("--predictor must be auto, butterfly or midpoint");
     } else if (a == "--format-version") {
-      opt.format_version = cli::int_option(a, value(), 1, 6);
+      opt.format_version = cli::int_option(a, value(), 1, 7);
     }
     else if (a == "--step") { opt.remesh.step = number(a, value()); opt.explicit_steps = true; }
     else if (a == "--stats") stats_path = value();
@@ -198,7 +199,8 @@ int main(int argc, char** argv) {
           if (res.stream.levels[s.level].symbols[k] > 0)
             bits.num(coding::stream_name(coding::Stream(k)), res.stream.levels[s.level].coded_bits[k]);
       o.integer("level", s.level).integer("vertices", s.vertices).integer("faces", s.triangles);
-      o.integer("non_normal", s.non_normal).integer("bytes", s.bytes).integer("cumulative_bytes", s.cumulative_bytes);
+      o.integer("non_normal", s.non_normal).integer("curve_predictor", s.curve_predictor ? 1 : 0);
+      o.integer("bytes", s.bytes).integer("cumulative_bytes", s.cumulative_bytes);
       o.num("rms", s.rms).num("hausdorff", s.hausdorff).num("psnr", s.psnr).num("seconds", s.seconds);
       o.add("coded_bits", bits.str());  // per stream, range-coder cost
       rows.push_back(o.str());

@@ -381,6 +381,7 @@ bool encode_mesh(const PreparedInput& in, const EncodeOptions& opt, EncodeResult
     s.triangles = out->remesh.levels[l].triangles.size();
     if (l) {
       s.non_normal = out->remesh.stats[l - 1].non_normal;
+      s.curve_predictor = out->remesh.pyramid.levels[l - 1].params.curve;
       s.seconds = out->remesh.stats[l - 1].seconds;
     }
     if (l < out->stream.levels.size()) s.bytes = out->stream.levels[l].bytes;

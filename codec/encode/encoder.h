@@ -30,7 +30,7 @@ struct EncodeOptions {
   uint64_t max_vertices = 0;  // finest level at most this many vertices (0: automatic, see rate_control.h)
   size_t distance_samples = 200000;  // for the controller's measurements and per-level stats
   bool level_errors = false;  // measure every level against the input (stats)
-  int format_version = 6;     // 5, 4, 3, 2, 1: for old decoders (1 forces the midpoint predictor)
+  int format_version = 7;     // 6, 5, 4, 3, 2, 1: for old decoders (1 forces the midpoint predictor; before 7 no curve predictor)
   bool verbose = false;
   RateProbeCache* probe_cache = nullptr;  // optional: reuse ceiling probes across runs (not owned)
   // Controlled encodes with an automatic level count also try the input itself as the base
@@ -68,6 +68,7 @@ struct EncodeOptions {
 struct EncodeLevelStats {
   int level = 0;
   size_t vertices = 0, triangles = 0, non_normal = 0;
+  bool curve_predictor = false;  // format version 7: the level predicts its curves' vertices by their chains
   uint64_t bytes = 0;                 // this level's chunk
   uint64_t cumulative_bytes = 0;      // header + chunks up to this level
   double rms = -1, hausdorff = -1, psnr = -1;  // vs the input (fractions of its diagonal); -1 if not measured

@@ -64,6 +64,10 @@ bool check_level(const QuantizedLevel& q, uint64_t V, uint64_t E, int k, int ver
     return fail(error, which + "quantization steps must be binary32 values in format version 2");
   if (uint8_t(q.params.even) > 2 || uint8_t(q.params.odd) > 1 || uint8_t(q.params.predictor) > 1)
     return fail(error, which + "invalid mode");
+  if (q.params.curve && version < wire::kCurvePredictorVersion)
+    return fail(error, which + "the curve predictor needs format version 7");
+  if (q.params.curve && q.params.odd == OddCoding::AllVector)
+    return fail(error, which + "the curve predictor needs flagged odd coding");
   if (q.non_normal.size() != E || q.odd_scalar.size() != E || q.odd_vector.size() != E)
     return fail(error, which + "odd coefficient arrays must have " + std::to_string(E) + " entries");
   if (q.params.even == EvenUpdate::Scalar && q.even_scalar.size() != V)

@@ -22,7 +22,7 @@ struct StreamMetadata {
   // codes the base with the move-to-front cache instead of the traversal; version 2
   // has the first-in first-out traversal and one base position predictor; version 3
   // codes the base connectivity without version 4's fan and boundary contexts.
-  int format_version = 6;
+  int format_version = 7;
   // Version 3 and later: the base position predictor's byte (coding::predictor_byte), or -1 for
   // the one that codes the base in the fewest bytes.
   int base_predictor = -1;

@@ -6,52 +6,15 @@
 #include <memory>
 
 #include "codec/geometry/bvh.h"
+#include "codec/remesh/coder_cost.h"
 #include "common/vec3.h"
 
 namespace nmsh {
 namespace {
 
-// -log2 of a 15-bit probability, tabulated on its top 12 bits.
-struct BitCostTable {
-  std::array<float, 4097> bits;
-  BitCostTable() {
-    for (int i = 0; i <= 4096; ++i) bits[i] = float(-std::log2(std::max(i, 1) / 4096.0));
-  }
-};
-double bit_cost(const BitModel& m, int b) {
-  static const BitCostTable table;
-  const uint32_t p0 = m.p0();
-  return table.bits[(b ? BitModel::kOne - p0 : p0) >> 3];
-}
-
 // Updates the models as the range encoder would, and writes nothing.
-struct ModelCoder {
-  static constexpr bool kEncoding = true;
-  int bit(BitModel& m, int b) {
-    m.update(b);
-    return b;
-  }
-  uint32_t direct(uint32_t v, int) { return v; }
-  void stream(coding::Stream) {}
-  void symbol(int64_t) {}
-  bool ok() const { return true; }
-};
-
-// Counts what a value would cost with the models as they are, and changes nothing.
-struct CostCoder {
-  static constexpr bool kEncoding = true;
-  double bits = 0;
-  int bit(BitModel& m, int b) {
-    bits += bit_cost(m, b);
-    return b;
-  }
-  uint32_t direct(uint32_t v, int n) {
-    bits += n;
-    return v;
-  }
-  void stream(coding::Stream) {}
-  void symbol(int64_t) {}
-  bool ok() const { return true; }
+struct ModelCoder : CostingCoder {
+  ModelCoder() { count = false; }
 };
 
 // The model coder that also picks each grid point (format/base_coding.h choose_grid_point).
@@ -124,7 +87,8 @@ struct ChoosingCoder : ModelCoder {
   static Vec3 point(const IVec3& p) { return {double(p[0]), double(p[1]), double(p[2])}; }
   void place(uint32_t v, const IVec3& g) { placed[v] = point(g); }
   static double cost(coding::IntModels& mg, int cls, const int64_t pred[3], IVec3 p) {
-    CostCoder c;
+    CostingCoder c;  // what the value costs under the models as they stand: no update
+    c.adapt = false;
     coding::code_grid_point(c, mg, cls, pred, p);
     return c.bits;
   }

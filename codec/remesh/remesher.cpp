@@ -4,12 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "codec/remesh/base_grid_choice.h"
+#include "codec/remesh/coder_cost.h"
 #include "codec/remesh/grid_alignment.h"
 #include "codec/remesh/pierce.h"
 #include "codec/remesh/variational_solve.h"
 #include "format/base_coding.h"
+#include "format/coefficient_coding.h"
 #include "format/header.h"
 #include "format/reconstruct.h"
 
@@ -62,6 +65,46 @@ struct Quantizer {
 double coefficient_bits(int32_t q) {
   if (q == 0) return 1;
   return 2.0 * std::floor(std::log2(std::fabs(double(q)))) + 3;
+}
+
+// The range coder's cost of a level's coefficients, with fresh models: exact where the
+// encoder chooses between two codings of a level.
+double coded_bits(const LevelTopology& topo, const coding::ParentView& parent, QuantizedLevel q,
+                  const uint32_t* hint) {
+  CostingCoder c;
+  auto models = std::make_unique<coding::ChunkModels>();
+  coding::code_level(c, *models, topo, parent, q, hint);
+  return c.bits;
+}
+
+// Format version 7: whether the level's non-normal vertices (boundary and crease vertices,
+// placed on their curves) cost less from the curve stencil of their chains
+// (format/reconstruct.h) than from the midpoint and normal offset, by the range coder's
+// own cost. Sets q->params.curve and re-quantizes those vertices if so. target[e]: where
+// non-normal odd vertex e must go. The stencil's 4-point rule is exact for cubics, the
+// midpoint for lines: smooth curves (circles, boundaries of scans) gain, polygons with
+// corners may lose, hence the choice per level.
+void choose_curve_predictor(const LevelTopology& topo, const std::vector<Vec3>& P, const OddPrediction& pred,
+                            const Vec3* target, const Quantizer& quantize, const coding::ParentView& parent,
+                            const uint32_t* hint, QuantizedLevel* q) {
+  const uint32_t V = topo.vertex_count, E = topo.edge_count();
+  std::vector<uint8_t> count(V);
+  std::vector<uint32_t> other(2 * size_t(V));
+  curve_chains(view_of(topo), q->non_normal.data(), count.data(), other.data());
+  const double s = q->params.step, ts = q->params.tangent_step;
+  QuantizedLevel with = *q;
+  with.params.curve = true;
+  bool any = false;
+  for (uint32_t e = 0; e < E; ++e) {
+    if (!q->non_normal[e]) continue;
+    Vec3 o;
+    if (!curve_stencil(P.data(), count.data(), other.data(), topo.edge_vertices[e][0], topo.edge_vertices[e][1],
+                       pred.tangent[e], &o))
+      continue;
+    with.odd_vector[e] = quantize.in_frame(target[e] - pred.point[e] - o, pred.normal[e], pred.tangent[e], s, ts);
+    any = true;
+  }
+  if (any && coded_bits(topo, parent, with, hint) < coded_bits(topo, parent, *q, hint)) *q = std::move(with);
 }
 
 // The base mesh in the stream's traversal order (format/base_coding.h): the writer
@@ -145,6 +188,11 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
   out->vertex_kind.assign(1, std::vector<uint8_t>(geom.positions.size(), 0));
   out->stats.clear();
 
+  // The previous level's coefficients as the coder's contexts see them (the curve
+  // predictor's choice codes a level).
+  coding::ParentView parent;
+  std::vector<int32_t> parent_coef;
+  std::vector<uint8_t> parent_flag;
   for (int level = 1; level <= L; ++level) {
     if (opt.on_level) opt.on_level(level, L);
     const double t0 = now_seconds();
@@ -293,8 +341,14 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
             q.non_normal[e] = 1;
             q.odd_vector[e] = v;
             ++st.non_normal;
+            origin[V + e] = target;  // kept for the curve predictor below
           }
         }
+      }
+      if (opt.format_version >= wire::kCurvePredictorVersion && st.non_normal > 0) {
+        std::vector<uint32_t> hint;
+        coding::offset_hints(pred.offset, s, &hint);
+        choose_curve_predictor(topo, geom.positions, pred, origin.data() + V, quantize, parent, hint.data(), &q);
       }
     }
     st.quadrature_skipped = ss.skipped_triangles;
@@ -302,6 +356,10 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
 
     LevelGeometry fine_geom;
     apply_level(topo, geom, pred, q, &fine_geom);
+    if (opt.format_version >= wire::kCurvePredictorVersion && level < L) {
+      coding::collect_parent(q, V, E, &parent_coef, &parent_flag);
+      parent = {true, V, E, q.params.even != EvenUpdate::None, parent_coef.data(), parent_flag.data()};
+    }
     P.levels.push_back(std::move(q));
     topo = std::move(fine);
     geom = std::move(fine_geom);

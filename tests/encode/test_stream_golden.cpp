@@ -36,6 +36,12 @@ PyramidSpec with_tangent(PyramidSpec s, double factor) {
   return s;
 }
 
+PyramidSpec with_curves(PyramidSpec s, double non_normal) {
+  s.curve = true;
+  s.non_normal = non_normal;
+  return s;
+}
+
 std::vector<GoldenSpec> golden_specs() {
   auto make = [](BaseShape shape, int levels, EvenUpdate even, OddCoding odd, bool random, uint32_t seed,
                  OddPredictor predictor = OddPredictor::Midpoint, int version = 0) {
@@ -126,6 +132,17 @@ std::vector<GoldenSpec> golden_specs() {
       // every-prefix tests stay quick.
       {"torus-vvm-4-v6-crc32",
        make(BaseShape::Torus, 4, EvenUpdate::Vector, OddCoding::AllVector, true, 33, OddPredictor::Butterfly, 6), 6},
+      // Version 7: checks seeded with the version byte, and the curve predictor: chains
+      // along an open square's rim (every boundary vertex non-normal) through both ends,
+      // one end (where a random interior non-normal edge makes a vertex of three) or none;
+      // on a closed torus chains of random non-normal edges (30 %), surface fits and
+      // random coefficients, butterfly and midpoint levels.
+      {"square-inm-3-v7-curve",
+       with_curves(make(BaseShape::OpenSquare, 3, EvenUpdate::None, OddCoding::Flagged, false, 34, OddPredictor::Butterfly, 7), 0.05),
+       7, coding::predictor_byte({3, coding::BasePredictor::kMean, coding::BasePredictor::kDegree})},
+      {"torus-vnm-3-v7-curve",
+       with_curves(make(BaseShape::Torus, 3, EvenUpdate::Scalar, OddCoding::Flagged, true, 35, OddPredictor::Midpoint, 7), 0.3),
+       7, coding::predictor_byte({4, coding::BasePredictor::kChosen, coding::BasePredictor::kDegree})},
   };
 }
 
@@ -386,6 +403,41 @@ std::vector<std::pair<std::string, std::vector<uint8_t>>> invalid_variants_v6(
   return v;
 }
 
+// Invalid variants of a valid version 7 stream (the torus with curve levels).
+std::vector<std::pair<std::string, std::vector<uint8_t>>> invalid_variants_v7(
+    const std::vector<uint8_t>& good, std::map<std::string, std::string>* expect) {
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> v;
+  const std::vector<ChunkAt> cs = chunks(good);
+  REQUIRE(cs.size() >= 3);
+  const ChunkAt H = cs[0];
+  auto add = [&](const std::string& name, std::vector<uint8_t> b, const std::string& err) {
+    v.push_back({"v7-" + name, std::move(b)});
+    (*expect)["v7-" + name] = err;
+  };
+  auto header_with = [&](const std::function<void(std::vector<uint8_t>&)>& edit) {
+    std::vector<uint8_t> payload(good.begin() + std::ptrdiff_t(H.payload()),
+                                 good.begin() + std::ptrdiff_t(H.payload() + H.length));
+    edit(payload);
+    std::vector<uint8_t> b(good.begin(), good.begin() + std::ptrdiff_t(H.offset));
+    const auto c = make_chunk('H', payload, 7);
+    b.insert(b.end(), c.begin(), c.end());
+    b.insert(b.end(), good.begin() + std::ptrdiff_t(H.end()), good.end());
+    return b;
+  };
+  // Modes of level 1: after the level byte and the counts (one-byte varints here).
+  auto level1_modes = [](const std::vector<uint8_t>& p) { return size_t((p[0] & 0x20) ? 6 : 4); };
+  {
+    auto b = good;  // versions 6 and 7 share the framing: the seeded checks tell them apart
+    b[4] = 6;
+    add("version-byte-6.nmsh", b, "ChecksumMismatch");
+  }
+  add("header-reserved-mode-bit.nmsh", header_with([&](std::vector<uint8_t>& p) { p[level1_modes(p)] |= 0x40; }),
+      "MalformedField");
+  add("header-curve-all-vector.nmsh", header_with([&](std::vector<uint8_t>& p) { p[level1_modes(p)] |= 0x24; }),
+      "MalformedField");
+  return v;
+}
+
 // Inserts an ancillary chunk of unknown type after every chunk but the last (the end
 // chunk, or in version 6 the last level's): a conforming decoder skips them and decodes
 // the same meshes.
@@ -408,7 +460,7 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
   if (!std::getenv("NMSH_WRITE_GOLDEN")) return;
   std::ofstream hashes(kGolden + "/hashes.txt");
   hashes << "# file level vertices triangles fnv1a64(positions as f64 LE, triangles as u32 LE)\n";
-  std::vector<uint8_t> first, first_v6;
+  std::vector<uint8_t> first, first_v6, first_v7;
   auto record = [&](const std::string& name, const std::vector<uint8_t>& bytes, int levels) {
     write_file(kGolden + "/" + name, bytes);
     for (int k = 0; k <= levels; ++k) {
@@ -431,6 +483,7 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
     REQUIRE(write_nmsh(pyramid, meta, &bytes));
     if (first.empty()) first = bytes;
     if (first_v6.empty() && g.version == 6) first_v6 = bytes;
+    if (g.version == 7) first_v7 = bytes;  // the last: the torus
     record(std::string(g.name) + ".nmsh", bytes, g.spec.levels);
   }
   record("octahedron-inm-3-unknown-chunks.nmsh", with_unknown_chunks(first), golden_specs()[0].spec.levels);
@@ -443,6 +496,10 @@ TEST_CASE("writeGoldenFilesWhenAsked") {
     manifest << name << " " << expect[name] << "\n";
   }
   for (auto& [name, bytes] : invalid_variants_v6(first_v6, &expect)) {
+    write_file(kGolden + "/invalid/" + name, bytes);
+    manifest << name << " " << expect[name] << "\n";
+  }
+  for (auto& [name, bytes] : invalid_variants_v7(first_v7, &expect)) {
     write_file(kGolden + "/invalid/" + name, bytes);
     manifest << name << " " << expect[name] << "\n";
   }

@@ -31,6 +31,8 @@ struct PyramidSpec {
   double step = 1.0 / 1024;     // normal step of every level
   double tangent_factor = 4;    // tangent step = factor x step (1: version 6 writes one step)
   double non_normal = 0.05;     // fraction of flagged odd vertices made non-normal
+  bool curve = false;           // version 7: flagged levels use the curve predictor, and every
+                                // boundary edge's vertex is non-normal (chains along the rims)
   uint32_t seed = 1;
 };
 
@@ -145,6 +147,7 @@ inline QuantizedPyramid make_pyramid(const PyramidSpec& spec) {
     q.params.even = spec.even;
     q.params.odd = spec.odd;
     q.params.predictor = spec.predictor;
+    q.params.curve = spec.curve && spec.odd == OddCoding::Flagged;
     OddPrediction pred;
     predict_odd(topo, geom.positions, q.params.predictor, &pred);
     q.non_normal.assign(E, spec.odd == OddCoding::AllVector ? 1 : 0);
@@ -166,6 +169,7 @@ inline QuantizedPyramid make_pyramid(const PyramidSpec& spec) {
         s = int32_t(std::lround((t - pred.offset[e]) / spec.step));
       }
       if (spec.odd == OddCoding::Flagged && unif(rng) < spec.non_normal) q.non_normal[e] = 1;
+      if (q.params.curve && topo.edge_faces[e][1] == kNoFace) q.non_normal[e] = 1;
       if (q.non_normal[e]) q.odd_vector[e] = {s, laplace(2), laplace(2)};
       else q.odd_scalar[e] = s;
     }

@@ -17,6 +17,8 @@
 #include "format/header.h"
 #include "format/nmsh_decoder.h"
 #include "format/range_decoder.h"
+#include "format/reconstruct.h"
+#include "format/refine.h"
 
 using namespace nmsh;
 
@@ -97,8 +99,8 @@ BaseFacts base_facts(const std::vector<uint8_t>& b, const NmshInfo& info) {
 
 }  // namespace
 
-TEST_CASE("theVersion2To6GoldenFilesCoverEveryFeature") {
-  std::set<std::string> seen[7];  // per version
+TEST_CASE("theVersion2To7GoldenFilesCoverEveryFeature") {
+  std::set<std::string> seen[8];  // per version
   std::ifstream list(kGolden + "hashes.txt");
   REQUIRE(list.good());
   std::set<std::string> names;
@@ -124,6 +126,31 @@ TEST_CASE("theVersion2To6GoldenFilesCoverEveryFeature") {
       if (l.params.odd == OddCoding::Flagged)
         for (uint8_t f : l.non_normal)
           if (f) s.insert("flagged odd vector");
+    // Version 7's curve predictor: chains that go on through both ends of an edge, one
+    // end, and vertices of three non-normal edges (spec section 10.2).
+    {
+      LevelTopology topo;
+      std::string err;
+      REQUIRE(build_base_topology(q.base.triangles, uint32_t(q.base.grid.size()), &topo, &err));
+      for (const QuantizedLevel& l : q.levels) {
+        if (l.params.curve) {
+          s.insert("curve level");
+          std::vector<uint8_t> count(topo.vertex_count);
+          std::vector<uint32_t> other(2 * count.size());
+          curve_chains(view_of(topo), l.non_normal.data(), count.data(), other.data());
+          for (uint32_t e = 0; e < topo.edge_count(); ++e) {
+            if (!l.non_normal[e]) continue;
+            const int ends = (count[topo.edge_vertices[e][0]] == 2) + (count[topo.edge_vertices[e][1]] == 2);
+            s.insert(ends == 2 ? "chain through both ends" : ends == 1 ? "chain through one end" : "no chain");
+          }
+          for (uint8_t c : count)
+            if (c == 3) s.insert("vertex of three");
+        }
+        LevelTopology fine;
+        refine_topology(topo, &fine);
+        topo = std::move(fine);
+      }
+    }
     BaseFacts facts = base_facts(b, info);
     if (facts.seeds > 1) s.insert("several components");
     if (facts.apex[3] > 0) s.insert("explicit apex");
@@ -186,5 +213,10 @@ TEST_CASE("theVersion2To6GoldenFilesCoverEveryFeature") {
                               "CRC-32 chunk"}) {
     CAPTURE(feature);
     CHECK(seen[6].count(feature) == 1);
+  }
+  for (const char* feature : {"curve level", "chain through both ends", "chain through one end", "no chain",
+                              "vertex of three", "boundary edges", "butterfly level", "midpoint level", "scalar even"}) {
+    CAPTURE(feature);
+    CHECK(seen[7].count(feature) == 1);
   }
 }
