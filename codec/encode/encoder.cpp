@@ -127,9 +127,11 @@ EncodeOptions input_base_options(const EncodeOptions& opt) {
 // positions: below this many bits per input vertex a pyramid wins without trying it.
 constexpr double kInputBaseMinBits = 4;
 
-// The input-as-base candidate (EncodeOptions::try_input_base). One encode at the chosen
-// finest step first: only if its bytes, carried to the chosen file's PSNR at kBytesPerDb,
-// are fewer (or the pyramid fell short of the goal) is the controller run on it.
+// The input-as-base candidate (EncodeOptions::try_input_base): its controller, seeded with
+// one encode at the chosen finest step. No screening by that encode alone: a file of
+// chosen grid points on flat CAD faces jumps with the step (cheese at steps 1.84e-4 and
+// 1.75e-4: 16,269 B at 74.85 dB and 15,969 B at 75.95 dB), and the inputs that get here
+// (pyramids of kInputBaseMinBits per vertex and more) are small.
 // `alt`: the input as base if already built, else null. `ready`: the candidate's
 // controller result if already run (the same file it would give here).
 bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const DistanceReference& reference,
@@ -159,12 +161,7 @@ bool try_input_base(const PreparedInput& in, const EncodeOptions& opt, const Dis
   EncodeResult& first = *seed.result;
   if (!encode_fixed(*alt, o, 1, out->step, &first, error)) return false;
   *encoded_vertices += first.remesh.levels.back().positions.size();
-  if (opt.target_size == 0 && !short_of_goal) {
-    // Its grid points are chosen for bits and error (base_grid_choice.h), so at the same
-    // step it is often the more accurate file: compare at the chosen file's PSNR.
-    const double psnr = first.psnr = reference.measure(first.remesh.levels.back()).psnr;
-    if (double(first.bytes.size()) * std::pow(kBytesPerDb, out->rate.psnr - psnr) >= double(out->bytes.size())) return true;
-  }
+  if (opt.target_size == 0) first.psnr = reference.measure(first.remesh.levels.back()).psnr;  // a trial: measured
   EncodeResult cand;
   if (ready) {
     cand = std::move(*ready);
