@@ -4,10 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "codec/remesh/base_grid_choice.h"
 #include "codec/remesh/coder_cost.h"
+#include "codec/remesh/fit_bound.h"
 #include "codec/remesh/grid_alignment.h"
 #include "codec/remesh/pierce.h"
 #include "codec/remesh/variational_solve.h"
@@ -303,8 +305,10 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
         for (uint32_t e = 0; e < fine.edge_count(); ++e)
           if (fine.edge_faces[e][1] == kNoFace)
             on_boundary[fine.edge_vertices[e][0]] = on_boundary[fine.edge_vertices[e][1]] = 1;
+        const std::vector<double> c_inm = c;
         solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss, &on_boundary,
                            opt.closest_point_fit ? &bvh : nullptr);
+        if (opt.bound_fit_moves) bound_fit_moves(input, fine, origin, dir, c_inm, opt.threads, &c);
         q.even_scalar.resize(V);
         for (uint32_t i = 0; i < V; ++i) q.even_scalar[i] = quantize(c[i], s);
       }

@@ -40,6 +40,10 @@ struct RemeshOptions {
   // off R (cow -q 95, 5 levels: 73.5 -> 78.2 dB; elephant-with-holes 64.7 -> 70.9 dB;
   // fandisk -q 60: 0.6 dB worse at equal bytes). false: the paper's energy.
   bool closest_point_fit = true;
+  // VNM: bound each vertex's move along its line by how far the input stands off the
+  // interpolating level around it (bound_fit_moves in remesher.cpp), so a vertex never
+  // leaves the surface by more than the interpolating mesh already missed there.
+  bool bound_fit_moves = true;
   // Creases: input edges with a dihedral angle above this (the parameterization's
   // ParamOptions::feature_angle_deg, which keeps them on base edges). An odd vertex of an
   // edge that runs along such a base edge is placed on the crease, R(parametric midpoint),
