@@ -10,6 +10,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace nmsh {
 
 namespace {
@@ -50,6 +54,27 @@ inline double box_dist2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
 }
 
 }  // namespace
+
+// box_dist2 of both boxes of a ChildPair, exactly (the same operations in the same order,
+// two lanes at a time; a zero's sign may differ, and squaring removes it).
+inline void TriangleBVH::pair_dist2(const Vec3& p, const ChildPair& c, double out[2]) {
+#if defined(__SSE2__)
+  const __m128d zero = _mm_setzero_pd();
+  __m128d sum;
+  for (int k = 0; k < 3; ++k) {
+    const __m128d pk = _mm_set1_pd(p[k]);
+    const __m128d below = _mm_max_pd(_mm_sub_pd(_mm_load_pd(c.lo[k]), pk), zero);
+    const __m128d above = _mm_max_pd(_mm_sub_pd(pk, _mm_load_pd(c.hi[k])), zero);
+    const __m128d e = _mm_add_pd(below, above);
+    const __m128d e2 = _mm_mul_pd(e, e);
+    sum = k == 0 ? e2 : _mm_add_pd(sum, e2);
+  }
+  _mm_storeu_pd(out, sum);
+#else
+  for (int s = 0; s < 2; ++s)
+    out[s] = box_dist2(p, {c.lo[0][s], c.lo[1][s], c.lo[2][s]}, {c.hi[0][s], c.hi[1][s], c.hi[2][s]});
+#endif
+}
 
 namespace {
 
@@ -162,13 +187,18 @@ bool line_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, c
   return std::isfinite(t);
 }
 
-// Builds nodes_ and order_ from per-triangle boxes and centroids. Large ranges build their
+// Builds the nodes and order_ from per-triangle boxes and centroids. Large ranges build their
 // two halves at once (TBB tasks); the nodes are numbered as the serial depth-first build
 // numbers them (a node's two children next to each other, allocated when it splits; a
 // subtree's descendants contiguous, the left subtree's first), so the layout, and with it
-// every query's answer, is the same for any thread count.
+// every query's answer, is the same for any thread count. The queries read the nodes as
+// ChildPairs (to_pairs).
 struct BVHBuilder {
-  using Node = TriangleBVH::Node;
+  struct Node {
+    Vec3 lo, hi;
+    uint32_t first;  // leaf: first index into order_; inner: index of left child
+    uint32_t count;  // leaf: number of triangles (>0); inner: 0 (right child = first + 1)
+  };
   TriangleBVH& bvh;
   std::vector<Box> tri_box;
   std::vector<Vec3> centroid;
@@ -194,10 +224,36 @@ struct BVHBuilder {
         bvh.order_[t] = t;
       }
     });
-    bvh.nodes_.clear();
+    bvh.pairs_.clear();
+    bvh.empty_ = n == 0;
     if (n == 0) return;
-    bvh.nodes_ = build_range(0, n, 0);
+    to_pairs(build_range(0, n, 0));
     copy_triangles();
+  }
+
+  // The query layout: one ChildPair per inner node. Children are allocated in pairs at
+  // (1, 2), (3, 4), ... (both builds number them so), so inner node i's pair is
+  // (nodes[i].first - 1) / 2, and the pairs keep the depth-first order of the nodes.
+  void to_pairs(const std::vector<Node>& nodes) {
+    const auto pair_of = [](const Node& nd) { return (nd.first - 1) / 2; };
+    bvh.pairs_.assign((nodes.size() - 1) / 2, TriangleBVH::ChildPair{});
+    for (const Node& nd : nodes) {
+      if (nd.count > 0) continue;
+      TriangleBVH::ChildPair& c = bvh.pairs_[pair_of(nd)];
+      for (int s = 0; s < 2; ++s) {
+        const Node& ch = nodes[nd.first + s];
+        for (int k = 0; k < 3; ++k) {
+          c.lo[k][s] = ch.lo[k];
+          c.hi[k][s] = ch.hi[k];
+        }
+        c.first[s] = ch.count > 0 ? ch.first : pair_of(ch);
+        c.count[s] = ch.count;
+      }
+    }
+    bvh.root_lo_ = nodes[0].lo;
+    bvh.root_hi_ = nodes[0].hi;
+    bvh.root_first_ = nodes[0].count > 0 ? nodes[0].first : pair_of(nodes[0]);
+    bvh.root_count_ = nodes[0].count;
   }
 
   // The subtree over order_[first, first+count): its root at index 0, its descendants
@@ -274,16 +330,26 @@ struct BVHBuilder {
 
     double best_cost = static_cast<double>(count);  // leaf cost (intersection cost 1, traversal ~1)
     int best_axis = -1, best_bin = -1;
+    // The bins of all three axes in one pass over the triangles (min/max and counts: the
+    // same bins in any order).
+    Box bins[3][kBins];
+    uint32_t bin_counts[3][kBins] = {};
+    double axis_scale[3];
+    for (int a = 0; a < 3; ++a) axis_scale[a] = ext[a] > 0 ? kBins / ext[a] : 0.0;
+    for (uint32_t i = 0; i < count; ++i) {
+      const uint32_t t = ids[i];
+      const Box& tb = tri_box[t];
+      for (int a = 0; a < 3; ++a) {
+        if (!(ext[a] > 0)) continue;
+        const int b = bin_of(centroid[t][a], cbox.lo[a], axis_scale[a]);
+        bins[a][b].add(tb);
+        ++bin_counts[a][b];
+      }
+    }
     for (int a = 0; a < 3; ++a) {
       if (!(ext[a] > 0)) continue;
-      Box bin_box[kBins];
-      uint32_t bin_count[kBins] = {};
-      const double scale = kBins / ext[a];
-      for (uint32_t i = 0; i < count; ++i) {
-        const int b = bin_of(centroid[ids[i]][a], cbox.lo[a], scale);
-        bin_box[b].add(tri_box[ids[i]]);
-        ++bin_count[b];
-      }
+      const Box* bin_box = bins[a];
+      const uint32_t* bin_count = bin_counts[a];
       // Sweep: right-side areas/counts first, then left side while evaluating cuts.
       double right_area[kBins];
       uint32_t right_count[kBins];
@@ -344,7 +410,7 @@ struct BVHBuilder {
         bvh.flat_[i] = zero_area(bvh.corners_[3 * i], bvh.corners_[3 * i + 1], bvh.corners_[3 * i + 2]);
       }
     });
-    bvh.scale_ = bvh.nodes_.empty() ? 0.0 : norm(bvh.nodes_[0].hi - bvh.nodes_[0].lo);
+    bvh.scale_ = bvh.empty_ ? 0.0 : norm(bvh.root_hi_ - bvh.root_lo_);
   }
 };
 
@@ -355,23 +421,22 @@ TriangleBVH::TriangleBVH(const Mesh& mesh) : mesh_(mesh) {
 
 TriangleBVH::Closest TriangleBVH::closest_point(const Vec3& p, double max_dist2) const {
   Closest best;
-  if (nodes_.empty() || !is_finite(p)) return best;  // a NaN point would visit every node
+  if (empty_ || !is_finite(p)) return best;  // a NaN point would visit every node
   double best_d2 = max_dist2;
   // Each entry keeps its box distance, computed when it was pushed: a popped node is
   // pruned against the bound as it is now without measuring its box a second time.
   struct Entry {
-    uint32_t node;
+    uint32_t first, count;  // as ChildPair::first/count
     double d2;
   };
   Entry stack[kStackSize];
   int sp = 0;
-  stack[sp++] = {0, box_dist2(p, nodes_[0].lo, nodes_[0].hi)};
+  stack[sp++] = {root_first_, root_count_, box_dist2(p, root_lo_, root_hi_)};
   while (sp > 0) {
     const Entry top = stack[--sp];
     if (top.d2 > best_d2) continue;
-    const Node& node = nodes_[top.node];
-    if (node.count > 0) {
-      for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+    if (top.count > 0) {
+      for (uint32_t i = top.first; i < top.first + top.count; ++i) {
         const PointTriangle r = point_triangle(p, corners_[3 * i], corners_[3 * i + 1], corners_[3 * i + 2], flat_[i]);
         // <= so that a query whose bound equals the answer still finds it; the
         // first face reaching the minimum wins, in a fixed traversal order.
@@ -386,14 +451,12 @@ TriangleBVH::Closest TriangleBVH::closest_point(const Vec3& p, double max_dist2)
       continue;
     }
     // Visit the nearer child first; push it last.
-    const uint32_t l = node.first, r = node.first + 1;
-    const double dl = box_dist2(p, nodes_[l].lo, nodes_[l].hi);
-    const double dr = box_dist2(p, nodes_[r].lo, nodes_[r].hi);
-    const bool left_first = dl <= dr;
-    const uint32_t near = left_first ? l : r, far = left_first ? r : l;
-    const double dnear = left_first ? dl : dr, dfar = left_first ? dr : dl;
-    if (dfar <= best_d2) stack[sp++] = {far, dfar};
-    if (dnear <= best_d2) stack[sp++] = {near, dnear};
+    const ChildPair& c = pairs_[top.first];
+    double d[2];
+    pair_dist2(p, c, d);
+    const int near = d[0] <= d[1] ? 0 : 1, far = 1 - near;
+    if (d[far] <= best_d2) stack[sp++] = {c.first[far], c.count[far], d[far]};
+    if (d[near] <= best_d2) stack[sp++] = {c.first[near], c.count[near], d[near]};
   }
   return best;
 }
@@ -432,23 +495,30 @@ double min_bary(const TriangleBVH::LineHit& h) { return std::min({h.b[0], h.b[1]
 void TriangleBVH::intersect_line(const Vec3& origin, const Vec3& dir, double tmin, double tmax,
                                  std::vector<LineHit>& hits) const {
   hits.clear();
-  if (nodes_.empty() || !(norm2(dir) > 0) || !is_finite(origin) || !is_finite(dir) || tmin > tmax) return;
+  if (empty_ || !(norm2(dir) > 0) || !is_finite(origin) || !is_finite(dir) || tmin > tmax) return;
   const Vec3 inv{1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z};
   // Boxes are padded a little so that hits accepted by the barycentric epsilon
   // (just outside a triangle) are never culled by the traversal.
   const double pad = 1e-9 * scale_ + 1e-300;
-  uint32_t stack[kStackSize];
+  // A node's box is tested before it is pushed (the root's here): the order in which
+  // leaves are visited is that of testing each box as it is popped.
+  struct Entry {
+    uint32_t first, count;  // as ChildPair::first/count
+  };
+  Entry stack[kStackSize];
   int sp = 0;
-  stack[sp++] = 0;
+  if (line_hits_box(origin, inv, dir, tmin, tmax, root_lo_, root_hi_, pad)) stack[sp++] = {root_first_, root_count_};
   while (sp > 0) {
-    const Node& node = nodes_[stack[--sp]];
-    if (!line_hits_box(origin, inv, dir, tmin, tmax, node.lo, node.hi, pad)) continue;
-    if (node.count == 0) {
-      stack[sp++] = node.first + 1;
-      stack[sp++] = node.first;
+    const Entry top = stack[--sp];
+    if (top.count == 0) {
+      const ChildPair& c = pairs_[top.first];
+      for (int s = 1; s >= 0; --s)  // the right child below the left one: the left is visited first
+        if (line_hits_box(origin, inv, dir, tmin, tmax, {c.lo[0][s], c.lo[1][s], c.lo[2][s]},
+                          {c.hi[0][s], c.hi[1][s], c.hi[2][s]}, pad))
+          stack[sp++] = {c.first[s], c.count[s]};
       continue;
     }
-    for (uint32_t i = node.first; i < node.first + node.count; ++i) {
+    for (uint32_t i = top.first; i < top.first + top.count; ++i) {
       LineHit h;
       if (line_triangle(origin, dir, corners_[3 * i], corners_[3 * i + 1], corners_[3 * i + 2], h.t, h.b) &&
           h.t >= tmin && h.t <= tmax) {

@@ -60,16 +60,23 @@ class TriangleBVH {
                       std::vector<LineHit>& hits) const;
 
   const Mesh& mesh() const { return mesh_; }
-  size_t num_nodes() const { return nodes_.size(); }
+  size_t num_nodes() const { return 1 + 2 * pairs_.size(); }
 
  private:
-  struct Node {
-    Vec3 lo, hi;
-    uint32_t first;  // leaf: first index into order_; inner: index of left child
-    uint32_t count;  // leaf: number of triangles (>0); inner: 0 (right child = first + 1)
+  // The two children of an inner node, their boxes side by side (lane 0 the left child,
+  // lane 1 the right one): a query measures both boxes at once, from one record.
+  struct ChildPair {
+    alignas(16) double lo[3][2];
+    double hi[3][2];
+    uint32_t first[2];  // leaf: first index into order_; inner: index of its ChildPair
+    uint32_t count[2];  // leaf: number of triangles (>0); inner: 0
   };
+  static void pair_dist2(const Vec3& p, const ChildPair& c, double out[2]);
   const Mesh& mesh_;
-  std::vector<Node> nodes_;
+  std::vector<ChildPair> pairs_;  // inner nodes in depth-first build order, the root's first
+  Vec3 root_lo_, root_hi_;
+  uint32_t root_first_ = 0, root_count_ = 0;  // as ChildPair::first/count; the root of a non-empty mesh
+  bool empty_ = true;
   std::vector<uint32_t> order_;  // triangle indices, grouped by leaf
   std::vector<Vec3> corners_;    // 3 corners per entry of order_, same order (cache-friendly)
   std::vector<uint8_t> flat_;    // per entry of order_: zero area (not tested again per query)
