@@ -481,6 +481,44 @@ inline bool line_hits_box(const Vec3& o, const Vec3& inv, const Vec3& d, double 
   return true;
 }
 
+}  // namespace
+
+// line_hits_box of both boxes of a ChildPair, two lanes at a time, with the same
+// comparisons: a NaN slab bound (0 * inf) is ignored as std::max/min ignore it there, and
+// once t0 > t1 it stays so (t0 only grows, t1 only shrinks), so not returning early gives
+// the same answers.
+inline void TriangleBVH::line_hits_pair(const Vec3& o, const Vec3& inv, const Vec3& d, double t0, double t1,
+                                        const ChildPair& c, double pad, bool out[2]) {
+#if defined(__SSE2__)
+  const __m128d vpad = _mm_set1_pd(pad);
+  __m128d lo_t = _mm_set1_pd(t0), hi_t = _mm_set1_pd(t1);
+  __m128d outside = _mm_setzero_pd();  // all ones in a lane that a zero-direction axis rules out
+  for (int k = 0; k < 3; ++k) {
+    const __m128d l = _mm_sub_pd(_mm_load_pd(c.lo[k]), vpad), h = _mm_add_pd(_mm_load_pd(c.hi[k]), vpad);
+    const __m128d ok = _mm_set1_pd(o[k]);
+    if (d[k] == 0) {
+      outside = _mm_or_pd(outside, _mm_or_pd(_mm_cmplt_pd(ok, l), _mm_cmpgt_pd(ok, h)));
+      continue;
+    }
+    const __m128d ik = _mm_set1_pd(inv[k]);
+    const __m128d ta = _mm_mul_pd(_mm_sub_pd(l, ok), ik), tb = _mm_mul_pd(_mm_sub_pd(h, ok), ik);
+    // if (ta > tb) swap: near = ta > tb ? tb : ta, far = ta > tb ? ta : tb.
+    const __m128d near = _mm_min_pd(tb, ta), far = _mm_max_pd(ta, tb);
+    lo_t = _mm_max_pd(near, lo_t);  // std::max(t0, near): near when t0 < near
+    hi_t = _mm_min_pd(far, hi_t);   // std::min(t1, far): far when far < t1
+  }
+  const int miss = _mm_movemask_pd(_mm_or_pd(outside, _mm_cmpgt_pd(lo_t, hi_t)));
+  out[0] = !(miss & 1);
+  out[1] = !(miss & 2);
+#else
+  for (int s = 0; s < 2; ++s)
+    out[s] = line_hits_box(o, inv, d, t0, t1, {c.lo[0][s], c.lo[1][s], c.lo[2][s]},
+                           {c.hi[0][s], c.hi[1][s], c.hi[2][s]}, pad);
+#endif
+}
+
+namespace {
+
 bool share_vertex(const Tri& a, const Tri& b) {
   for (uint32_t x : a)
     for (uint32_t y : b)
@@ -512,10 +550,10 @@ void TriangleBVH::intersect_line(const Vec3& origin, const Vec3& dir, double tmi
     const Entry top = stack[--sp];
     if (top.count == 0) {
       const ChildPair& c = pairs_[top.first];
+      bool hit[2];
+      line_hits_pair(origin, inv, dir, tmin, tmax, c, pad, hit);
       for (int s = 1; s >= 0; --s)  // the right child below the left one: the left is visited first
-        if (line_hits_box(origin, inv, dir, tmin, tmax, {c.lo[0][s], c.lo[1][s], c.lo[2][s]},
-                          {c.hi[0][s], c.hi[1][s], c.hi[2][s]}, pad))
-          stack[sp++] = {c.first[s], c.count[s]};
+        if (hit[s]) stack[sp++] = {c.first[s], c.count[s]};
       continue;
     }
     for (uint32_t i = top.first; i < top.first + top.count; ++i) {

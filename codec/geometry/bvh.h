@@ -72,6 +72,8 @@ class TriangleBVH {
     uint32_t count[2];  // leaf: number of triangles (>0); inner: 0
   };
   static void pair_dist2(const Vec3& p, const ChildPair& c, double out[2]);
+  static void line_hits_pair(const Vec3& o, const Vec3& inv, const Vec3& d, double t0, double t1,
+                             const ChildPair& c, double pad, bool out[2]);
   const Mesh& mesh_;
   std::vector<ChildPair> pairs_;  // inner nodes in depth-first build order, the root's first
   Vec3 root_lo_, root_hi_;

@@ -14,17 +14,6 @@ std::array<double, 3> planar_barycentrics(const std::array<Vec2, 3>& c, const Ve
   return {orient2(q, c[1], c[2]) / d, orient2(c[0], q, c[2]) / d, orient2(c[0], c[1], q) / d};
 }
 
-FacePlace face_place(const ParamPoint& p) {
-  FacePlace at;
-  for (int i = 0; i < 3; ++i) {
-    if (p.b[i] <= BaseCharts::kOnEdge)
-      ++at.zeros, at.zero = i;
-    else
-      at.corner = i;
-  }
-  return at;
-}
-
 uint32_t BaseCharts::spoke_end(const ParamPoint& p, uint32_t w) const {
   const FacePlace at = face_place(p);
   const Tri& t = tris_[p.face];

@@ -30,7 +30,7 @@ inline Vec2 planar_combine(const std::array<Vec2, 3>& c, const std::array<double
 struct FacePlace {
   int zeros = 0, zero = -1, corner = -1;
 };
-FacePlace face_place(const ParamPoint& p);
+inline FacePlace face_place(const ParamPoint& p);
 
 class BaseCharts {
  public:
@@ -117,6 +117,18 @@ class BaseCharts {
   std::vector<uint8_t> vertex_open_;                 // boundary vertex: no wrap-around
   std::vector<uint8_t> hinge_injective_;             // covering_center skips the others
 };
+
+// Inline: called for every point of every chart lookup (6 % of horse's encode samples as a call).
+inline FacePlace face_place(const ParamPoint& p) {
+  FacePlace at;
+  for (int i = 0; i < 3; ++i) {
+    if (p.b[i] <= BaseCharts::kOnEdge)
+      ++at.zeros, at.zero = i;
+    else
+      at.corner = i;
+  }
+  return at;
+}
 
 // The image of an input triangle whose vertices have parameters pts (CCW): in a hinge
 // chart when one holds them (*center = its face), else in a fan around a base vertex the
