@@ -708,6 +708,15 @@ namespace nmsh {
 
 bool triangle_chart_image(const BaseCharts& charts, const ParamPoint pts[3], uint32_t* center, std::array<Vec2, 3>* x,
                           Chart* fan) {
+  // All three corners inside one base face (at most on its edges): no corner is at a base
+  // vertex, so no fan is tried, and covering_center's first candidate, the face's own
+  // hinge chart, holds them; the same image without the search.
+  if (charts.inside_one_hinge(pts, 3)) {
+    *center = pts[0].face;
+    const std::array<Vec2, 3>& c = charts.layout(pts[0].face);
+    for (int i = 0; i < 3; ++i) (*x)[i] = planar_combine(c, pts[i].b);
+    return true;
+  }
   Chart local;
   Chart* ch = fan ? fan : &local;
   // A corner at a base vertex w: the fan around w, opening CCW from the next vertex's face

@@ -122,9 +122,16 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
       }
       if (!ok) continue;
       uint32_t hint;
-      const uint32_t center = charts.covering_center(pts.data(), int(pts.size()), false, &hint);
       P.resize(pts.size());
-      if (center != BaseCharts::kNone) {
+      // A ring inside one base face: covering_center's answer (its first candidate) and
+      // to_hinge's positions, without the search.
+      const bool one_face = charts.inside_one_hinge(pts.data(), int(pts.size()));
+      const uint32_t center =
+          one_face ? pts[0].face : charts.covering_center(pts.data(), int(pts.size()), false, &hint);
+      if (one_face) {
+        const std::array<Vec2, 3>& c = charts.layout(center);
+        for (size_t j = 0; j < pts.size(); ++j) P[j] = planar_combine(c, pts[j].b);
+      } else if (center != BaseCharts::kNone) {
         for (size_t j = 0; j < pts.size(); ++j) charts.to_hinge(center, pts[j], &P[j], hint);
       } else {
         // Near a base vertex or across several patches: a fan or tree chart.

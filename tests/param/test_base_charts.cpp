@@ -163,3 +163,50 @@ TEST_CASE("two points across an edge at a sharp vertex: the chart holds them acr
   REQUIRE(chart_position(charts, round, pts[1], &s[1]));
   CHECK(std::hypot(s[0].x - s[1].x, s[0].y - s[1].y) > 2 * shortest);
 }
+
+TEST_CASE("points inside one base face: the shortcut is covering_center's chart and to_hinge's positions") {
+  // triangle_chart_image and the smoothing skip the chart search for such points
+  // (inside_one_hinge); the search must give the same chart and the same positions. The
+  // helical ramp's middle face has a hinge chart that is never used: no shortcut there.
+  Mesh ramp;
+  ramp.positions.push_back({0, 0, 0});
+  const double deg = std::numbers::pi / 180;
+  for (double a : {0.0, 115 * deg, 270 * deg, 385 * deg}) ramp.positions.push_back({std::cos(a), std::sin(a), 0.05 * a});
+  ramp.triangles = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}};
+  Mesh tet;
+  tet.positions = {{0, 0, 4}, {1, 0, 0}, {-0.5, 0.866, 0}, {-0.5, -0.866, 0}};
+  tet.triangles = {{0, 2, 3}, {0, 1, 2}, {0, 3, 1}, {1, 3, 2}};
+  int shortcuts = 0, searches = 0;
+  for (const Mesh* m : {&ramp, &tet}) {
+    BaseCharts charts(*m);
+    // Inside, and on an edge (one zero); the last triple is at a corner (two zeros).
+    const std::array<double, 3> bs[] = {{0.2, 0.3, 0.5}, {0.6, 0.3, 0.1}, {0.1, 0.1, 0.8},
+                                        {0.0, 0.4, 0.6}, {0.5, 0.0, 0.5}, {1.0, 0.0, 0.0}};
+    for (uint32_t f = 0; f < charts.num_faces(); ++f)
+      for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < 6; ++b) {
+          const ParamPoint pts[3] = {{f, bs[a]}, {f, bs[b]}, {f, bs[(a + b) % 5]}};
+          const bool corner = a == 5 || b == 5;
+          const bool shortcut = charts.inside_one_hinge(pts, 3);
+          CHECK(shortcut == (!corner && charts.hinge_injective(f)));
+          if (!shortcut) {
+            ++searches;
+            continue;
+          }
+          ++shortcuts;
+          uint32_t hint;
+          REQUIRE(charts.covering_center(pts, 3, false, &hint) == f);
+          uint32_t center;
+          std::array<Vec2, 3> x;
+          REQUIRE(triangle_chart_image(charts, pts, &center, &x));
+          CHECK(center == f);
+          for (int i = 0; i < 3; ++i) {
+            Vec2 q;
+            REQUIRE(charts.to_hinge(f, pts[i], &q, hint));
+            CHECK((q.x == x[i].x && q.y == x[i].y));
+          }
+        }
+  }
+  CHECK(shortcuts > 0);
+  CHECK(searches > 0);
+}
