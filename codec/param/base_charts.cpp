@@ -380,6 +380,31 @@ bool BaseCharts::corners_in_hinge(uint32_t center, uint32_t g, std::array<Vec2, 
   return false;
 }
 
+bool BaseCharts::first_hinge_holds(const ParamPoint* pts, int n, Vec2* q) const {
+  if (n <= 0) return false;
+  const uint32_t f = pts[0].face;
+  if (f >= tris_.size() || !hinge_injective_[f]) return false;
+  const Tri& ct = tris_[f];
+  for (int i = 0; i < n; ++i) {
+    const ParamPoint& p = pts[i];
+    if (p.face >= tris_.size()) return false;
+    const FacePlace at = face_place(p);
+    if (at.zeros >= 2) return false;
+    if (at.zeros == 1 && p.face != f) {
+      // On an edge of a neighbour: to_hinge calls it ambiguous unless it is one of f's.
+      const uint32_t e1 = tris_[p.face][(at.zero + 1) % 3], e2 = tris_[p.face][(at.zero + 2) % 3];
+      bool inner = false;
+      for (int e = 0; e < 3; ++e)
+        inner |= (ct[e] == e1 && ct[(e + 1) % 3] == e2) || (ct[e] == e2 && ct[(e + 1) % 3] == e1);
+      if (!inner) return false;
+    }
+    std::array<Vec2, 3> c;
+    if (!corners_in_hinge(f, p.face, &c)) return false;
+    q[i] = planar_combine(c, p.b);
+  }
+  return true;
+}
+
 int BaseCharts::hinge_faces(uint32_t center, uint32_t out[4]) const {
   int n = 0;
   out[n++] = center;
@@ -708,13 +733,12 @@ namespace nmsh {
 
 bool triangle_chart_image(const BaseCharts& charts, const ParamPoint pts[3], uint32_t* center, std::array<Vec2, 3>* x,
                           Chart* fan) {
-  // All three corners inside one base face (at most on its edges): no corner is at a base
-  // vertex, so no fan is tried, and covering_center's first candidate, the face's own
-  // hinge chart, holds them; the same image without the search.
-  if (charts.inside_one_hinge(pts, 3)) {
+  // All three corners in the hinge chart of the first one's face, none at a base vertex:
+  // no fan is tried, and covering_center returns that chart; the same image without the
+  // search.
+  if (std::array<Vec2, 3> y; charts.first_hinge_holds(pts, 3, y.data())) {
     *center = pts[0].face;
-    const std::array<Vec2, 3>& c = charts.layout(pts[0].face);
-    for (int i = 0; i < 3; ++i) (*x)[i] = planar_combine(c, pts[i].b);
+    *x = y;
     return true;
   }
   Chart local;

@@ -54,11 +54,13 @@ class BaseCharts {
   const std::array<Vec2, 3>& layout(uint32_t f) const { return layout_[f]; }
   // covering_center may choose f's hinge chart (no corner of it turns beyond kMaxFanSpan).
   bool hinge_injective(uint32_t f) const { return hinge_injective_[f] != 0; }
-  // Points all in face f, none at a base vertex, with f's hinge chart usable: the chart
-  // covering_center(pts, n, false) returns is f's (its first candidate), and each point's
-  // position there is planar_combine(layout(f), b). Callers take this shortcut to the same
-  // numbers (horse: most input triangles and rings lie inside one base face).
-  bool inside_one_hinge(const ParamPoint* pts, int n) const;
+  // Points in face f = pts[0].face or in its edge neighbours, none at a base vertex, a
+  // point on an edge only on one of f's edges, f's hinge chart usable: covering_center(pts,
+  // n, false) returns f (its first candidate, holding them all unambiguously) and
+  // to_hinge(f, pts[i]) is planar_combine(corners_in_hinge(f, face), b). Then writes those
+  // positions to q and returns true. Callers take this shortcut to the same numbers (igea:
+  // most input triangles and smoothing rings lie in one base face or across one edge).
+  bool first_hinge_holds(const ParamPoint* pts, int n, Vec2* q) const;
   const std::vector<uint32_t>& vertex_faces(uint32_t v) const { return vertex_faces_[v]; }
 
   // Plane position of p in the hinge frame of `center`. Points on an edge or at a corner
@@ -124,17 +126,6 @@ class BaseCharts {
   std::vector<uint8_t> vertex_open_;                 // boundary vertex: no wrap-around
   std::vector<uint8_t> hinge_injective_;             // covering_center skips the others
 };
-
-inline bool BaseCharts::inside_one_hinge(const ParamPoint* pts, int n) const {
-  if (n <= 0 || pts[0].face >= tris_.size() || !hinge_injective_[pts[0].face]) return false;
-  for (int i = 0; i < n; ++i) {
-    if (pts[i].face != pts[0].face) return false;
-    int zeros = 0;
-    for (int k = 0; k < 3; ++k) zeros += pts[i].b[k] <= kOnEdge;
-    if (zeros >= 2) return false;
-  }
-  return true;
-}
 
 // Inline: called for every point of every chart lookup (6 % of horse's encode samples as a call).
 inline FacePlace face_place(const ParamPoint& p) {

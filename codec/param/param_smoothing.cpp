@@ -123,14 +123,13 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
       if (!ok) continue;
       uint32_t hint;
       P.resize(pts.size());
-      // A ring inside one base face: covering_center's answer (its first candidate) and
-      // to_hinge's positions, without the search.
-      const bool one_face = charts.inside_one_hinge(pts.data(), int(pts.size()));
+      // A ring in the hinge chart of its centre's face: covering_center's answer (its first
+      // candidate) and to_hinge's positions, without the search.
+      const bool first_hinge = charts.first_hinge_holds(pts.data(), int(pts.size()), P.data());
       const uint32_t center =
-          one_face ? pts[0].face : charts.covering_center(pts.data(), int(pts.size()), false, &hint);
-      if (one_face) {
-        const std::array<Vec2, 3>& c = charts.layout(center);
-        for (size_t j = 0; j < pts.size(); ++j) P[j] = planar_combine(c, pts[j].b);
+          first_hinge ? pts[0].face : charts.covering_center(pts.data(), int(pts.size()), false, &hint);
+      if (first_hinge) {
+        // P is written.
       } else if (center != BaseCharts::kNone) {
         for (size_t j = 0; j < pts.size(); ++j) charts.to_hinge(center, pts[j], &P[j], hint);
       } else {

@@ -164,10 +164,10 @@ TEST_CASE("two points across an edge at a sharp vertex: the chart holds them acr
   CHECK(std::hypot(s[0].x - s[1].x, s[0].y - s[1].y) > 2 * shortest);
 }
 
-TEST_CASE("points inside one base face: the shortcut is covering_center's chart and to_hinge's positions") {
+TEST_CASE("points in the hinge chart of the first one's face: the shortcut is covering_center's chart and to_hinge's positions") {
   // triangle_chart_image and the smoothing skip the chart search for such points
-  // (inside_one_hinge); the search must give the same chart and the same positions. The
-  // helical ramp's middle face has a hinge chart that is never used: no shortcut there.
+  // (first_hinge_holds); the search must give the same chart and the same positions. The
+  // helical ramp's middle face has a hinge chart that is never used: no shortcut from it.
   Mesh ramp;
   ramp.positions.push_back({0, 0, 0});
   const double deg = std::numbers::pi / 180;
@@ -176,37 +176,50 @@ TEST_CASE("points inside one base face: the shortcut is covering_center's chart 
   Mesh tet;
   tet.positions = {{0, 0, 4}, {1, 0, 0}, {-0.5, 0.866, 0}, {-0.5, -0.866, 0}};
   tet.triangles = {{0, 2, 3}, {0, 1, 2}, {0, 3, 1}, {1, 3, 2}};
-  int shortcuts = 0, searches = 0;
-  for (const Mesh* m : {&ramp, &tet}) {
+  // A strip of four faces: face 0's hinge holds faces 0 and 1, not 2 or 3.
+  Mesh strip;
+  for (int i = 0; i < 6; ++i) strip.positions.push_back({0.5 * i, double(i % 2), 0.1 * i * i});
+  strip.triangles = {{0, 1, 2}, {2, 1, 3}, {2, 3, 4}, {4, 3, 5}};
+  int shortcuts = 0, across = 0, searches = 0;
+  for (const Mesh* m : {&ramp, &tet, &strip}) {
     BaseCharts charts(*m);
     // Inside, and on an edge (one zero); the last triple is at a corner (two zeros).
-    const std::array<double, 3> bs[] = {{0.2, 0.3, 0.5}, {0.6, 0.3, 0.1}, {0.1, 0.1, 0.8},
-                                        {0.0, 0.4, 0.6}, {0.5, 0.0, 0.5}, {1.0, 0.0, 0.0}};
-    for (uint32_t f = 0; f < charts.num_faces(); ++f)
-      for (int a = 0; a < 6; ++a)
-        for (int b = 0; b < 6; ++b) {
-          const ParamPoint pts[3] = {{f, bs[a]}, {f, bs[b]}, {f, bs[(a + b) % 5]}};
-          const bool corner = a == 5 || b == 5;
-          const bool shortcut = charts.inside_one_hinge(pts, 3);
-          CHECK(shortcut == (!corner && charts.hinge_injective(f)));
-          if (!shortcut) {
-            ++searches;
-            continue;
+    const std::array<double, 3> bs[] = {{0.2, 0.3, 0.5}, {0.6, 0.3, 0.1}, {0.0, 0.4, 0.6},
+                                        {0.5, 0.0, 0.5}, {0.7, 0.3, 0.0}, {1.0, 0.0, 0.0}};
+    const uint32_t nf = uint32_t(charts.num_faces());
+    for (uint32_t f = 0; f < nf; ++f)
+      for (uint32_t g = 0; g < nf; ++g)
+        for (int a = 0; a < 6; ++a)
+          for (int b = 0; b < 6; ++b) {
+            const ParamPoint pts[3] = {{f, bs[a]}, {g, bs[b]}, {f, bs[(a + b) % 5]}};
+            Vec2 q[3];
+            const bool shortcut = charts.first_hinge_holds(pts, 3, q);
+            if (a == 5 || b == 5 || !charts.hinge_injective(f)) CHECK(!shortcut);
+            if (!shortcut) {
+              ++searches;
+              continue;
+            }
+            ++shortcuts;
+            across += g != f;
+            uint32_t hint;
+            bool clean = false;
+            REQUIRE(charts.covering_center(pts, 3, false, &hint, &clean) == f);
+            CHECK(clean);
+            for (int i = 0; i < 3; ++i) {
+              Vec2 r;
+              bool amb = false;
+              REQUIRE(charts.to_hinge(f, pts[i], &r, hint, &amb));
+              CHECK(!amb);
+              CHECK((q[i].x == r.x && q[i].y == r.y));
+            }
+            uint32_t center;
+            std::array<Vec2, 3> x;
+            REQUIRE(triangle_chart_image(charts, pts, &center, &x));
+            CHECK(center == f);
+            for (int i = 0; i < 3; ++i) CHECK((x[i].x == q[i].x && x[i].y == q[i].y));
           }
-          ++shortcuts;
-          uint32_t hint;
-          REQUIRE(charts.covering_center(pts, 3, false, &hint) == f);
-          uint32_t center;
-          std::array<Vec2, 3> x;
-          REQUIRE(triangle_chart_image(charts, pts, &center, &x));
-          CHECK(center == f);
-          for (int i = 0; i < 3; ++i) {
-            Vec2 q;
-            REQUIRE(charts.to_hinge(f, pts[i], &q, hint));
-            CHECK((q.x == x[i].x && q.y == x[i].y));
-          }
-        }
   }
   CHECK(shortcuts > 0);
+  CHECK(across > 0);
   CHECK(searches > 0);
 }
