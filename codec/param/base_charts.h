@@ -30,7 +30,7 @@ inline Vec2 planar_combine(const std::array<Vec2, 3>& c, const std::array<double
 struct FacePlace {
   int zeros = 0, zero = -1, corner = -1;
 };
-FacePlace face_place(const ParamPoint& p);
+inline FacePlace face_place(const ParamPoint& p);
 
 class BaseCharts {
  public:
@@ -52,6 +52,15 @@ class BaseCharts {
   // Corners of face g in the hinge frame of `center` (g is center or one of its neighbours).
   bool corners_in_hinge(uint32_t center, uint32_t g, std::array<Vec2, 3>* c) const;
   const std::array<Vec2, 3>& layout(uint32_t f) const { return layout_[f]; }
+  // covering_center may choose f's hinge chart (no corner of it turns beyond kMaxFanSpan).
+  bool hinge_injective(uint32_t f) const { return hinge_injective_[f] != 0; }
+  // Points in face f = pts[0].face or in its edge neighbours, none at a base vertex, a
+  // point on an edge only on one of f's edges, f's hinge chart usable: covering_center(pts,
+  // n, false) returns f (its first candidate, holding them all unambiguously) and
+  // to_hinge(f, pts[i]) is planar_combine(corners_in_hinge(f, face), b). Then writes those
+  // positions to q and returns true. Callers take this shortcut to the same numbers (igea:
+  // most input triangles and smoothing rings lie in one base face or across one edge).
+  bool first_hinge_holds(const ParamPoint* pts, int n, Vec2* q) const;
   const std::vector<uint32_t>& vertex_faces(uint32_t v) const { return vertex_faces_[v]; }
 
   // Plane position of p in the hinge frame of `center`. Points on an edge or at a corner
@@ -117,6 +126,18 @@ class BaseCharts {
   std::vector<uint8_t> vertex_open_;                 // boundary vertex: no wrap-around
   std::vector<uint8_t> hinge_injective_;             // covering_center skips the others
 };
+
+// Inline: called for every point of every chart lookup (6 % of horse's encode samples as a call).
+inline FacePlace face_place(const ParamPoint& p) {
+  FacePlace at;
+  for (int i = 0; i < 3; ++i) {
+    if (p.b[i] <= BaseCharts::kOnEdge)
+      ++at.zeros, at.zero = i;
+    else
+      at.corner = i;
+  }
+  return at;
+}
 
 // The image of an input triangle whose vertices have parameters pts (CCW): in a hinge
 // chart when one holds them (*center = its face), else in a fan around a base vertex the

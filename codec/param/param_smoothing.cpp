@@ -122,9 +122,15 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
       }
       if (!ok) continue;
       uint32_t hint;
-      const uint32_t center = charts.covering_center(pts.data(), int(pts.size()), false, &hint);
       P.resize(pts.size());
-      if (center != BaseCharts::kNone) {
+      // A ring in the hinge chart of its centre's face: covering_center's answer (its first
+      // candidate) and to_hinge's positions, without the search.
+      const bool first_hinge = charts.first_hinge_holds(pts.data(), int(pts.size()), P.data());
+      const uint32_t center =
+          first_hinge ? pts[0].face : charts.covering_center(pts.data(), int(pts.size()), false, &hint);
+      if (first_hinge) {
+        // P is written.
+      } else if (center != BaseCharts::kNone) {
         for (size_t j = 0; j < pts.size(); ++j) charts.to_hinge(center, pts[j], &P[j], hint);
       } else {
         // Near a base vertex or across several patches: a fan or tree chart.
