@@ -128,13 +128,14 @@ TEST_CASE("a seed at a level count the controller does not choose changes nothin
 }
 
 
-TEST_CASE("fandisk -q 70: the larger base's screening encode is its file, for any thread count") {
-  // At -q 70 (82 dB) the larger base (103 vertices) screens at 4 levels and the pyramid's
-  // step, lands at 82.26 dB, and its controller chooses 4 levels: the screening's file is
-  // the search's choice and the search encodes only its probe there.
+TEST_CASE("fandisk -q 68: the larger base's screening encode is its file, for any thread count") {
+  // At -q 68 (80.8 dB) the larger base (103 vertices) screens at 4 levels and the pyramid's
+  // step, lands at 80.95 dB, and its controller chooses 4 levels: the screening's file is
+  // the search's choice and the search encodes only its probe there. (Format 7 and the
+  // bounded fit moved -q 70's screening to 5 levels, which its controller does not choose.)
   const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj");
   EncodeOptions with, without;
-  with.quality = without.quality = 70;
+  with.quality = without.quality = 68;
   without.reuse_screening = false;
   const EncodeResult a = encode(in, with), b = encode(in, without);
   REQUIRE(a.larger_base);
