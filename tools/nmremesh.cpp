@@ -124,7 +124,8 @@ int main(int argc, char** argv) {
           .integer("curve_edges", res.stats[l - 1].curve_edges)
           .integer("on_curve", res.stats[l - 1].on_curve)
           .integer("untangled", res.stats[l - 1].untangled)
-          .integer("on_line", res.stats[l - 1].on_line);
+          .integer("on_line", res.stats[l - 1].on_line)
+          .integer("left_line", res.stats[l - 1].left_line);
     rows.push_back(o.str());
   }
   if (!stats_path.empty()) {

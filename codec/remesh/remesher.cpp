@@ -279,6 +279,7 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
       // 0.011 -> 0.20 % of the diagonal); nor for a vertex the solve holds where it is (a
       // folded parameter triangle's).
       const bool lines_for_all = method == RemeshMethod::VNM && level == L;
+      std::vector<uint8_t> off_line(FV, 0);  // started on a line that misses its interpolating point
       for (uint32_t e = 0; e < E; ++e) {
         dir[V + e] = pred.normal[e];
         origin[V + e] = pr.normal[e] ? pred.point[e] : pr.point[e];
@@ -288,8 +289,15 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
           c[V + e] = dot(pr.point[e] - pred.point[e], pred.normal[e]);
           origin[V + e] = pred.point[e];
           pr.normal[e] = 1;
+          off_line[V + e] = 1;
           ++st.on_line;
         }
+      }
+      std::vector<Vec3> interp;  // the interpolating level, for the fit's bound
+      if (method == RemeshMethod::VNM && opt.bound_fit_moves) {
+        interp.reserve(FV);
+        interp.insert(interp.end(), geom.positions.begin(), geom.positions.begin() + V);
+        interp.insert(interp.end(), pr.point.begin(), pr.point.end());
       }
       pr.point = {};
       pr.t = {};
@@ -305,10 +313,20 @@ bool remesh(const Parameterization& param, const TriangleBVH& bvh, const RemeshO
         for (uint32_t e = 0; e < fine.edge_count(); ++e)
           if (fine.edge_faces[e][1] == kNoFace)
             on_boundary[fine.edge_vertices[e][0]] = on_boundary[fine.edge_vertices[e][1]] = 1;
-        const std::vector<double> c_inm = c;
+        const std::vector<double> c_start = c;
         solve_normal_lines(param, fine, FU, origin, dir, side, opt.threads, &c, &ss, &on_boundary,
                            opt.closest_point_fit ? &bvh : nullptr);
-        if (opt.bound_fit_moves) bound_fit_moves(input, fine, origin, dir, c_inm, opt.threads, &c);
+        if (opt.bound_fit_moves) {
+          std::vector<uint8_t> leave;
+          st.left_line = bound_fit_moves(input, bvh, fine, FitLines{origin, dir, c_start, interp, off_line}, 0.5 * s,
+                                         opt.threads, &c, &leave);
+          for (uint32_t e = 0; e < E; ++e)
+            if (leave[V + e]) {  // back to its interpolating point, coded as a vector
+              pr.normal[e] = 0;
+              origin[V + e] = interp[V + e];
+              c[V + e] = 0;
+            }
+        }
         q.even_scalar.resize(V);
         for (uint32_t i = 0; i < V; ++i) q.even_scalar[i] = quantize(c[i], s);
       }

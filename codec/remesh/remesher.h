@@ -41,8 +41,9 @@ struct RemeshOptions {
   // fandisk -q 60: 0.6 dB worse at equal bytes). false: the paper's energy.
   bool closest_point_fit = true;
   // VNM: bound each vertex's move along its line by how far the input stands off the
-  // interpolating level around it (bound_fit_moves in remesher.cpp), so a vertex never
-  // leaves the surface by more than the interpolating mesh already missed there.
+  // interpolating level around it (fit_bound.h), so a vertex never leaves the surface by
+  // more than the interpolating mesh already missed there; a vertex whose line missed the
+  // surface and stays off it goes back to its interpolating point (a vector).
   bool bound_fit_moves = true;
   // Creases: input edges with a dihedral angle above this (the parameterization's
   // ParamOptions::feature_angle_deg, which keeps them on base edges). An odd vertex of an
@@ -82,6 +83,7 @@ struct RemeshLevelStats {
   size_t untangled = 0;         // pierce points moved back to the midpoint to keep the domain unfolded
   size_t on_curve = 0, curve_edges = 0;  // of the boundary and crease edges, those placed in their normal plane
   size_t on_line = 0;  // VNM level: missed or reverted pierce points started on their normal line
+  size_t left_line = 0;  // of those, put back off their line by the fit's bound (fit_bound.h)
   size_t quadrature_skipped = 0;  // remesh triangles the quadrature could not map
   int cg_iterations = 0;
   double seconds = 0;

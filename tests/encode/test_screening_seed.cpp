@@ -128,28 +128,37 @@ TEST_CASE("a seed at a level count the controller does not choose changes nothin
 }
 
 
-TEST_CASE("fandisk -q 68: the larger base's screening encode is its file, for any thread count") {
-  // At -q 68 (80.8 dB) the larger base (103 vertices) screens at 4 levels and the pyramid's
-  // step, lands at 80.95 dB, and its controller chooses 4 levels: the screening's file is
-  // the search's choice and the search encodes only its probe there. (Format 7 and the
-  // bounded fit moved -q 70's screening to 5 levels, which its controller does not choose.)
+TEST_CASE("fandisk: where the larger base's screening encode is its file, the search reuses it, for any thread count") {
+  // The larger base (103 vertices) screens at the pyramid's step; where its controller
+  // chooses the screening's level count and the screening lands, the screening's file is
+  // the search's choice and the search encodes only its probe there. Which qualities do
+  // that moves with the format and the fit (-q 70 until format 7, -q 68 until the fit's
+  // lines were bounded; in this version -q 62, 66, 72 and 74), so the test takes the first
+  // of four that does, and needs one.
   const PreparedInput in = prepare(std::string(NMSH_CORPUS_DIR) + "/fandisk.obj");
-  EncodeOptions with, without;
-  with.quality = without.quality = 68;
-  without.reuse_screening = false;
-  const EncodeResult a = encode(in, with), b = encode(in, without);
-  REQUIRE(a.larger_base);
-  REQUIRE(b.larger_base);
-  CHECK(a.rate.reached);
-  CHECK(std::fabs(a.rate.psnr - a.rate.aimed_psnr) <= kQualityTolerance);
-  CHECK(a.rate.trials.back().cached);
-  CHECK(a.rate.trials.back().bytes == a.bytes.size());
-  CHECK(own_encodes(a) == probes(a));
-  CAPTURE(a.encoded_vertices);
-  CAPTURE(b.encoded_vertices);
-  CHECK(a.encoded_vertices < b.encoded_vertices);
-  const ThreadLimit one(1);
-  CHECK(encode(in, with).bytes == a.bytes);
+  int reused = 0;
+  for (int quality : {62, 66, 68, 72}) {
+    CAPTURE(quality);
+    EncodeOptions with, without;
+    with.quality = without.quality = quality;
+    without.reuse_screening = false;
+    const EncodeResult a = encode(in, with);
+    if (!a.larger_base || a.rate.trials.empty() || !a.rate.trials.back().cached) continue;
+    ++reused;
+    const EncodeResult b = encode(in, without);
+    REQUIRE(b.larger_base);
+    CHECK(a.rate.reached);
+    CHECK(std::fabs(a.rate.psnr - a.rate.aimed_psnr) <= kQualityTolerance);
+    CHECK(a.rate.trials.back().bytes == a.bytes.size());
+    CHECK(own_encodes(a) == probes(a));
+    CAPTURE(a.encoded_vertices);
+    CAPTURE(b.encoded_vertices);
+    CHECK(a.encoded_vertices < b.encoded_vertices);
+    const ThreadLimit one(1);
+    CHECK(encode(in, with).bytes == a.bytes);
+    break;  // one is the test; the others only stand in when this one moves
+  }
+  CHECK(reused > 0);
 }
 
 namespace {

@@ -2,7 +2,8 @@
 // clamped to how far the input stands off the interpolating level around the vertex
 // (checked against a brute-force reach on a plate with a boss), and on a remeshed sphere
 // with spikes no vertex of the VNM level lies farther from the input than the input's
-// farthest vertex from the interpolating level, plus the quantization.
+// farthest vertex from the interpolating level, plus the quantization; a vertex started on
+// a line that misses its interpolating point leaves that line when it stays off the input.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -48,7 +49,11 @@ TEST_CASE("each fit move is clamped to the input's reach around its vertex") {
   // Moves of +-1 (beyond every reach), and of a quarter of each reach (within it).
   std::vector<double> c(V);
   for (size_t i = 0; i < V; ++i) c[i] = i % 2 ? 1.0 : -1.0;
-  bound_fit_moves(input, topo, level.positions, dir, c0, 1, &c);
+  const TriangleBVH input_bvh(input);
+  const std::vector<uint8_t> on_lines(V, 0);
+  std::vector<uint8_t> leave;
+  const FitLines lines{level.positions, dir, c0, level.positions, on_lines};
+  CHECK(bound_fit_moves(input, input_bvh, topo, lines, 0.0, 1, &c, &leave) == 0);
   size_t clamped_to_boss = 0;
   for (size_t i = 0; i < V; ++i) {
     CAPTURE(i);
@@ -59,8 +64,46 @@ TEST_CASE("each fit move is clamped to the input's reach around its vertex") {
   CHECK(clamped_to_boss < V / 2);
   for (size_t i = 0; i < V; ++i) c[i] = 0.25 * reach[i];
   const std::vector<double> within = c;
-  bound_fit_moves(input, topo, level.positions, dir, c0, 2, &c);
+  CHECK(bound_fit_moves(input, input_bvh, topo, lines, 0.0, 2, &c, &leave) == 0);
   CHECK(c == within);
+  CHECK(std::count(leave.begin(), leave.end(), 1) == 0);
+}
+
+TEST_CASE("a vertex started off its interpolating point leaves its line when the line stays off the input") {
+  // The interpolating level and the input: the same flat plate z = 0 (every reach 0).
+  // Vertex a's line is shifted across the plate (its points on the plate: within reach),
+  // vertex b's lifted 0.2 above it and vertex d's 0.6 * slack above it (within the slack),
+  // all three off their interpolating point.
+  const Mesh level = grid(4, 4);
+  LevelTopology topo;
+  std::string err;
+  REQUIRE(build_base_topology(level.triangles, uint32_t(level.positions.size()), &topo, &err));
+  const Mesh input = grid(8, 8);
+  const TriangleBVH input_bvh(input);
+  const size_t V = level.positions.size(), a = 6, b = 12, d = 18;
+  const double slack = 0.01;
+  std::vector<Vec3> origin = level.positions;
+  origin[a] = origin[a] + Vec3{0.05, 0.02, 0};
+  origin[b] = origin[b] + Vec3{0, 0, 0.2};
+  origin[d] = origin[d] + Vec3{0, 0, 0.6 * slack};
+  std::vector<uint8_t> off(V, 0);
+  off[a] = off[b] = off[d] = 1;
+  const std::vector<Vec3> dir(V, Vec3{0, 0, 1});
+  const std::vector<double> c0(V, 0.0);
+  std::vector<double> c(V, 0.0);
+  std::vector<uint8_t> leave;
+  CHECK(bound_fit_moves(input, input_bvh, topo, FitLines{origin, dir, c0, level.positions, off}, slack, 2, &c,
+                        &leave) == 1);
+  REQUIRE(leave.size() == V);
+  for (size_t i = 0; i < V; ++i) {
+    CAPTURE(i);
+    CHECK(leave[i] == (i == b ? 1 : 0));
+  }
+  // A lifted vertex that is not off its line (its interpolating point is its start) stays:
+  // only the clamp applies to it.
+  off[b] = 0;
+  CHECK(bound_fit_moves(input, input_bvh, topo, FitLines{origin, dir, c0, level.positions, off}, slack, 1, &c,
+                        &leave) == 0);
 }
 
 TEST_CASE("the variational fit leaves the surface no farther than the interpolating level missed it") {
