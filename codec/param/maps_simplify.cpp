@@ -78,8 +78,6 @@ struct Removal {
 constexpr uint32_t kProbeStride = 2 * 66;
 // Removals evaluated at once (an independent prefix of the priority order is cut here).
 constexpr size_t kMaxBatch = 256;
-// Below this many carried points (about 0.2 ms of guards) a batch runs on one thread.
-constexpr size_t kMinParallelWork = 1024;
 
 
 class Simplifier {
@@ -159,7 +157,6 @@ class Simplifier {
   std::vector<Removal> batch_;
   std::vector<uint32_t> claim_;
   uint32_t claim_id_ = 0;
-  size_t batch_work_ = 0;  // carried points (and a little per removal) of the batch
   std::vector<double> area_, curv_;
   size_t alive_count_ = 0;
   double max_face_area_ = INFINITY;  // area guard of this round (max_area_ratio x mean)
@@ -954,10 +951,13 @@ size_t Simplifier::simplify_round(size_t target) {
     const size_t n = next_batch(order, next);
     ++batches_;
     batched_ += n;
-    // A small batch is evaluated on this thread: waking the workers would cost more.
+    // Every batch of two or more on the workers. A batch below 1,024 carried points used to
+    // stay on this thread, which kept the early rounds (30-40 removals of stars carrying
+    // a few points each) on one core: horse's simplification 0.87 -> 0.65 s wall, the same
+    // CPU, at 2 threads.
     workers_.parallel_for(n, [&](size_t b, size_t e) {
       for (size_t i = b; i < e; ++i) evaluate(batch_[i].u, batch_[i]);
-    }, batch_work_ < kMinParallelWork ? n : 1);
+    }, 1);
     for (size_t i = 0; i < n; ++i) {
       if (alive_count_ <= target) break;
       if (batch_[i].target >= 0) {
@@ -994,7 +994,6 @@ size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& or
     claim_id_ = 1;
   }
   size_t n = 0;
-  batch_work_ = 0;
   for (; next < order.size() && n < kMaxBatch; ++next) {
     const uint32_t w = order[next].second;
     // A stamp or a removal stays for the round: skipping is safe whatever the batch does.
@@ -1004,8 +1003,6 @@ size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& or
     claim_[w] = claim_id_;
     for (uint32_t f : vf_[w])
       for (uint32_t x : faces_[f]) claim_[x] = claim_id_;
-    batch_work_ += 16;
-    for (uint32_t f : vf_[w]) batch_work_ += face_pts_[f].size();
     batch_[n].u = w;
     batch_[n].probe = next_probe_;
     next_probe_ += kProbeStride;
