@@ -1,8 +1,8 @@
 // MAPS simplification: see maps_simplify.h. Flat arrays; each removal touches only the
 // removed vertex's star, so a round is linear and O(log N) rounds reach the base mesh
 // (every round re-parameterizes the points carried by the removed stars: N log N in all).
-// Removals are evaluated in batches on every core and committed in priority order, with
-// the result of one removal after the other (see simplify_round).
+// Removals are evaluated in batches on every core and committed in a fixed order, with
+// the result of one removal after the other in that order (see simplify_round).
 #include "codec/param/maps_simplify.h"
 
 #include <algorithm>
@@ -71,6 +71,7 @@ struct Removal {
   std::vector<size_t> js;                          // fan of the chosen target ...
   std::vector<std::array<Vec2, 3>> new_uv;         // ... and its planar corners
   uint32_t probe = 0;                              // first probe id of this evaluation
+  uint32_t pos = 0;                                // position in the round's priority order
   int target = -1;                                 // ring index u collapses into; -1: u stays
 };
 
@@ -78,6 +79,8 @@ struct Removal {
 constexpr uint32_t kProbeStride = 2 * 66;
 // Removals evaluated at once (an independent prefix of the priority order is cut here).
 constexpr size_t kMaxBatch = 256;
+// Candidates deferred by one batch at most (a batch stops there).
+constexpr size_t kMaxDeferred = 256;
 
 
 class Simplifier {
@@ -157,6 +160,12 @@ class Simplifier {
   std::vector<Removal> batch_;
   std::vector<uint32_t> claim_;
   uint32_t claim_id_ = 0;
+  // Candidates (positions in the round's order) deferred to the next batch, ascending.
+  std::vector<uint32_t> pending_, deferred_;
+  bool defer_ = true;  // false: a batch ends at its first conflict (priority order exactly)
+  // This round's commits: (position in the order, first new face id, new faces).
+  std::vector<std::array<uint32_t, 3>> made_;
+  void number_faces_in_order(uint32_t first);
   std::vector<double> area_, curv_;
   size_t alive_count_ = 0;
   double max_face_area_ = INFINITY;  // area guard of this round (max_area_ratio x mean)
@@ -912,11 +921,16 @@ void Simplifier::detect_features() {
 }
 
 // One round: the area guard and the priorities of the candidates, then the candidates in
-// priority order, skipping those next to a vertex removed this round. Each batch is the
-// longest prefix of the rest whose closed 1-rings are pairwise disjoint: an evaluation
-// reads only the closed 1-ring's vertex stars (and the points they carry) and a commit
-// writes only its own, so evaluating a batch at once and committing it in order gives
-// exactly what removing one vertex after the other gives, for any thread count.
+// priority order, skipping those next to a vertex removed this round. An evaluation reads
+// only the closed 1-ring's vertex stars (and the points they carry) and a commit writes
+// only its own, so removals whose closed 1-rings are disjoint commute. A batch takes the
+// rest in priority order, up to kMaxBatch removals with pairwise disjoint closed 1-rings;
+// a candidate whose closed 1-ring meets an earlier one's (a batch member's or an earlier
+// deferred candidate's) is deferred to the next batch, ahead of the candidates not yet
+// looked at. Evaluating a batch at once and committing it in order is then removing one
+// vertex after the other in a fixed order that is priority order but for those deferrals
+// (each deferred candidate after the later, independent ones of its batch): the result
+// does not depend on the thread count.
 size_t Simplifier::simplify_round(size_t target) {
   const size_t nv = in_.positions.size();
   if (opt_.max_area_ratio > 0) {
@@ -946,7 +960,13 @@ size_t Simplifier::simplify_round(size_t target) {
   std::sort(order.begin(), order.end());
 
   size_t removed = 0;
-  for (size_t next = 0; next < order.size();) {
+  pending_.clear();
+  made_.clear();
+  // With a target the round may stop after any commit; it must stop where the priority
+  // order stops (a resumed run and one from scratch give the same base), so no deferrals.
+  defer_ = target == 0;
+  const uint32_t first_face = uint32_t(faces_.size());
+  for (size_t next = 0; next < order.size() || !pending_.empty();) {
     if (alive_count_ <= target) break;
     const size_t n = next_batch(order, next);
     ++batches_;
@@ -961,17 +981,58 @@ size_t Simplifier::simplify_round(size_t target) {
     for (size_t i = 0; i < n; ++i) {
       if (alive_count_ <= target) break;
       if (batch_[i].target >= 0) {
+        const uint32_t f0 = uint32_t(faces_.size());
         commit(batch_[i]);
+        made_.push_back({batch_[i].pos, f0, uint32_t(faces_.size()) - f0});
         ++removed;
       } else {
         settled_[batch_[i].u] = 1;  // fails again until something near it changes
       }
     }
   }
+  number_faces_in_order(first_face);
   return removed;
 }
 
-// w's closed 1-ring meets one claimed by the batch.
+// The round's new faces renumbered as if created in priority order (the deferrals commit
+// some removals later than priority order would). Removals that commute leave the same
+// mesh either way, but the face ids would differ, and so would everything that goes by
+// face id (the next rounds' area sum, the base mesh's face order). None of the round's
+// new faces dies within the round (a vertex of one is next to a removed vertex: stamped).
+void Simplifier::number_faces_in_order(uint32_t first) {
+  if (std::is_sorted(made_.begin(), made_.end())) return;
+  std::sort(made_.begin(), made_.end());
+  const uint32_t end = uint32_t(faces_.size());
+  std::vector<uint32_t> id(end - first);  // old id - first -> new id
+  uint32_t next = first;
+  for (const auto& [pos, f0, count] : made_)
+    for (uint32_t k = 0; k < count; ++k) id[f0 + k - first] = next++;
+  std::vector<Tri> tris(end - first);
+  std::vector<std::vector<uint32_t>> pts(end - first);
+  for (uint32_t f = first; f < end; ++f) {
+    tris[id[f - first] - first] = faces_[f];
+    pts[id[f - first] - first] = std::move(face_pts_[f]);
+  }
+  for (uint32_t f = first; f < end; ++f) {
+    faces_[f] = tris[f - first];
+    face_pts_[f] = std::move(pts[f - first]);
+    for (uint32_t p : face_pts_[f]) pt_face_[p] = f;
+  }
+  // Each corner's list once (an entry renamed in place must not be renamed again).
+  if (++claim_id_ == 0) {
+    std::fill(claim_.begin(), claim_.end(), 0);
+    claim_id_ = 1;
+  }
+  for (uint32_t f = first; f < end; ++f)
+    for (uint32_t w : faces_[f]) {
+      if (claim_[w] == claim_id_) continue;
+      claim_[w] = claim_id_;
+      for (uint32_t& g : vf_[w])
+        if (g >= first) g = id[g - first];
+    }
+}
+
+// w's closed 1-ring meets one claimed by the batch (a member's or a deferred candidate's).
 bool Simplifier::claimed(uint32_t w) const {
   if (claim_[w] == claim_id_) return true;
   for (uint32_t f : vf_[w])
@@ -980,9 +1041,12 @@ bool Simplifier::claimed(uint32_t w) const {
   return false;
 }
 
-// The next batch from order[next...]: candidates still eligible, up to the first whose
-// closed 1-ring meets an earlier one's (or whose eligibility an earlier commit may change:
-// a settled vertex next to the batch). Sets batch_[0..n) with their probe ids.
+// The next batch: candidates still eligible from pending_ (deferred before, in priority
+// order), then from order[next...], each a batch member if its closed 1-ring meets no
+// earlier one's (a batch member's or a deferred candidate's) and deferred if it does (also
+// when it is settled: an earlier commit may unsettle it). Stops at kMaxBatch members or
+// kMaxDeferred deferrals; pending_ becomes the deferred candidates and the pending ones not
+// looked at. Sets batch_[0..n) with their probe ids.
 size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& order, size_t& next) {
   if (batch_.size() < kMaxBatch) batch_.resize(kMaxBatch);
   if (next_probe_ > UINT32_MAX - kProbeStride * (kMaxBatch + 1)) {
@@ -993,21 +1057,45 @@ size_t Simplifier::next_batch(const std::vector<std::pair<double, uint32_t>>& or
     std::fill(claim_.begin(), claim_.end(), 0);
     claim_id_ = 1;
   }
-  size_t n = 0;
-  for (; next < order.size() && n < kMaxBatch; ++next) {
-    const uint32_t w = order[next].second;
-    // A stamp or a removal stays for the round: skipping is safe whatever the batch does.
-    if (stamp_[w] == round_ || !vertex_alive_[w]) continue;
-    if (claimed(w)) break;
-    if (settled_[w]) continue;
+  auto claim = [&](uint32_t w) {
     claim_[w] = claim_id_;
     for (uint32_t f : vf_[w])
       for (uint32_t x : faces_[f]) claim_[x] = claim_id_;
+  };
+  deferred_.clear();
+  size_t n = 0, p = 0;
+  while (n < kMaxBatch && deferred_.size() < kMaxDeferred) {
+    uint32_t pos;
+    const bool from_pending = p < pending_.size();
+    if (from_pending) {
+      pos = pending_[p++];
+    } else if (next < order.size()) {
+      pos = uint32_t(next++);
+    } else {
+      break;
+    }
+    const uint32_t w = order[pos].second;
+    // A stamp or a removal stays for the round: skipping is safe whatever the batch does.
+    if (stamp_[w] == round_ || !vertex_alive_[w]) continue;
+    if (claimed(w)) {
+      if (!defer_) {
+        if (from_pending) --p; else --next;  // looked at again first by the next batch
+        break;
+      }
+      deferred_.push_back(pos);
+      claim(w);
+      continue;
+    }
+    if (settled_[w]) continue;
+    claim(w);
     batch_[n].u = w;
+    batch_[n].pos = pos;
     batch_[n].probe = next_probe_;
     next_probe_ += kProbeStride;
     ++n;
   }
+  deferred_.insert(deferred_.end(), pending_.begin() + p, pending_.end());
+  pending_.swap(deferred_);
   return n;
 }
 
@@ -1221,6 +1309,9 @@ bool Simplifier::run(SimplifyResult& out, std::string& error) {
   out.base_feature_edges.clear();
   for (uint64_t k : features_)
     out.base_feature_edges.push_back({base_index[uint32_t(k >> 32)], base_index[uint32_t(k & 0xffffffffu)]});
+  // Sorted: the set's iteration order follows its insertion history, which the deferred
+  // commits change (the edges themselves do not).
+  std::sort(out.base_feature_edges.begin(), out.base_feature_edges.end());
   return true;
 }
 

@@ -95,7 +95,7 @@ struct SimplifyResult {
   std::vector<uint32_t> origin;       // base vertex -> input vertex
   std::vector<ParamPoint> params;     // input vertex -> base face + barycentrics
   std::vector<uint8_t> constrained;   // input vertex on a boundary or feature line (or locked)
-  std::vector<std::array<uint32_t, 2>> base_feature_edges;  // base vertex pairs
+  std::vector<std::array<uint32_t, 2>> base_feature_edges;  // base vertex pairs, ascending
   size_t feature_edges = 0;           // input feature edges kept after the chain filter
   int rounds = 0;
   int resumed_round = -1;             // the checkpoint's round it resumed at; -1: from scratch

@@ -87,6 +87,32 @@ TEST_CASE("the MAPS simplification does not depend on the thread count") {
     }
 }
 
+TEST_CASE("deferring conflicting removals gives the priority order's simplification") {
+  // Without a target a batch defers the candidates whose closed 1-rings meet an earlier
+  // one's and takes later independent ones (and renumbers the round's new faces); with a
+  // target it stops at its first conflict (priority order exactly). A target of one vertex
+  // is never reached, so both runs must end with the same base, face order and map.
+  for (std::string file : {"fandisk.obj", "elephant-with-holes.off", "spot.obj"})
+    for (bool keep : {false, true}) {
+      CAPTURE(file);
+      CAPTURE(keep);
+      const Mesh& mesh = prepared(file, 2).input();
+      SimplifyOptions so;
+      if (keep) {
+        so.keep.assign(mesh.positions.size(), 0);
+        for (size_t i = 0; i < so.keep.size(); i += 97) so.keep[i] = 1;
+      }
+      SimplifyResult deferred, ordered;
+      std::string err;
+      REQUIRE_MESSAGE(maps_simplify(mesh, so, deferred, err), err);
+      so.target_vertices = 1;
+      REQUIRE_MESSAGE(maps_simplify(mesh, so, ordered, err), err);
+      REQUIRE(deferred.base.positions.size() * 2 < mesh.positions.size());  // many rounds
+      REQUIRE(deferred.base.positions.size() > 1);                         // the target is not reached
+      check_same(deferred, ordered);
+    }
+}
+
 TEST_CASE("the smoothing and the stretch relaxation do not depend on the thread count") {
   const ThreadLimit allow(4);  // really 4 workers on a 2-core machine
   // A closed smooth mesh (spot) and one with feature lines (fandisk, fixed vertices).
