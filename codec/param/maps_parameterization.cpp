@@ -7,6 +7,7 @@
 
 #include "codec/param/param_smoothing.h"
 #include "codec/param/param_stretch.h"
+#include "common/parallel.h"
 
 namespace nmsh {
 namespace {
@@ -155,66 +156,86 @@ void MapsParameterization::complete() {
 
 void MapsParameterization::build_index() {
   const size_t nf = base_.triangles.size();
-  std::vector<std::pair<uint32_t, Entry>> raw;
-  raw.reserve(input_.triangles.size() * 2);
   stats_.folds = 0;
   stats_.no_chart_triangles = 0;
-  Chart fan;
-  for (uint32_t t = 0; t < input_.triangles.size(); ++t) {
-    uint32_t c;
-    std::array<Vec2, 3> x;
-    if (!triangle_image(t, &c, &x, &fan)) {
-      ++stats_.no_chart_triangles;
-      continue;
-    }
-    if (!(orient2(x[0], x[1], x[2]) > 0)) ++stats_.folds;
-    uint32_t hinge[4];
-    const bool in_hinge = c != BaseCharts::kNone;
-    const int n = in_hinge ? charts_.hinge_faces(c, hinge) : int(fan.faces.size());
-    if (!in_hinge) ++stats_.fan_chart_triangles;  // fan or tree chart
-    // A fan's faces share its centre; a wider chart (fan + ring, tree) is less consistent
-    // with its neighbours' charts, so evaluate prefers the others where images overlap.
-    uint32_t wide = 0;
-    if (!in_hinge) {
-      const Tri& f0 = charts_.tri(fan.faces[0]);
-      bool common = false;
-      for (uint32_t w : f0) {
-        bool all = true;
-        for (uint32_t g : fan.faces) {
-          const Tri& tg = charts_.tri(g);
-          all = all && (tg[0] == w || tg[1] == w || tg[2] == w);
+  // Each fixed chunk of input triangles on a worker, the chunks' entries then joined in
+  // chunk order: the same entries in the same order as one loop over the triangles.
+  struct Part {
+    std::vector<std::pair<uint32_t, Entry>> raw;
+    size_t no_chart = 0, folds = 0, fan = 0;
+  };
+  constexpr size_t kChunk = 4096;
+  const size_t nt = input_.triangles.size(), nchunks = (nt + kChunk - 1) / kChunk;
+  std::vector<Part> parts(nchunks);
+  parallel_for(nchunks, 0, [&](size_t cb, size_t ce) {
+    Chart fan;
+    for (size_t ci = cb; ci < ce; ++ci) {
+      Part& part = parts[ci];
+      part.raw.reserve(2 * kChunk);
+      for (uint32_t t = uint32_t(ci * kChunk); t < std::min(nt, (ci + 1) * kChunk); ++t) {
+        uint32_t c;
+        std::array<Vec2, 3> x;
+        if (!triangle_image(t, &c, &x, &fan)) {
+          ++part.no_chart;
+          continue;
         }
-        common = common || all;
+        if (!(orient2(x[0], x[1], x[2]) > 0)) ++part.folds;
+        uint32_t hinge[4];
+        const bool in_hinge = c != BaseCharts::kNone;
+        const int n = in_hinge ? charts_.hinge_faces(c, hinge) : int(fan.faces.size());
+        if (!in_hinge) ++part.fan;  // fan or tree chart
+        // A fan's faces share its centre; a wider chart (fan + ring, tree) is less consistent
+        // with its neighbours' charts, so evaluate prefers the others where images overlap.
+        uint32_t wide = 0;
+        if (!in_hinge) {
+          const Tri& f0 = charts_.tri(fan.faces[0]);
+          bool common = false;
+          for (uint32_t w : f0) {
+            bool all = true;
+            for (uint32_t g : fan.faces) {
+              const Tri& tg = charts_.tri(g);
+              all = all && (tg[0] == w || tg[1] == w || tg[2] == w);
+            }
+            common = common || all;
+          }
+          wide = common ? 0 : 1;
+        }
+        for (int i = 0; i < n; ++i) {
+          const uint32_t face = in_hinge ? hinge[i] : fan.faces[i];
+          std::array<Vec2, 3> cg;
+          if (in_hinge)
+            charts_.corners_in_hinge(c, face, &cg);
+          else
+            cg = fan.uv[i];
+          Entry e;
+          e.tri = t;
+          e.wide = wide;
+          for (int k = 0; k < 3; ++k) e.y[k] = planar_combine(charts_.layout(face), planar_barycentrics(cg, x[k]));
+          const auto& L = charts_.layout(face);
+          const double scale = std::max({std::fabs(L[1].x), std::fabs(L[2].x), std::fabs(L[2].y)});
+          if (triangles_overlap(e.y, L, 1e-9 * scale)) part.raw.push_back({face, e});
+        }
       }
-      wide = common ? 0 : 1;
     }
-    for (int i = 0; i < n; ++i) {
-      const uint32_t face = in_hinge ? hinge[i] : fan.faces[i];
-      std::array<Vec2, 3> cg;
-      if (in_hinge)
-        charts_.corners_in_hinge(c, face, &cg);
-      else
-        cg = fan.uv[i];
-      Entry e;
-      e.tri = t;
-      e.wide = wide;
-      for (int k = 0; k < 3; ++k) e.y[k] = planar_combine(charts_.layout(face), planar_barycentrics(cg, x[k]));
-      const auto& L = charts_.layout(face);
-      const double scale = std::max({std::fabs(L[1].x), std::fabs(L[2].x), std::fabs(L[2].y)});
-      if (triangles_overlap(e.y, L, 1e-9 * scale)) raw.push_back({face, e});
-    }
-  }
-  // Group by face (counting sort), then one uniform grid per face.
+  }, 1);
+  // Group by face (counting sort over the chunks in order), then one uniform grid per face.
   face_first_.assign(nf + 1, 0);
-  for (const auto& r : raw) ++face_first_[r.first + 1];
+  for (const Part& part : parts) {
+    for (const auto& r : part.raw) ++face_first_[r.first + 1];
+    stats_.no_chart_triangles += part.no_chart;
+    stats_.folds += part.folds;
+    stats_.fan_chart_triangles += part.fan;
+  }
   for (size_t f = 0; f < nf; ++f) face_first_[f + 1] += face_first_[f];
-  entries_.resize(raw.size());
+  entries_.resize(face_first_[nf]);
   {
     std::vector<uint32_t> fill(face_first_.begin(), face_first_.end() - 1);
-    for (const auto& r : raw) entries_[fill[r.first]++] = r.second;
+    for (Part& part : parts) {
+      for (const auto& r : part.raw) entries_[fill[r.first]++] = r.second;
+      std::vector<std::pair<uint32_t, Entry>>().swap(part.raw);
+    }
   }
-  raw.clear();
-  raw.shrink_to_fit();
+  std::vector<Part>().swap(parts);
   grids_.assign(nf, Grid{});
   cell_start_.clear();
   cell_items_.clear();
@@ -352,26 +373,34 @@ bool MapsParameterization::fixed_for_smoothing(const std::vector<uint32_t>& tris
   return true;
 }
 
+// Flags of every input triangle on every core, then the flagged ones in index order.
+template <class Flag>
+std::vector<uint32_t> flagged_triangles(size_t nt, Flag&& flag) {
+  std::vector<uint8_t> f(nt, 0);
+  parallel_for(nt, 0, [&](size_t b, size_t e) {
+    Chart scratch;
+    for (size_t t = b; t < e; ++t) f[t] = flag(uint32_t(t), &scratch);
+  }, 1024);
+  std::vector<uint32_t> out;
+  for (uint32_t t = 0; t < nt; ++t)
+    if (f[t]) out.push_back(t);
+  return out;
+}
+
 std::vector<uint32_t> MapsParameterization::bad_triangles() const {
-  std::vector<uint32_t> bad;
-  Chart scratch;
-  for (uint32_t t = 0; t < input_.triangles.size(); ++t) {
+  return flagged_triangles(input_.triangles.size(), [&](uint32_t t, Chart* scratch) {
     uint32_t c;
     std::array<Vec2, 3> x;
-    if (!triangle_image(t, &c, &x, &scratch) || !(orient2(x[0], x[1], x[2]) > 0)) bad.push_back(t);
-  }
-  return bad;
+    return !triangle_image(t, &c, &x, scratch) || !(orient2(x[0], x[1], x[2]) > 0);
+  });
 }
 
 std::vector<uint32_t> MapsParameterization::overstretched_triangles(double limit) const {
-  std::vector<uint32_t> out;
   const double unit = face_unit_area(input_, charts_);
-  Chart scratch;
-  for (uint32_t t = 0; t < input_.triangles.size(); ++t) {
+  return flagged_triangles(input_.triangles.size(), [&](uint32_t t, Chart* scratch) {
     double G, g;
-    if (triangle_stretch(input_, charts_, params_, unit, t, &scratch, &G, &g) && G > limit) out.push_back(t);
-  }
-  return out;
+    return triangle_stretch(input_, charts_, params_, unit, t, scratch, &G, &g) && G > limit;
+  });
 }
 
 // The rings grow from the bad triangles only: growing every kept vertex's neighbourhood on

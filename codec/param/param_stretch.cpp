@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/parallel.h"
+
 namespace nmsh {
 
 bool sander_singular_values(const Vec3& p0, const Vec3& p1, const Vec3& p2, const std::array<Vec2, 3>& q,
@@ -88,10 +90,18 @@ StretchStats measure_stretch(const Mesh& input, const BaseCharts& charts, const 
   rho.reserve(input.triangles.size());
   gam.reserve(input.triangles.size());
   double l2sum = 0, wsum = 0, over4 = 0;
-  Chart scratch;
-  for (uint32_t t = 0; t < input.triangles.size(); ++t) {
-    double G, g;
-    if (!triangle_stretch(input, charts, params, unit, t, &scratch, &G, &g)) {
+  // Each triangle's singular values on every core, then the sums in index order as before.
+  const size_t nt = input.triangles.size();
+  std::vector<std::array<double, 2>> sv(nt);
+  std::vector<uint8_t> ok(nt, 0);
+  parallel_for(nt, 0, [&](size_t b, size_t e) {
+    Chart scratch;
+    for (size_t t = b; t < e; ++t)
+      ok[t] = triangle_stretch(input, charts, params, unit, uint32_t(t), &scratch, &sv[t][0], &sv[t][1]);
+  }, 1024);
+  for (uint32_t t = 0; t < nt; ++t) {
+    const double G = sv[t][0], g = sv[t][1];
+    if (!ok[t]) {
       ++st.skipped;
       continue;
     }
