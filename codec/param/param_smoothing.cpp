@@ -1,11 +1,9 @@
 #include "codec/param/param_smoothing.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 
 #include "codec/param/param_stretch.h"
-#include "common/parallel.h"
 
 namespace nmsh {
 
@@ -70,50 +68,6 @@ Rings build_rings(const Mesh& input) {
   return r;
 }
 
-// The vertices a relaxation may move (free, mapped, with 3 or more neighbours), grouped in
-// colour classes: greedy in index order, a vertex takes the lowest class none of its
-// movable lower-index neighbours has, so no two vertices of a class share a triangle.
-// Returns them class after class, in index order within a class; (*start)[c] is where
-// class c begins.
-std::vector<uint32_t> colour_classes(const Rings& R, const std::vector<uint8_t>& fixed,
-                                     const std::vector<ParamPoint>& params, size_t num_faces,
-                                     std::vector<uint32_t>* start) {
-  const size_t nv = fixed.size();
-  constexpr uint8_t kNoClass = 255;
-  std::vector<uint8_t> cls(nv, kNoClass);
-  std::vector<uint32_t> count;
-  uint64_t used = 0;  // classes of the neighbours seen (a vertex has at most 64 below its class)
-  for (uint32_t i = 0; i < nv; ++i) {
-    if (fixed[i] || params[i].face >= num_faces || R.nstart[i + 1] - R.nstart[i] < 3) continue;
-    used = 0;
-    std::vector<uint8_t> more;  // classes >= 64 (only for a vertex of valence 64 or more)
-    for (uint32_t j = R.nstart[i]; j < R.nstart[i + 1]; ++j) {
-      const uint8_t c = cls[R.nlist[j]];
-      if (c == kNoClass) continue;
-      if (c < 64) used |= uint64_t(1) << c;
-      else more.push_back(c);
-    }
-    uint32_t c = 0;
-    while (c < 64 && (used >> c & 1)) ++c;
-    if (c == 64) {
-      std::sort(more.begin(), more.end());
-      for (uint8_t x : more)
-        if (x == c) ++c;
-    }
-    if (c >= kNoClass) c = kNoClass - 1;  // not reached: valence >= 254
-    cls[i] = uint8_t(c);
-    if (count.size() <= c) count.resize(c + 1, 0);
-    ++count[c];
-  }
-  start->assign(count.size() + 1, 0);
-  for (size_t c = 0; c < count.size(); ++c) (*start)[c + 1] = (*start)[c] + count[c];
-  std::vector<uint32_t> order(start->back());
-  std::vector<uint32_t> fill(start->begin(), start->end() - 1);
-  for (uint32_t i = 0; i < nv; ++i)
-    if (cls[i] != kNoClass) order[fill[cls[i]]++] = i;
-  return order;
-}
-
 // One incident triangle's part of a move's acceptance test.
 struct TriangleTerm {
   double value = 0;  // stretch ratio (kConformal) or stretch energy (kEnergy)
@@ -126,11 +80,10 @@ enum class Accept {
 };
 
 // Gauss-Seidel sweeps moving each free vertex toward the weighted average of its
-// neighbours (weights: mean value weights times nscale of the neighbour, if given), in
-// colour order (colour_classes), each class on `threads` workers.
+// neighbours (weights: mean value weights times nscale of the neighbour, if given).
 SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed, const Rings& R,
                       const std::vector<double>& nscale, const std::vector<double>& face_scale2, Accept mode, int sweeps,
-                      int threads, std::vector<ParamPoint>& params);
+                      std::vector<ParamPoint>& params);
 
 }  // namespace
 
@@ -138,11 +91,14 @@ namespace {
 
 SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed, const Rings& R,
                       const std::vector<double>& nscale, const std::vector<double>& face_scale2, Accept mode, int sweeps,
-                      int threads, std::vector<ParamPoint>& params) {
+                      std::vector<ParamPoint>& params) {
   SmoothingReport rep;
+  std::vector<ParamPoint> pts;
+  std::vector<Vec2> P;
+  Chart chart, scratch;
   // Per input triangle: its term of the acceptance test at the current parameters, kept
   // while none of its corners moves (each vertex's "before" terms are then all cached).
-  std::vector<TriangleTerm> cache(input.triangles.size());
+  std::vector<TriangleTerm> cache(input.triangles.size()), before, after;
   std::vector<uint8_t> cached(input.triangles.size(), 0);
   // A move may raise the worst stretch of its triangles up to this, not beyond.
   constexpr double kAcceptableStretch = 2.0;
@@ -150,161 +106,130 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
   const auto& tlist = R.tlist;
   const auto& nstart = R.nstart;
   const auto& nlist = R.nlist;
-  // The vertices that may move, by colour class: no two of one class share a triangle, so
-  // a class's moves read and write disjoint data (a vertex's own parameter, its triangles'
-  // cached terms) and read only other classes' parameters. A sweep moves the classes one
-  // after the other, each class's vertices at once: the result does not depend on the
-  // thread count.
-  std::vector<uint32_t> class_start;
-  const std::vector<uint32_t> order = colour_classes(R, fixed, params, charts.num_faces(), &class_start);
-  // Per worker: the ring's points and the charts.
-  struct Scratch {
-    std::vector<ParamPoint> pts;
-    std::vector<Vec2> P;
-    Chart chart, scratch;
-    std::vector<TriangleTerm> before, after;
-  };
-  // One vertex's move; true if taken.
-  auto move_vertex = [&](uint32_t i, Scratch& w) -> bool {
-    auto& pts = w.pts;
-    auto& P = w.P;
-    auto& chart = w.chart;
-    auto& scratch = w.scratch;
-    auto& before = w.before;
-    auto& after = w.after;
-    if (fixed[i] || params[i].face >= charts.num_faces()) return false;
-    const uint32_t n0 = nstart[i], n1 = nstart[i + 1];
-    if (n1 - n0 < 3) return false;
-    pts.clear();
-    pts.push_back(params[i]);
-    bool ok = true;
-    for (uint32_t j = n0; j < n1; ++j) {
-      if (params[nlist[j]].face >= charts.num_faces()) ok = false;
-      pts.push_back(params[nlist[j]]);
-    }
-    if (!ok) return false;
-    uint32_t hint;
-    P.resize(pts.size());
-    // A ring in the hinge chart of its centre's face: covering_center's answer (its first
-    // candidate) and to_hinge's positions, without the search.
-    const bool first_hinge = charts.first_hinge_holds(pts.data(), int(pts.size()), P.data());
-    const uint32_t center =
-        first_hinge ? pts[0].face : charts.covering_center(pts.data(), int(pts.size()), false, &hint);
-    if (first_hinge) {
-      // P is written.
-    } else if (center != BaseCharts::kNone) {
-      for (size_t j = 0; j < pts.size(); ++j) charts.to_hinge(center, pts[j], &P[j], hint);
-    } else {
-      // Near a base vertex or across several patches: a fan or tree chart.
-      if (!charts.chart_covering(pts.data(), int(pts.size()), &chart, false)) return false;
-      bool all = true;
-      for (size_t j = 0; j < pts.size() && all; ++j) all = chart_position(charts, chart, pts[j], &P[j]);
-      if (!all) return false;
-    }
-    Vec2 target{0, 0};
-    double wsum = 0, scale2 = 0;
-    for (uint32_t j = n0; j < n1; ++j) {
-      const double w = nscale.empty() ? R.nweight[j] : R.nweight[j] * nscale[nlist[j]];
-      const Vec2& q = P[1 + j - n0];
-      target.x += w * q.x;
-      target.y += w * q.y;
-      wsum += w;
-      scale2 = std::max(scale2, (q.x - P[0].x) * (q.x - P[0].x) + (q.y - P[0].y) * (q.y - P[0].y));
-    }
-    if (!(wsum > 0)) return false;
-    target.x /= wsum;
-    target.y /= wsum;
-    // Converged here (the move would be under 0.1% of the ring size, 1% for the stretch
-    // relaxation, which is a refinement): skip the checks.
-    const double dx = target.x - P[0].x, dy = target.y - P[0].y;
-    if (dx * dx + dy * dy < (mode == Accept::kEnergy ? 1e-4 : 1e-6) * scale2) return false;
-    // Judge a move by the canonical images of the incident triangles (the same ones
-    // the fold count and evaluate use): folded count and worst stretch (kConformal) or
-    // the stretch energy (kEnergy), from each triangle's term (`bad` or `value`).
-    auto term = [&](uint32_t tri, TriangleTerm* out) {
-      const Tri& t = input.triangles[tri];
-      const ParamPoint tp[3] = {params[t[0]], params[t[1]], params[t[2]]};
-      uint32_t c;
-      std::array<Vec2, 3> x;
-      out->bad = 1;
-      if (!triangle_chart_image(charts, tp, &c, &x, &scratch) || !(orient2(x[0], x[1], x[2]) > 0)) return;
-      const Vec3 &p0 = input.positions[t[0]], &p1 = input.positions[t[1]], &p2 = input.positions[t[2]];
-      if (mode == Accept::kConformal) {
-        out->value = stretch_ratio(p0, p1, p2, x);
-      } else {
-        double G, g;
-        if (!sander_singular_values(p0, p1, p2, x, &G, &g)) return;
-        const uint32_t home = image_home_face(charts, c, scratch, x, tp[0].face);
-        out->value = 0.5 * norm(cross(p1 - p0, p2 - p0)) * (G * G + g * g) * face_scale2[home];
-      }
-      out->bad = 0;
-    };
-    // Folded count and worst stretch / energy of the terms, in incidence order.
-    auto combine = [&](const TriangleTerm* terms, int* bad, double* worst) {
-      *bad = 0;
-      *worst = mode == Accept::kConformal ? 1 : 0;
-      for (uint32_t k = 0; k < tstart[i + 1] - tstart[i]; ++k) {
-        if (terms[k].bad) {
-          ++*bad;
-        } else if (mode == Accept::kConformal) {
-          *worst = std::max(*worst, terms[k].value);
-        } else {
-          *worst += terms[k].value;
-        }
-      }
-    };
-    // The terms before the move: cached unless a corner moved since (a triangle's term
-    // depends only on its corners' parameters, so the cache gives the same numbers).
-    before.resize(tstart[i + 1] - tstart[i]);
-    for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) {
-      const uint32_t tri = tlist[k];
-      if (!cached[tri]) term(tri, &cache[tri]), cached[tri] = 1;
-      before[k - tstart[i]] = cache[tri];
-    }
-    int bad_before;
-    double worst_before;
-    combine(before.data(), &bad_before, &worst_before);
-    const ParamPoint old = params[i];
-    double step = 1;
-    for (int attempt = 0; attempt < 4; ++attempt, step *= 0.5) {
-      const Vec2 x{P[0].x + step * (target.x - P[0].x), P[0].y + step * (target.y - P[0].y)};
-      ParamPoint np;
-      if (center != BaseCharts::kNone) {
-        double mb;
-        charts.from_hinge(center, x, &np, &mb);
-        if (mb < -1e-12) continue;  // left the chart
-      } else if (!chart_locate(chart, x, &np, 1e-12)) {
-        continue;
-      }
-      params[i] = np;
-      after.resize(before.size());
-      for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) term(tlist[k], &after[k - tstart[i]]);
-      int bad_after;
-      double worst_after;
-      combine(after.data(), &bad_after, &worst_after);
-      const bool better = mode == Accept::kConformal
-                              ? worst_after <= worst_before || worst_after <= kAcceptableStretch
-                              : worst_after < worst_before;
-      if (bad_after < bad_before || (bad_after == 0 && better)) {
-        for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) cache[tlist[k]] = after[k - tstart[i]];
-        return true;
-      }
-      params[i] = old;  // the cached terms still hold
-    }
-    return false;
-  };
-  Workers workers(threads);
-  const size_t classes = class_start.size() - 1;
+  const size_t nv = input.positions.size();
   for (int s = 0; s < sweeps; ++s) {
-    std::atomic<size_t> moved{0};
-    for (size_t c = 0; c < classes; ++c) {
-      const uint32_t c0 = class_start[c], c1 = class_start[c + 1];
-      workers.parallel_for(c1 - c0, [&](size_t b, size_t e) {
-        Scratch w;
-        size_t m = 0;
-        for (size_t k = b; k < e; ++k) m += move_vertex(order[c0 + k], w);
-        moved += m;
-      }, 64);
+    size_t moved = 0;
+    for (uint32_t i = 0; i < nv; ++i) {
+      if (fixed[i] || params[i].face >= charts.num_faces()) continue;
+      const uint32_t n0 = nstart[i], n1 = nstart[i + 1];
+      if (n1 - n0 < 3) continue;
+      pts.clear();
+      pts.push_back(params[i]);
+      bool ok = true;
+      for (uint32_t j = n0; j < n1; ++j) {
+        if (params[nlist[j]].face >= charts.num_faces()) ok = false;
+        pts.push_back(params[nlist[j]]);
+      }
+      if (!ok) continue;
+      uint32_t hint;
+      P.resize(pts.size());
+      // A ring in the hinge chart of its centre's face: covering_center's answer (its first
+      // candidate) and to_hinge's positions, without the search.
+      const bool first_hinge = charts.first_hinge_holds(pts.data(), int(pts.size()), P.data());
+      const uint32_t center =
+          first_hinge ? pts[0].face : charts.covering_center(pts.data(), int(pts.size()), false, &hint);
+      if (first_hinge) {
+        // P is written.
+      } else if (center != BaseCharts::kNone) {
+        for (size_t j = 0; j < pts.size(); ++j) charts.to_hinge(center, pts[j], &P[j], hint);
+      } else {
+        // Near a base vertex or across several patches: a fan or tree chart.
+        if (!charts.chart_covering(pts.data(), int(pts.size()), &chart, false)) continue;
+        bool all = true;
+        for (size_t j = 0; j < pts.size() && all; ++j) all = chart_position(charts, chart, pts[j], &P[j]);
+        if (!all) continue;
+      }
+      Vec2 target{0, 0};
+      double wsum = 0, scale2 = 0;
+      for (uint32_t j = n0; j < n1; ++j) {
+        const double w = nscale.empty() ? R.nweight[j] : R.nweight[j] * nscale[nlist[j]];
+        const Vec2& q = P[1 + j - n0];
+        target.x += w * q.x;
+        target.y += w * q.y;
+        wsum += w;
+        scale2 = std::max(scale2, (q.x - P[0].x) * (q.x - P[0].x) + (q.y - P[0].y) * (q.y - P[0].y));
+      }
+      if (!(wsum > 0)) continue;
+      target.x /= wsum;
+      target.y /= wsum;
+      // Converged here (the move would be under 0.1% of the ring size, 1% for the stretch
+      // relaxation, which is a refinement): skip the checks.
+      const double dx = target.x - P[0].x, dy = target.y - P[0].y;
+      if (dx * dx + dy * dy < (mode == Accept::kEnergy ? 1e-4 : 1e-6) * scale2) continue;
+      // Judge a move by the canonical images of the incident triangles (the same ones
+      // the fold count and evaluate use): folded count and worst stretch (kConformal) or
+      // the stretch energy (kEnergy), from each triangle's term (`bad` or `value`).
+      auto term = [&](uint32_t tri, TriangleTerm* out) {
+        const Tri& t = input.triangles[tri];
+        const ParamPoint tp[3] = {params[t[0]], params[t[1]], params[t[2]]};
+        uint32_t c;
+        std::array<Vec2, 3> x;
+        out->bad = 1;
+        if (!triangle_chart_image(charts, tp, &c, &x, &scratch) || !(orient2(x[0], x[1], x[2]) > 0)) return;
+        const Vec3 &p0 = input.positions[t[0]], &p1 = input.positions[t[1]], &p2 = input.positions[t[2]];
+        if (mode == Accept::kConformal) {
+          out->value = stretch_ratio(p0, p1, p2, x);
+        } else {
+          double G, g;
+          if (!sander_singular_values(p0, p1, p2, x, &G, &g)) return;
+          const uint32_t home = image_home_face(charts, c, scratch, x, tp[0].face);
+          out->value = 0.5 * norm(cross(p1 - p0, p2 - p0)) * (G * G + g * g) * face_scale2[home];
+        }
+        out->bad = 0;
+      };
+      // Folded count and worst stretch / energy of the terms, in incidence order.
+      auto combine = [&](const TriangleTerm* terms, int* bad, double* worst) {
+        *bad = 0;
+        *worst = mode == Accept::kConformal ? 1 : 0;
+        for (uint32_t k = 0; k < tstart[i + 1] - tstart[i]; ++k) {
+          if (terms[k].bad) {
+            ++*bad;
+          } else if (mode == Accept::kConformal) {
+            *worst = std::max(*worst, terms[k].value);
+          } else {
+            *worst += terms[k].value;
+          }
+        }
+      };
+      // The terms before the move: cached unless a corner moved since (a triangle's term
+      // depends only on its corners' parameters, so the cache gives the same numbers).
+      before.resize(tstart[i + 1] - tstart[i]);
+      for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) {
+        const uint32_t tri = tlist[k];
+        if (!cached[tri]) term(tri, &cache[tri]), cached[tri] = 1;
+        before[k - tstart[i]] = cache[tri];
+      }
+      int bad_before;
+      double worst_before;
+      combine(before.data(), &bad_before, &worst_before);
+      const ParamPoint old = params[i];
+      double step = 1;
+      for (int attempt = 0; attempt < 4; ++attempt, step *= 0.5) {
+        const Vec2 x{P[0].x + step * (target.x - P[0].x), P[0].y + step * (target.y - P[0].y)};
+        ParamPoint np;
+        if (center != BaseCharts::kNone) {
+          double mb;
+          charts.from_hinge(center, x, &np, &mb);
+          if (mb < -1e-12) continue;  // left the chart
+        } else if (!chart_locate(chart, x, &np, 1e-12)) {
+          continue;
+        }
+        params[i] = np;
+        after.resize(before.size());
+        for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) term(tlist[k], &after[k - tstart[i]]);
+        int bad_after;
+        double worst_after;
+        combine(after.data(), &bad_after, &worst_after);
+        const bool better = mode == Accept::kConformal
+                                ? worst_after <= worst_before || worst_after <= kAcceptableStretch
+                                : worst_after < worst_before;
+        if (bad_after < bad_before || (bad_after == 0 && better)) {
+          ++moved;
+          for (uint32_t k = tstart[i]; k < tstart[i + 1]; ++k) cache[tlist[k]] = after[k - tstart[i]];
+          break;
+        }
+        params[i] = old;  // the cached terms still hold
+      }
     }
     rep.moves += moved;
     ++rep.sweeps;
@@ -333,13 +258,13 @@ std::vector<double> face_unit_scale2(const Mesh& input, const BaseCharts& charts
 }  // namespace
 
 SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                        int sweeps, std::vector<ParamPoint>& params, int threads) {
+                                        int sweeps, std::vector<ParamPoint>& params) {
   const Rings R = build_rings(input);
-  return relax(input, charts, fixed, R, {}, {}, Accept::kConformal, sweeps, threads, params);
+  return relax(input, charts, fixed, R, {}, {}, Accept::kConformal, sweeps, params);
 }
 
 SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                 int rounds, int sweeps, std::vector<ParamPoint>& params, int threads) {
+                                 int rounds, int sweeps, std::vector<ParamPoint>& params) {
   SmoothingReport rep;
   if (rounds <= 0 || input.triangles.empty()) return rep;
   const Rings R = build_rings(input);
@@ -375,7 +300,7 @@ SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, co
     for (double x : scale) mx = std::max(mx, x);
     if (mx > 0)
       for (double& x : scale) x /= mx;  // only ratios matter; keep them in range
-    const SmoothingReport one = relax(input, charts, fixed, R, scale, s2, Accept::kEnergy, sweeps, threads, params);
+    const SmoothingReport one = relax(input, charts, fixed, R, scale, s2, Accept::kEnergy, sweeps, params);
     rep.moves += one.moves;
     rep.sweeps += one.sweeps;
     if (one.moves == 0) break;

@@ -17,18 +17,15 @@ struct SmoothingReport {
 };
 
 // `fixed`: per input vertex, 1 if it must not move (base vertices, boundary, features).
-// A sweep moves the vertices colour class by colour class (no two vertices of a class share
-// a triangle), each class on `threads` workers (0: every core within the process's
-// ThreadLimit): the same result for any thread count.
 SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                        int sweeps, std::vector<ParamPoint>& params, int threads = 0);
+                                        int sweeps, std::vector<ParamPoint>& params);
 
 // Stretch-minimizing relaxation (Yoshizawa, Belyaev, Seidel 2004) measured in face units
 // (param_stretch.h): `rounds` times, divide each neighbour's weight by its vertex's L2
-// stretch, then `sweeps` Gauss-Seidel sweeps (colour order, as above) toward the reweighted average, a move (halved
+// stretch, then `sweeps` Gauss-Seidel sweeps toward the reweighted average, a move (halved
 // up to 3 times) kept only if no incident triangle folds and the Sander L2 energy of the
 // incident triangles drops. Spreads out regions the simplification compressed.
 SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                 int rounds, int sweeps, std::vector<ParamPoint>& params, int threads = 0);
+                                 int rounds, int sweeps, std::vector<ParamPoint>& params);
 
 }  // namespace nmsh
