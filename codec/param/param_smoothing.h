@@ -17,15 +17,19 @@ struct SmoothingReport {
 };
 
 // `fixed`: per input vertex, 1 if it must not move (base vertices, boundary, features).
+// A sweep moves blocks of 256 consecutive vertices colour class by colour class (no two
+// blocks of a class hold movable vertices that share a triangle), a class's blocks on
+// `threads` workers (0: every core within the process's ThreadLimit), each block in index
+// order: the same result for any thread count.
 SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                        int sweeps, std::vector<ParamPoint>& params);
+                                        int sweeps, std::vector<ParamPoint>& params, int threads = 0);
 
 // Stretch-minimizing relaxation (Yoshizawa, Belyaev, Seidel 2004) measured in face units
 // (param_stretch.h): `rounds` times, divide each neighbour's weight by its vertex's L2
-// stretch, then `sweeps` Gauss-Seidel sweeps toward the reweighted average, a move (halved
+// stretch, then `sweeps` Gauss-Seidel sweeps (colour order, as above) toward the reweighted average, a move (halved
 // up to 3 times) kept only if no incident triangle folds and the Sander L2 energy of the
 // incident triangles drops. Spreads out regions the simplification compressed.
 SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                 int rounds, int sweeps, std::vector<ParamPoint>& params);
+                                 int rounds, int sweeps, std::vector<ParamPoint>& params, int threads = 0);
 
 }  // namespace nmsh

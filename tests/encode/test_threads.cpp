@@ -8,7 +8,9 @@
 
 #include "codec/encode/encoder.h"
 #include "codec/geometry/distance.h"
+#include "codec/param/maps_parameterization.h"
 #include "codec/param/maps_simplify.h"
+#include "codec/param/param_smoothing.h"
 #include "common/parallel.h"
 #include "encode_helpers.h"
 
@@ -109,6 +111,45 @@ TEST_CASE("deferring conflicting removals gives the priority order's simplificat
       REQUIRE(deferred.base.positions.size() > 1);                         // the target is not reached
       check_same(deferred, ordered);
     }
+}
+
+TEST_CASE("the smoothing and the stretch relaxation do not depend on the thread count") {
+  const ThreadLimit allow(4);  // really 4 workers on a 2-core machine
+  // A closed smooth mesh (spot) and one with feature lines (fandisk, fixed vertices).
+  for (std::string file : {"spot.obj", "fandisk.obj"}) {
+    CAPTURE(file);
+    const Mesh& mesh = prepared(file, 2).input();
+    SimplifyOptions so;
+    SimplifyResult sr;
+    std::string err;
+    REQUIRE_MESSAGE(maps_simplify(mesh, so, sr, err), err);
+    std::vector<uint8_t> fixed = sr.constrained;
+    for (uint32_t o : sr.origin) fixed[o] = 1;
+    const MapsParameterization p(mesh, std::move(sr));
+    const std::vector<ParamPoint> start = p.vertex_params();
+    auto run = [&](int threads, bool stretch, SmoothingReport* rep) {
+      std::vector<ParamPoint> params = start;
+      *rep = stretch ? minimize_stretch(mesh, p.charts(), fixed, 2, 2, params, threads)
+                     : smooth_parameterization(mesh, p.charts(), fixed, 10, params, threads);
+      return params;
+    };
+    for (bool stretch : {false, true}) {
+      CAPTURE(stretch);
+      SmoothingReport one_rep;
+      const std::vector<ParamPoint> one = run(1, stretch, &one_rep);
+      REQUIRE(one_rep.moves > mesh.positions.size());  // many vertices moved, over several sweeps
+      for (int t : {2, 3, 4}) {
+        CAPTURE(t);
+        SmoothingReport many_rep;
+        const std::vector<ParamPoint> many = run(t, stretch, &many_rep);
+        CHECK(many_rep.moves == one_rep.moves);
+        CHECK(many_rep.sweeps == one_rep.sweeps);
+        size_t differ = 0;
+        for (size_t i = 0; i < one.size(); ++i) differ += one[i].face != many[i].face || one[i].b != many[i].b;
+        CHECK(differ == 0);
+      }
+    }
+  }
 }
 
 TEST_CASE("the parameterization does not depend on the process's thread limit") {
