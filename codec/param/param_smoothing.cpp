@@ -80,9 +80,13 @@ constexpr uint32_t kBlock = 256;
 // Returns the blocks class after class, ascending within a class; (*start)[c] is where
 // class c begins.
 std::vector<uint32_t> block_classes(const Rings& R, const std::vector<uint8_t>& fixed,
-                                    const std::vector<ParamPoint>& params, size_t num_faces,
+                                    const std::vector<ParamPoint>& params, size_t num_faces, uint32_t min_blocks,
                                     std::vector<uint32_t>* start) {
   const uint32_t nv = uint32_t(fixed.size()), nb = (nv + kBlock - 1) / kBlock;
+  if (nb < min_blocks) {  // one block of every vertex (kSmoothingMinBlocks)
+    start->assign({0, 1});
+    return {0};
+  }
   constexpr uint32_t kNoClass = UINT32_MAX;
   auto movable = [&](uint32_t i) {
     return !fixed[i] && params[i].face < num_faces && R.nstart[i + 1] - R.nstart[i] >= 3;
@@ -132,7 +136,7 @@ enum class Accept {
 // block order (block_classes), each class's blocks on `threads` workers.
 SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed, const Rings& R,
                       const std::vector<double>& nscale, const std::vector<double>& face_scale2, Accept mode, int sweeps,
-                      int threads, std::vector<ParamPoint>& params);
+                      int threads, uint32_t min_blocks, std::vector<ParamPoint>& params);
 
 }  // namespace
 
@@ -140,7 +144,7 @@ namespace {
 
 SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed, const Rings& R,
                       const std::vector<double>& nscale, const std::vector<double>& face_scale2, Accept mode, int sweeps,
-                      int threads, std::vector<ParamPoint>& params) {
+                      int threads, uint32_t min_blocks, std::vector<ParamPoint>& params) {
   SmoothingReport rep;
   // Per input triangle: its term of the acceptance test at the current parameters, kept
   // while none of its corners moves (each vertex's "before" terms are then all cached).
@@ -160,8 +164,9 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
   // sweep's order, but across blocks of different classes): the result does not depend on
   // the thread count.
   std::vector<uint32_t> class_start;
-  const std::vector<uint32_t> order = block_classes(R, fixed, params, charts.num_faces(), &class_start);
+  const std::vector<uint32_t> order = block_classes(R, fixed, params, charts.num_faces(), min_blocks, &class_start);
   const uint32_t nv = uint32_t(input.positions.size());
+  const bool single = (nv + kBlock - 1) / kBlock < min_blocks;  // one block of all vertices
   // Per worker: the ring's points and the charts.
   struct Scratch {
     std::vector<ParamPoint> pts;
@@ -309,7 +314,8 @@ SmoothingReport relax(const Mesh& input, const BaseCharts& charts, const std::ve
         size_t m = 0;
         for (size_t k = b; k < e; ++k) {
           const uint32_t blk = order[c0 + k];
-          for (uint32_t i = blk * kBlock; i < std::min(nv, (blk + 1) * kBlock); ++i) m += move_vertex(i, w);
+          const uint32_t i0 = single ? 0 : blk * kBlock, i1 = single ? nv : std::min(nv, (blk + 1) * kBlock);
+          for (uint32_t i = i0; i < i1; ++i) m += move_vertex(i, w);
         }
         moved += m;
       }, 1);
@@ -341,13 +347,15 @@ std::vector<double> face_unit_scale2(const Mesh& input, const BaseCharts& charts
 }  // namespace
 
 SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                        int sweeps, std::vector<ParamPoint>& params, int threads) {
+                                        int sweeps, std::vector<ParamPoint>& params, int threads,
+                                        uint32_t min_blocks) {
   const Rings R = build_rings(input);
-  return relax(input, charts, fixed, R, {}, {}, Accept::kConformal, sweeps, threads, params);
+  return relax(input, charts, fixed, R, {}, {}, Accept::kConformal, sweeps, threads, min_blocks, params);
 }
 
 SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                 int rounds, int sweeps, std::vector<ParamPoint>& params, int threads) {
+                                 int rounds, int sweeps, std::vector<ParamPoint>& params, int threads,
+                                        uint32_t min_blocks) {
   SmoothingReport rep;
   if (rounds <= 0 || input.triangles.empty()) return rep;
   const Rings R = build_rings(input);
@@ -383,7 +391,7 @@ SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, co
     for (double x : scale) mx = std::max(mx, x);
     if (mx > 0)
       for (double& x : scale) x /= mx;  // only ratios matter; keep them in range
-    const SmoothingReport one = relax(input, charts, fixed, R, scale, s2, Accept::kEnergy, sweeps, threads, params);
+    const SmoothingReport one = relax(input, charts, fixed, R, scale, s2, Accept::kEnergy, sweeps, threads, min_blocks, params);
     rep.moves += one.moves;
     rep.sweeps += one.sweeps;
     if (one.moves == 0) break;

@@ -20,9 +20,12 @@ struct SmoothingReport {
 // A sweep moves blocks of 256 consecutive vertices colour class by colour class (no two
 // blocks of a class hold movable vertices that share a triangle), a class's blocks on
 // `threads` workers (0: every core within the process's ThreadLimit), each block in index
-// order: the same result for any thread count.
+// order: the same result for any thread count. A mesh of fewer than `min_blocks` blocks is
+// one block (the index-order sweep on one core: under 16k vertices it takes milliseconds).
+constexpr uint32_t kSmoothingMinBlocks = 64;
 SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                        int sweeps, std::vector<ParamPoint>& params, int threads = 0);
+                                        int sweeps, std::vector<ParamPoint>& params, int threads = 0,
+                                        uint32_t min_blocks = kSmoothingMinBlocks);
 
 // Stretch-minimizing relaxation (Yoshizawa, Belyaev, Seidel 2004) measured in face units
 // (param_stretch.h): `rounds` times, divide each neighbour's weight by its vertex's L2
@@ -30,6 +33,7 @@ SmoothingReport smooth_parameterization(const Mesh& input, const BaseCharts& cha
 // up to 3 times) kept only if no incident triangle folds and the Sander L2 energy of the
 // incident triangles drops. Spreads out regions the simplification compressed.
 SmoothingReport minimize_stretch(const Mesh& input, const BaseCharts& charts, const std::vector<uint8_t>& fixed,
-                                 int rounds, int sweeps, std::vector<ParamPoint>& params, int threads = 0);
+                                 int rounds, int sweeps, std::vector<ParamPoint>& params, int threads = 0,
+                                 uint32_t min_blocks = kSmoothingMinBlocks);
 
 }  // namespace nmsh

@@ -129,8 +129,9 @@ TEST_CASE("the smoothing and the stretch relaxation do not depend on the thread 
     const std::vector<ParamPoint> start = p.vertex_params();
     auto run = [&](int threads, bool stretch, SmoothingReport* rep) {
       std::vector<ParamPoint> params = start;
-      *rep = stretch ? minimize_stretch(mesh, p.charts(), fixed, 2, 2, params, threads)
-                     : smooth_parameterization(mesh, p.charts(), fixed, 10, params, threads);
+      // Every mesh here is under kSmoothingMinBlocks blocks: schedule in blocks anyway.
+      *rep = stretch ? minimize_stretch(mesh, p.charts(), fixed, 2, 2, params, threads, 1)
+                     : smooth_parameterization(mesh, p.charts(), fixed, 10, params, threads, 1);
       return params;
     };
     for (bool stretch : {false, true}) {
