@@ -11,6 +11,8 @@ over the three points. Prints one line per mesh, then the median and mean BD-rat
 H geo-mean (the numbers of the README's feature-angle comparison).
 """
 import json, math, os, subprocess, sys, tempfile
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bd_curve import bd
 tmp = tempfile.mkdtemp(prefix="option_bd_")
 b, A, B = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
 def curve(m, extra, tag):
@@ -22,17 +24,6 @@ def curve(m, extra, tag):
         d = json.load(open(st)); last = d["levels"][-1]
         pts.append((last["psnr"], math.log(d["bytes"]), last["hausdorff"]))
     return sorted(pts)
-def interp(c, x):
-    for (x0, y0, _), (x1, y1, _) in zip(c, c[1:]):
-        if x0 <= x <= x1: return y0 + (y1 - y0) * (x - x0) / (x1 - x0) if x1 > x0 else y0
-    return None
-def bd(a, c):
-    lo, hi = max(a[0][0], c[0][0]), min(a[-1][0], c[-1][0])
-    if hi <= lo: return float('nan')
-    n = 50; s = 0
-    for i in range(n + 1):
-        x = lo + (hi - lo) * i / n; s += (interp(c, x) - interp(a, x)) * (0.5 if i in (0, n) else 1)
-    return 100 * (math.exp(s / n) - 1)
 rs = []
 for m in sys.argv[4:]:
     a = curve(m, A, "a"); c = curve(m, B, "b")

@@ -12,6 +12,8 @@ Also counts the points whose streams are byte-identical. Prints one line per mes
 median, mean and worst BD-rate.
 """
 import filecmp, json, math, os, subprocess, sys, tempfile
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..'))
+from bd_curve import bd
 tmp = tempfile.mkdtemp(prefix="build_bd_")
 A, B, opts = sys.argv[1], sys.argv[2], sys.argv[3].split()
 same = total = 0
@@ -25,17 +27,6 @@ def curve(nmenc, m, tag):
         d = json.load(open(st)); last = d["levels"][-1]
         pts.append((last["psnr"], math.log(d["bytes"]), last["hausdorff"]))
     return sorted(pts)
-def interp(c, x):
-    for (x0, y0, _), (x1, y1, _) in zip(c, c[1:]):
-        if x0 <= x <= x1: return y0 + (y1 - y0) * (x - x0) / (x1 - x0) if x1 > x0 else y0
-    return None
-def bd(a, c):
-    lo, hi = max(a[0][0], c[0][0]), min(a[-1][0], c[-1][0])
-    if hi <= lo: return float('nan')
-    n = 50; s = 0
-    for i in range(n + 1):
-        x = lo + (hi - lo) * i / n; s += (interp(c, x) - interp(a, x)) * (0.5 if i in (0, n) else 1)
-    return 100 * (math.exp(s / n) - 1)
 rs = []
 for m in sys.argv[4:]:
     a = curve(A, m, "a"); c = curve(B, m, "b")
