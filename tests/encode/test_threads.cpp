@@ -56,6 +56,17 @@ const PreparedInput& prepared(const std::string& file, int thread_limit) {
   return it->second;
 }
 
+// Simplification options; with `keep`, every 97th vertex stays in the base, the way the
+// fold retries keep vertices.
+SimplifyOptions simplify_options(const Mesh& mesh, bool keep) {
+  SimplifyOptions so;
+  if (keep) {
+    so.keep.assign(mesh.positions.size(), 0);
+    for (size_t i = 0; i < so.keep.size(); i += 97) so.keep[i] = 1;
+  }
+  return so;
+}
+
 }  // namespace
 
 TEST_CASE("the MAPS simplification does not depend on the thread count") {
@@ -67,11 +78,7 @@ TEST_CASE("the MAPS simplification does not depend on the thread count") {
       CAPTURE(file);
       CAPTURE(keep);
       const Mesh& mesh = prepared(file, 2).input();
-      SimplifyOptions so;
-      if (keep) {
-        so.keep.assign(mesh.positions.size(), 0);
-        for (size_t i = 0; i < so.keep.size(); i += 97) so.keep[i] = 1;
-      }
+      SimplifyOptions so = simplify_options(mesh, keep);
       so.threads = 1;
       SimplifyResult one;
       std::string err;
@@ -97,11 +104,7 @@ TEST_CASE("deferring conflicting removals gives the priority order's simplificat
       CAPTURE(file);
       CAPTURE(keep);
       const Mesh& mesh = prepared(file, 2).input();
-      SimplifyOptions so;
-      if (keep) {
-        so.keep.assign(mesh.positions.size(), 0);
-        for (size_t i = 0; i < so.keep.size(); i += 97) so.keep[i] = 1;
-      }
+      SimplifyOptions so = simplify_options(mesh, keep);
       SimplifyResult deferred, ordered;
       std::string err;
       REQUIRE_MESSAGE(maps_simplify(mesh, so, deferred, err), err);
